@@ -1,0 +1,95 @@
+//! Articulated-Body Algorithm: forward dynamics q̈ = M⁻¹(τ − C q̇ − g) in O(n)
+//! (RBDA §7.3, Table 7.1).
+
+use nalgebra::{DVector, Matrix6, Vector6};
+
+use crate::check;
+use crate::error::{RbdError, Result};
+use crate::model::Model;
+use crate::spatial::{Force, Motion};
+use crate::workspace::Workspace;
+
+/// ABA passes into `ws.qdd` (inputs validated).
+pub(crate) fn pass(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    tau: &DVector<f64>,
+) -> Result<()> {
+    let n = model.bodies.len();
+    // pass 1 (outward): kinematics, velocity-product accelerations c_i, bias forces p_i
+    for (i, b) in model.bodies.iter().enumerate() {
+        ws.li_m_i[i] = b.x_tree.compose(&b.joint.transform(q[i]));
+        let vj = b.joint.motion_subspace().scale(qd[i]);
+        ws.v[i] = match b.parent {
+            Some(p) => ws.li_m_i[i].inv_act_motion(&ws.v[p]) + vj,
+            None => vj,
+        };
+        ws.c_bias[i] = ws.v[i].cross(&vj);
+        ws.ia[i] = b.inertia.to_matrix();
+        let y = &b.inertia;
+        ws.pa[i] = ws.v[i].cross_force(&y.mul_motion(&ws.v[i])).to_vector();
+    }
+    // pass 2 (inward): articulated inertias I^A_i and bias forces p^A_i
+    for i in (0..n).rev() {
+        let b = &model.bodies[i];
+        let s = b.joint.motion_subspace().to_vector();
+        let u_vec: Vector6<f64> = ws.ia[i] * s;
+        let d = s.dot(&u_vec);
+        if !(d > 0.0) {
+            return Err(RbdError::NotPositiveDefinite {
+                joint: b.joint.name.clone(),
+                pivot: d,
+            });
+        }
+        let u = tau[i] - s.dot(&ws.pa[i]);
+        ws.u_vec[i] = u_vec;
+        ws.d[i] = d;
+        ws.u[i] = u;
+        if let Some(p) = b.parent {
+            // I^a = I^A − U Uᵀ / D ; p^a = p^A + I^a c + U u / D
+            let ia: Matrix6<f64> = ws.ia[i] - u_vec * (u_vec.transpose() / d);
+            let pa: Vector6<f64> = ws.pa[i] + ia * ws.c_bias[i].to_vector() + u_vec * (u / d);
+            // transform to the parent: X* I^a X⁻¹, X* p^a
+            let xf = ws.li_m_i[i].force_matrix();
+            let ia_p = xf * ia * xf.transpose();
+            ws.ia[p] += ia_p;
+            let pa_p = ws.li_m_i[i].act_force(&Force::from_vector(&pa)).to_vector();
+            ws.pa[p] += pa_p;
+        }
+    }
+    // pass 3 (outward): accelerations, with gravity as a base acceleration a_0 = −g
+    let a0 = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
+    for (i, b) in model.bodies.iter().enumerate() {
+        let a_parent = match b.parent {
+            Some(p) => ws.a[p],
+            None => a0,
+        };
+        let a_prime = ws.li_m_i[i].inv_act_motion(&a_parent) + ws.c_bias[i];
+        let qdd = (ws.u[i] - ws.u_vec[i].dot(&a_prime.to_vector())) / ws.d[i];
+        ws.qdd[i] = qdd;
+        ws.a[i] = a_prime + b.joint.motion_subspace().scale(qdd);
+    }
+    Ok(())
+}
+
+/// Forward dynamics by the Articulated-Body Algorithm (Chapter 7, RBDA, Featherstone 2008):
+/// `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`. Result in [`Workspace::qdd`].
+///
+/// Fails with [`RbdError::NotPositiveDefinite`] when an articulated inertia about a joint axis
+/// is not positive (a massless subtree).
+pub fn aba<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    tau: &DVector<f64>,
+) -> Result<&'w DVector<f64>> {
+    check::workspace(model, ws)?;
+    check::joint_vector(model, "q", q)?;
+    check::joint_vector(model, "qd", qd)?;
+    check::joint_vector(model, "tau", tau)?;
+    pass(model, ws, q, qd, tau)?;
+    Ok(&ws.qdd)
+}

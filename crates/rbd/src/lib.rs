@@ -1,0 +1,89 @@
+//! # rbd — rigid-body dynamics for fixed-base kinematic trees
+//!
+//! A Pinocchio-like library in pure Rust: an immutable [`Model`] loaded from URDF, a
+//! preallocated [`Workspace`] (Pinocchio's Data), and one function per algorithm that writes
+//! into the workspace and returns a view of its result. After `Workspace::new` nothing
+//! allocates, so the calls fit a 1 kHz control loop (a counting-allocator test proves it).
+//!
+//! ```
+//! use nalgebra::DVector;
+//! use rbd::{Model, Workspace};
+//!
+//! let urdf = r#"<robot name="pendulum">
+//!   <link name="base"/>
+//!   <link name="arm"><inertial><origin xyz="0 0 -0.5"/><mass value="2"/>
+//!     <inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+//!   <joint name="hinge" type="revolute"><parent link="base"/><child link="arm"/>
+//!     <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
+//! </robot>"#;
+//! let model = Model::from_urdf_str(urdf)?;
+//! let mut ws = Workspace::new(&model);
+//! let q = DVector::from_element(1, 0.3);
+//! let qd = DVector::from_element(1, 1.0);
+//! let qdd = DVector::zeros(1);
+//! let tau = rbd::rnea(&model, &mut ws, &q, &qd, &qdd)?.clone();
+//! let m = rbd::crba(&model, &mut ws, &q)?;
+//! assert!((m[(0, 0)] - (0.01 + 2.0 * 0.25)).abs() < 1e-12);
+//! let g = rbd::generalized_gravity(&model, &mut ws, &q)?;
+//! assert!((tau[0] - g[0]).abs() < 1e-12); // a single hinge has no Coriolis torque
+//! # Ok::<(), rbd::RbdError>(())
+//! ```
+//!
+//! ## Conventions
+//! - SI units; world z up; gravity (0, 0, −9.81) m/s² unless [`Model::set_gravity`] says otherwise.
+//! - Joint order: movable joints depth first from the root in URDF order ([`Model::joint_names`]);
+//!   nq = nv (revolute, continuous and prismatic joints have one coordinate each; a continuous
+//!   joint's coordinate is its angle, unlike Pinocchio's (cos, sin) pair).
+//! - Spatial vectors are [linear; angular] (Pinocchio's order). Frame Jacobians are 6 × nv in
+//!   world axes at the frame origin (Pinocchio's LOCAL_WORLD_ALIGNED); the body-frame variant is
+//!   [`frame_jacobian_local`].
+//! - M is full and symmetric. C is the Christoffel-consistent Coriolis matrix: Ṁ = C + Cᵀ.
+//! - Gravity enters RNEA and ABA as a base acceleration −g; `τ = M q̈ + C q̇ + g(q)`.
+//!
+//! ## Algorithms (one module each)
+//! | module | functions | source |
+//! |---|---|---|
+//! | [`kinematics`] | [`forward_kinematics`], [`frame_placement`], [`frame_velocity`] | RBDA §4.4 |
+//! | [`jacobian`] | [`frame_jacobian`], [`frame_jacobian_local`], [`frame_jacobian_dot`], [`frame_jdot_qd`] | RBDA §4.7 |
+//! | [`rnea`] | [`rnea()`], [`rnea_with_external_forces`], [`generalized_gravity`], [`nonlinear_effects`] | RBDA §5.3, Table 5.1 |
+//! | [`crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
+//! | [`coriolis`] | [`coriolis_matrix`] | Echeandia & Wensing 2021 |
+//! | [`aba`] | [`aba()`] | RBDA §7.3, Table 7.1 |
+//! | [`cholesky`] | [`cholesky::factor`], [`cholesky::solve`], [`cholesky::forward_dynamics`] | RBDA §6.5, Table 6.3 |
+//! | [`energy`] | [`kinetic_energy`], [`potential_energy`] | RBDA §2.13 |
+//!
+//! RBDA = R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008.
+//!
+//! ## Errors
+//! Every entry point returns [`Result`]: wrong vector lengths, non-finite inputs, unknown frames,
+//! a workspace of another model, and every URDF problem are typed [`RbdError`]s.
+
+pub mod aba;
+mod check;
+pub mod cholesky;
+pub mod coriolis;
+pub mod crba;
+pub mod energy;
+pub mod error;
+pub mod jacobian;
+pub mod kinematics;
+pub mod model;
+pub mod rnea;
+pub mod spatial;
+pub mod urdf;
+pub mod workspace;
+
+pub use aba::aba;
+pub use coriolis::coriolis_matrix;
+pub use crba::crba;
+pub use energy::{kinetic_energy, potential_energy};
+pub use error::{RbdError, Result};
+pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_local, frame_jdot_qd};
+pub use kinematics::{forward_kinematics, frame_placement, frame_velocity};
+pub use model::{
+    Body, Frame, FrameId, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model,
+    ModelWarning,
+};
+pub use rnea::{generalized_gravity, nonlinear_effects, rnea, rnea_with_external_forces};
+pub use spatial::{Force, Inertia, Motion, Se3};
+pub use workspace::Workspace;

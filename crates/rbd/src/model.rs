@@ -1,0 +1,417 @@
+//! The immutable robot description: bodies, joints, frames, limits and gravity.
+//!
+//! A [`Model`] is built once (from URDF, see [`crate::urdf`]) and never changes while algorithms
+//! run; all state and scratch live in a [`crate::Workspace`]. Body `i` is the rigid body moved by
+//! movable joint `i`, so joint, body and velocity index coincide (`nq = nv = nbodies`, every
+//! joint has one degree of freedom). Bodies are numbered depth first from the root in URDF order,
+//! so `parent(i) < i`. The root link is the world (index "none"): the base is fixed.
+
+use std::fmt;
+
+use nalgebra::{DVector, Matrix3, Vector3};
+
+use crate::error::{RbdError, Result};
+use crate::spatial::{Inertia, Motion, Se3};
+
+/// The kind of a movable joint (fixed joints are merged into their parent body).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about `axis`, with position limits.
+    Revolute,
+    /// Rotation about `axis` without position limits (one coordinate, the angle: nq = nv = 1).
+    Continuous,
+    /// Translation along `axis`.
+    Prismatic,
+}
+
+/// Limits of one movable joint. A limit the URDF does not give is ±∞.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit [rad or m] (−∞ for continuous joints).
+    pub lower: f64,
+    /// Upper position limit [rad or m] (+∞ for continuous joints).
+    pub upper: f64,
+    /// Velocity limit (absolute) [rad/s or m/s]; +∞ when not given.
+    pub velocity: f64,
+    /// Effort limit (absolute) [Nm or N]; +∞ when not given.
+    pub effort: f64,
+}
+
+/// A movable joint: its kind, its unit axis in the joint (= child body) frame and its limits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// Joint name from the URDF.
+    pub name: String,
+    /// Revolute, continuous or prismatic.
+    pub kind: JointKind,
+    /// Unit axis in the joint frame.
+    pub axis: Vector3<f64>,
+    /// Position, velocity and effort limits.
+    pub limits: JointLimits,
+}
+
+impl Joint {
+    /// The joint transform `X_J(q)`: placement of the child body frame in the joint frame.
+    #[inline]
+    pub fn transform(&self, q: f64) -> Se3 {
+        match self.kind {
+            JointKind::Revolute | JointKind::Continuous => {
+                // Rodrigues: R = I + sin q [a]× + (1 − cos q)[a]×²
+                let (s, c) = q.sin_cos();
+                let a = &self.axis;
+                let k = crate::spatial::skew(a);
+                Se3 {
+                    rotation: Matrix3::identity() + k * s + k * k * (1.0 - c),
+                    translation: Vector3::zeros(),
+                }
+            }
+            JointKind::Prismatic => Se3 {
+                rotation: Matrix3::identity(),
+                translation: self.axis * q,
+            },
+        }
+    }
+
+    /// The motion subspace `S` (a unit twist in the child body frame, RBDA Table 4.1).
+    #[inline]
+    pub fn motion_subspace(&self) -> Motion {
+        match self.kind {
+            JointKind::Revolute | JointKind::Continuous => Motion::new(Vector3::zeros(), self.axis),
+            JointKind::Prismatic => Motion::new(self.axis, Vector3::zeros()),
+        }
+    }
+}
+
+/// One rigid body: the links rigidly attached to one movable joint, merged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name of the URDF link the joint moves (the body frame is this link's frame).
+    pub link: String,
+    /// The joint that moves this body.
+    pub joint: Joint,
+    /// Parent body, `None` for a body attached to the (fixed) root.
+    pub parent: Option<usize>,
+    /// Placement of the joint frame in the parent body frame (Featherstone's `X_T`).
+    pub x_tree: Se3,
+    /// Spatial inertia in the body frame, including every link merged by fixed joints.
+    pub inertia: Inertia,
+}
+
+/// What a frame was made from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    /// A URDF link.
+    Link,
+    /// A URDF joint (placed at its child link's frame).
+    Joint,
+    /// Added with [`Model::add_frame`].
+    User,
+}
+
+/// A named frame rigidly attached to a body (or to the fixed root).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Unique name.
+    pub name: String,
+    /// Body the frame moves with; `None` for the fixed root (world).
+    pub body: Option<usize>,
+    /// Placement of the frame in the body frame (in the world frame when `body` is `None`).
+    pub placement: Se3,
+    /// Link, joint or user frame.
+    pub kind: FrameKind,
+}
+
+/// Index of a frame in [`Model::frames`], obtained from [`Model::frame_id`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FrameId(pub usize);
+
+/// Something in the URDF that loads but deserves attention. Nothing is accepted silently:
+/// each is listed by [`Model::warnings`].
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ModelWarning {
+    /// Principal moments violate I1 + I2 ≥ I3 (physically impossible, accepted as Pinocchio
+    /// does; [`LoadOptions::strict`] turns this into an error).
+    TriangleInequality {
+        /// Link name.
+        link: String,
+        /// Principal moments, ascending [kg m²].
+        moments: [f64; 3],
+    },
+    /// A link moved by a joint has zero mass and inertia (URDF without `<inertial>`: urdf-rs
+    /// reads mass 0). Harmless unless a whole subtree is massless, which makes M singular.
+    Massless {
+        /// Link name.
+        link: String,
+    },
+    /// A `<mimic>` joint loaded as an independent joint ([`LoadOptions::mimic_as_independent`]).
+    MimicIgnored {
+        /// The mimic joint.
+        joint: String,
+        /// The joint it mimics in the URDF.
+        of: String,
+    },
+    /// A revolute/prismatic joint without usable limits (missing `<limit>` reads as all zeros).
+    MissingLimit {
+        /// Joint name.
+        joint: String,
+        /// Which limit ("position", "velocity", "effort").
+        which: &'static str,
+    },
+}
+
+impl fmt::Display for ModelWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TriangleInequality { link, moments } => write!(
+                f,
+                "link '{link}': principal moments {moments:?} kg m² violate the triangle inequality (accepted; physically inconsistent)"
+            ),
+            Self::Massless { link } => {
+                write!(
+                    f,
+                    "link '{link}' has zero mass and inertia (no <inertial> in the URDF?)"
+                )
+            }
+            Self::MimicIgnored { joint, of } => {
+                write!(
+                    f,
+                    "joint '{joint}' mimics '{of}' in the URDF; loaded as an independent joint"
+                )
+            }
+            Self::MissingLimit { joint, which } => {
+                write!(
+                    f,
+                    "joint '{joint}' has no {which} limit (taken as unlimited)"
+                )
+            }
+        }
+    }
+}
+
+/// Options for URDF loading.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Turn triangle-inequality violations of link inertias into [`RbdError::TriangleInequality`]
+    /// instead of a [`ModelWarning`].
+    pub strict: bool,
+    /// Load `<mimic>` joints as independent joints (what Pinocchio's `buildModelFromUrdf` does),
+    /// listed as [`ModelWarning::MimicIgnored`]. By default a mimic joint is
+    /// [`RbdError::Unsupported`].
+    pub mimic_as_independent: bool,
+}
+
+/// A frame added by the user, kept so that [`Model::reduced`] can re-create it.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct UserFrame {
+    pub(crate) name: String,
+    pub(crate) parent_frame: String,
+    pub(crate) offset: Se3,
+}
+
+/// The immutable kinematic and dynamic description of a fixed-base robot (Pinocchio's Model).
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub(crate) name: String,
+    pub(crate) root_link: String,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) gravity: Vector3<f64>,
+    pub(crate) warnings: Vec<ModelWarning>,
+    pub(crate) lower: DVector<f64>,
+    pub(crate) upper: DVector<f64>,
+    pub(crate) velocity: DVector<f64>,
+    pub(crate) effort: DVector<f64>,
+    pub(crate) tree: crate::urdf::TreeDesc,
+    pub(crate) options: LoadOptions,
+    pub(crate) user_frames: Vec<UserFrame>,
+}
+
+impl Model {
+    /// Load a model from a URDF file (see [`crate::urdf`] for what is supported).
+    pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        Self::from_urdf_file_with(path, LoadOptions::default())
+    }
+
+    /// Load a model from a URDF file with options.
+    pub fn from_urdf_file_with(
+        path: impl AsRef<std::path::Path>,
+        options: LoadOptions,
+    ) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| RbdError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_urdf_str_with(&text, options)
+    }
+
+    /// Load a model from URDF text.
+    pub fn from_urdf_str(urdf: &str) -> Result<Self> {
+        Self::from_urdf_str_with(urdf, LoadOptions::default())
+    }
+
+    /// Load a model from URDF text with options.
+    pub fn from_urdf_str_with(urdf: &str, options: LoadOptions) -> Result<Self> {
+        let tree = crate::urdf::parse(urdf, options)?;
+        crate::urdf::build(tree, options)
+    }
+
+    /// Robot name from the URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Name of the root link (the fixed world frame).
+    pub fn root_link(&self) -> &str {
+        &self.root_link
+    }
+
+    /// Number of position coordinates (= [`Model::nv`]: all joints have one coordinate).
+    pub fn nq(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Number of velocity coordinates (= number of movable joints = number of bodies).
+    pub fn nv(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// The bodies, in joint order.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// The frames: one per link, one per joint, and the user frames.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// Movable joint names in joint (= velocity vector) order.
+    pub fn joint_names(&self) -> impl ExactSizeIterator<Item = &str> {
+        self.bodies.iter().map(|b| b.joint.name.as_str())
+    }
+
+    /// Index of a movable joint by name.
+    pub fn joint_index(&self, name: &str) -> Result<usize> {
+        self.bodies
+            .iter()
+            .position(|b| b.joint.name == name)
+            .ok_or_else(|| RbdError::UnknownJoint {
+                name: name.to_owned(),
+                known: self.joint_names().collect::<Vec<_>>().join(", "),
+            })
+    }
+
+    /// Id of a frame by name.
+    pub fn frame_id(&self, name: &str) -> Result<FrameId> {
+        self.frames
+            .iter()
+            .position(|f| f.name == name)
+            .map(FrameId)
+            .ok_or_else(|| RbdError::UnknownFrame {
+                name: name.to_owned(),
+            })
+    }
+
+    /// The frame with this id.
+    pub fn frame(&self, id: FrameId) -> Result<&Frame> {
+        self.frames.get(id.0).ok_or(RbdError::FrameIdOutOfRange {
+            id: id.0,
+            nframes: self.frames.len(),
+        })
+    }
+
+    /// Gravity acceleration in the world frame [m/s²]; (0, 0, −9.81) by default.
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// Set the gravity acceleration (world frame) [m/s²].
+    pub fn set_gravity(&mut self, gravity: Vector3<f64>) -> Result<()> {
+        crate::check::finite3("gravity", &gravity)?;
+        self.gravity = gravity;
+        Ok(())
+    }
+
+    /// Lower position limits (−∞ where none).
+    pub fn lower_position_limits(&self) -> &DVector<f64> {
+        &self.lower
+    }
+
+    /// Upper position limits (+∞ where none).
+    pub fn upper_position_limits(&self) -> &DVector<f64> {
+        &self.upper
+    }
+
+    /// Velocity limits (+∞ where none).
+    pub fn velocity_limits(&self) -> &DVector<f64> {
+        &self.velocity
+    }
+
+    /// Effort limits (+∞ where none).
+    pub fn effort_limits(&self) -> &DVector<f64> {
+        &self.effort
+    }
+
+    /// What loaded but deserves attention (see [`ModelWarning`]).
+    pub fn warnings(&self) -> &[ModelWarning] {
+        &self.warnings
+    }
+
+    /// Total mass of the moving bodies [kg] (links merged into the fixed root are not counted).
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.inertia.mass).sum()
+    }
+
+    /// Add a frame rigidly attached to the frame `parent_frame` at `offset` (placement of the new
+    /// frame in the parent frame), e.g. a tool point on the flange. Build workspaces after adding
+    /// frames: a workspace built before is rejected with [`RbdError::WorkspaceMismatch`].
+    pub fn add_frame(&mut self, name: &str, parent_frame: &str, offset: Se3) -> Result<FrameId> {
+        crate::check::finite3("frame offset translation", &offset.translation)?;
+        if self.frames.iter().any(|f| f.name == name) {
+            return Err(RbdError::DuplicateFrame {
+                name: name.to_owned(),
+            });
+        }
+        let parent = &self.frames[self.frame_id(parent_frame)?.0];
+        let frame = Frame {
+            name: name.to_owned(),
+            body: parent.body,
+            placement: parent.placement.compose(&offset),
+            kind: FrameKind::User,
+        };
+        self.frames.push(frame);
+        self.user_frames.push(UserFrame {
+            name: name.to_owned(),
+            parent_frame: parent_frame.to_owned(),
+            offset,
+        });
+        Ok(FrameId(self.frames.len() - 1))
+    }
+
+    /// A model with the named joints locked at the given positions and turned into fixed joints
+    /// (their bodies merged into the parents), as Pinocchio's `buildReducedModel`. Gravity and
+    /// user frames carry over; every link and joint keeps its frame.
+    pub fn reduced(&self, joints: &[&str], values: &[f64]) -> Result<Model> {
+        if joints.len() != values.len() {
+            return Err(RbdError::DimensionMismatch {
+                what: "locked joint values",
+                expected: joints.len(),
+                got: values.len(),
+            });
+        }
+        crate::check::finite("locked joint values", values.iter().copied())?;
+        let mut tree = self.tree.clone();
+        for (name, &value) in joints.iter().zip(values) {
+            self.joint_index(name)?;
+            tree.lock(name, value);
+        }
+        let mut model = crate::urdf::build(tree, self.options)?;
+        model.gravity = self.gravity;
+        for uf in &self.user_frames {
+            model.add_frame(&uf.name, &uf.parent_frame, uf.offset)?;
+        }
+        Ok(model)
+    }
+}

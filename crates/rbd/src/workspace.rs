@@ -1,0 +1,168 @@
+//! Preallocated state and scratch for every algorithm (Pinocchio's Data, MuJoCo's mjData).
+//!
+//! `Workspace::new(&model)` allocates everything once; afterwards no algorithm allocates. Each
+//! algorithm writes into the workspace and returns a reference to its result; the accessors
+//! below read the results of the last call that filled them.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
+
+use crate::model::Model;
+use crate::spatial::{Force, Inertia, Motion, Se3};
+
+/// Preallocated buffers sized for one [`Model`]. All 6-vectors are [linear; angular].
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub(crate) nv: usize,
+    pub(crate) nframes: usize,
+    /// Placement of body i in its parent body (`X_T X_J(q_i)`), per body.
+    pub(crate) li_m_i: Vec<Se3>,
+    /// Placement of body i in the world, per body.
+    pub(crate) o_m_i: Vec<Se3>,
+    /// Placement of each frame in the world, per frame.
+    pub(crate) o_m_f: Vec<Se3>,
+    /// Body spatial velocity in body coordinates, per body.
+    pub(crate) v: Vec<Motion>,
+    /// Body spatial velocity in world coordinates (at the world origin), per body.
+    pub(crate) ov: Vec<Motion>,
+    /// Body spatial acceleration (with the gravity offset in RNEA) in body coordinates.
+    pub(crate) a: Vec<Motion>,
+    /// Body net force in body coordinates (RNEA backward pass).
+    pub(crate) f: Vec<Force>,
+    /// Composite inertia of the subtree of body i, body coordinates (CRBA).
+    pub(crate) ic: Vec<Inertia>,
+    /// World-frame composite inertia as a matrix (Coriolis matrix).
+    pub(crate) oyc: Vec<Matrix6<f64>>,
+    /// World-frame composite Coriolis factor B (Coriolis matrix).
+    pub(crate) obc: Vec<Matrix6<f64>>,
+    /// World-frame joint axis S_i and its time derivative, per body.
+    pub(crate) s_o: Vec<Vector6<f64>>,
+    pub(crate) sdot_o: Vec<Vector6<f64>>,
+    /// ABA: articulated inertia, bias force, U = I^A S, D = Sᵀ U, u = τ − Sᵀ p^A, c = v × S q̇.
+    pub(crate) ia: Vec<Matrix6<f64>>,
+    pub(crate) pa: Vec<Vector6<f64>>,
+    pub(crate) u_vec: Vec<Vector6<f64>>,
+    pub(crate) d: Vec<f64>,
+    pub(crate) u: Vec<f64>,
+    pub(crate) c_bias: Vec<Motion>,
+    /// Joint torques of the last RNEA.
+    pub(crate) tau: DVector<f64>,
+    /// Generalized gravity g(q).
+    pub(crate) g: DVector<f64>,
+    /// Nonlinear effects C(q, q̇) q̇ + g(q).
+    pub(crate) nle: DVector<f64>,
+    /// Joint accelerations of the last forward dynamics.
+    pub(crate) qdd: DVector<f64>,
+    /// Mass matrix (full, symmetric).
+    pub(crate) m: DMatrix<f64>,
+    /// Coriolis matrix.
+    pub(crate) c: DMatrix<f64>,
+    /// Cholesky factor L of M = Lᵀ L (lower triangle, tree-sparse), RBDA §6.5.
+    pub(crate) l: DMatrix<f64>,
+    /// Frame Jacobian (6 × nv).
+    pub(crate) j: Matrix6xX<f64>,
+    /// Time derivative of the frame Jacobian (6 × nv).
+    pub(crate) jdot: Matrix6xX<f64>,
+    /// J̇ q̇ of the last call.
+    pub(crate) jdot_qd: Vector6<f64>,
+}
+
+impl Workspace {
+    /// Allocate every buffer for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.nv();
+        let nf = model.frames().len();
+        Self {
+            nv: n,
+            nframes: nf,
+            li_m_i: vec![Se3::identity(); n],
+            o_m_i: vec![Se3::identity(); n],
+            o_m_f: vec![Se3::identity(); nf],
+            v: vec![Motion::zero(); n],
+            ov: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            f: vec![Force::zero(); n],
+            ic: vec![Inertia::zero(); n],
+            oyc: vec![Matrix6::zeros(); n],
+            obc: vec![Matrix6::zeros(); n],
+            s_o: vec![Vector6::zeros(); n],
+            sdot_o: vec![Vector6::zeros(); n],
+            ia: vec![Matrix6::zeros(); n],
+            pa: vec![Vector6::zeros(); n],
+            u_vec: vec![Vector6::zeros(); n],
+            d: vec![0.0; n],
+            u: vec![0.0; n],
+            c_bias: vec![Motion::zero(); n],
+            tau: DVector::zeros(n),
+            g: DVector::zeros(n),
+            nle: DVector::zeros(n),
+            qdd: DVector::zeros(n),
+            m: DMatrix::zeros(n, n),
+            c: DMatrix::zeros(n, n),
+            l: DMatrix::zeros(n, n),
+            j: Matrix6xX::zeros(n),
+            jdot: Matrix6xX::zeros(n),
+            jdot_qd: Vector6::zeros(),
+        }
+    }
+
+    /// World placement of every body after the last kinematics pass.
+    pub fn body_placements(&self) -> &[Se3] {
+        &self.o_m_i
+    }
+
+    /// World placement of every frame after the last [`crate::forward_kinematics`].
+    pub fn frame_placements(&self) -> &[Se3] {
+        &self.o_m_f
+    }
+
+    /// Body spatial velocities in world coordinates (at the world origin) after the last pass
+    /// that computed velocities.
+    pub fn body_velocities_world(&self) -> &[Motion] {
+        &self.ov
+    }
+
+    /// Joint torques of the last [`crate::rnea`].
+    pub fn tau(&self) -> &DVector<f64> {
+        &self.tau
+    }
+
+    /// g(q) of the last [`crate::generalized_gravity`].
+    pub fn gravity_torques(&self) -> &DVector<f64> {
+        &self.g
+    }
+
+    /// C q̇ + g of the last [`crate::nonlinear_effects`].
+    pub fn nonlinear_effects(&self) -> &DVector<f64> {
+        &self.nle
+    }
+
+    /// q̈ of the last forward dynamics.
+    pub fn qdd(&self) -> &DVector<f64> {
+        &self.qdd
+    }
+
+    /// M of the last [`crate::crba`] (full symmetric).
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.m
+    }
+
+    /// C of the last [`crate::coriolis_matrix`].
+    pub fn coriolis(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+
+    /// The factor L (M = Lᵀ L) of the last [`crate::cholesky::factor`].
+    pub fn cholesky_factor(&self) -> &DMatrix<f64> {
+        &self.l
+    }
+
+    /// J of the last Jacobian call.
+    pub fn jacobian(&self) -> &Matrix6xX<f64> {
+        &self.j
+    }
+
+    /// J̇ of the last [`crate::frame_jacobian_dot`].
+    pub fn jacobian_dot(&self) -> &Matrix6xX<f64> {
+        &self.jdot
+    }
+}

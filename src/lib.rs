@@ -1,0 +1,13 @@
+//! # hfic — hybrid force-impedance control for fast end-effector motions
+//!
+//! Umbrella crate of the workspace that turns Iskandar, Ott, Albu-Schäffer, Siciliano and
+//! Dietrich, *Hybrid Force-Impedance Control for Fast End-Effector Motions*, IEEE RA-L 2023,
+//! into reusable Rust crates. It re-exports them and hosts the examples, integration tests and
+//! benchmarks.
+//!
+//! - [`rbd`]: URDF model, kinematics, Jacobians, RNEA, CRBA, Coriolis matrix, ABA.
+//! - [`conformance`]: evaluation in the JSON format of the Pinocchio oracle, for cross-checks.
+
+pub use rbd;
+
+pub mod conformance;
