@@ -43,50 +43,30 @@ struct Args {
 fn run(a: &Args) -> Result<String, String> {
     let model = Model::from_urdf_file_with(
         &a.urdf,
-        LoadOptions {
-            strict: a.strict,
-            mimic_as_independent: !a.reject_mimic,
-        },
+        LoadOptions { strict: a.strict, mimic_as_independent: !a.reject_mimic },
     )
     .map_err(|e| format!("{}: {e}", a.urdf))?;
-    let text =
-        std::fs::read_to_string(&a.states).map_err(|e| format!("cannot read {}: {e}", a.states))?;
+    let text = std::fs::read_to_string(&a.states).map_err(|e| format!("cannot read {}: {e}", a.states))?;
     let input = conformance::read_oracle(&text).map_err(|e| format!("{}: {e}", a.states))?;
     let lock: Vec<String> = match &a.lock {
-        Some(s) => s
-            .split(',')
-            .filter(|x| !x.is_empty())
-            .map(str::to_owned)
-            .collect(),
+        Some(s) => s.split(',').filter(|x| !x.is_empty()).map(str::to_owned).collect(),
         None => input
             .doc
             .pointer("/meta/locked_joints")
             .and_then(|v| v.as_array())
-            .map(|v| {
-                v.iter()
-                    .filter_map(|x| x.as_str().map(str::to_owned))
-                    .collect()
-            })
+            .map(|v| v.iter().filter_map(|x| x.as_str().map(str::to_owned)).collect())
             .unwrap_or_default(),
     };
     let model = if lock.is_empty() {
         model
     } else {
         let names: Vec<&str> = lock.iter().map(String::as_str).collect();
-        model
-            .reduced(&names, &vec![0.0; names.len()])
-            .map_err(|e| format!("locking {lock:?}: {e}"))?
+        model.reduced(&names, &vec![0.0; names.len()]).map_err(|e| format!("locking {lock:?}: {e}"))?
     };
     for w in model.warnings() {
         eprintln!("rbd_dump: warning: {w}");
     }
-    let tip = match (
-        &a.tip,
-        input
-            .doc
-            .pointer("/meta/tip_frame")
-            .and_then(|v| v.as_str()),
-    ) {
+    let tip = match (&a.tip, input.doc.pointer("/meta/tip_frame").and_then(|v| v.as_str())) {
         (Some(t), _) => t.clone(),
         (None, Some(t)) => t.to_owned(),
         (None, None) => return Err("no --tip given and the input has no meta.tip_frame".into()),

@@ -1,4 +1,8 @@
-"""Generator for models/lwr4plus.urdf and tests/data/lwr4plus_raw.urdf (kept out of the repo)."""
+"""Generator of models/lwr4plus.urdf (corrected inertials) and tests/data/lwr4plus_raw.urdf (raw).
+
+Sources and corrections: models/README.md. Run from anywhere: python3 scripts/gen_lwr_urdf.py
+(numpy only); it rewrites both files, which are committed.
+"""
 import numpy as np, math, sys
 from decimal import Decimal
 
@@ -198,3 +202,12 @@ def build(mode="raise2"):
         ncor.append([src, cc])
         table.append((i + 1, w0, w1, kind, I, Ic))
     return raw, cor, nraw, ncor, table
+
+
+if __name__ == "__main__":
+    import os
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    raw, cor, nraw, ncor, _ = build()
+    write(os.path.join(root, "models", "lwr4plus.urdf"), cor, False, ncor)
+    write(os.path.join(root, "tests", "data", "lwr4plus_raw.urdf"), raw, True, nraw)
+    print("wrote models/lwr4plus.urdf and tests/data/lwr4plus_raw.urdf")

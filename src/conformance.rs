@@ -56,32 +56,27 @@ pub struct OracleInput {
 }
 
 fn vec_field(s: &Value, key: &str, i: usize) -> Result<Vec<f64>, ConformanceError> {
-    let a = s.get(key).and_then(Value::as_array).ok_or_else(|| {
-        ConformanceError::Format(format!("samples[{i}].{key} missing or not an array"))
-    })?;
+    let a = s
+        .get(key)
+        .and_then(Value::as_array)
+        .ok_or_else(|| ConformanceError::Format(format!("samples[{i}].{key} missing or not an array")))?;
     a.iter()
         .enumerate()
         .map(|(k, x)| {
-            x.as_f64().ok_or_else(|| {
-                ConformanceError::Format(format!("samples[{i}].{key}[{k}] is not a number"))
-            })
+            x.as_f64()
+                .ok_or_else(|| ConformanceError::Format(format!("samples[{i}].{key}[{k}] is not a number")))
         })
         .collect()
 }
 
 /// Parse an oracle JSON document (`samples[*].q, qd, qdd, aba_tau`; other keys ignored).
 pub fn read_oracle(text: &str) -> Result<OracleInput, ConformanceError> {
-    let doc: Value =
-        serde_json::from_str(text).map_err(|e| ConformanceError::Format(e.to_string()))?;
+    let doc: Value = serde_json::from_str(text).map_err(|e| ConformanceError::Format(e.to_string()))?;
     let joint_names = match doc.pointer("/meta/joint_names") {
         None => None,
         Some(v) => Some(
             v.as_array()
-                .and_then(|a| {
-                    a.iter()
-                        .map(|x| x.as_str().map(str::to_owned))
-                        .collect::<Option<Vec<_>>>()
-                })
+                .and_then(|a| a.iter().map(|x| x.as_str().map(str::to_owned)).collect::<Option<Vec<_>>>())
                 .ok_or_else(|| {
                     ConformanceError::Format("meta.joint_names is not a list of strings".into())
                 })?,
@@ -103,11 +98,7 @@ pub fn read_oracle(text: &str) -> Result<OracleInput, ConformanceError> {
             })
         })
         .collect::<Result<Vec<_>, ConformanceError>>()?;
-    Ok(OracleInput {
-        joint_names,
-        samples,
-        doc,
-    })
+    Ok(OracleInput { joint_names, samples, doc })
 }
 
 /// `perm[k]` = model index of the input's k-th joint.
@@ -116,16 +107,8 @@ fn permutation(model: &Model, names: Option<&[String]>) -> Result<Vec<usize>, Co
         return Ok((0..model.nv()).collect());
     };
     let ours: Vec<&str> = model.joint_names().collect();
-    let missing: Vec<&str> = ours
-        .iter()
-        .copied()
-        .filter(|n| !names.iter().any(|m| m == n))
-        .collect();
-    let extra: Vec<&str> = names
-        .iter()
-        .map(String::as_str)
-        .filter(|n| !ours.contains(n))
-        .collect();
+    let missing: Vec<&str> = ours.iter().copied().filter(|n| !names.iter().any(|m| m == n)).collect();
+    let extra: Vec<&str> = names.iter().map(String::as_str).filter(|n| !ours.contains(n)).collect();
     if !missing.is_empty() || !extra.is_empty() || names.len() != ours.len() {
         return Err(ConformanceError::JointNames(format!(
             "model joints not in input: {missing:?}; input joints not in model: {extra:?}"
@@ -156,9 +139,7 @@ pub fn dump(model: &Model, tip: &str, input: &OracleInput) -> Result<Value, Conf
     };
     let vec_out = |v: &DVector<f64>| -> Vec<f64> { perm.iter().map(|&p| v[p]).collect() };
     let mat_out = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
-        perm.iter()
-            .map(|&r| perm.iter().map(|&c| m[(r, c)]).collect())
-            .collect()
+        perm.iter().map(|&r| perm.iter().map(|&c| m[(r, c)]).collect()).collect()
     };
     let mut out = Vec::with_capacity(input.samples.len());
     for (i, s) in input.samples.iter().enumerate() {
@@ -169,26 +150,16 @@ pub fn dump(model: &Model, tip: &str, input: &OracleInput) -> Result<Value, Conf
             to_model(&s.qdd, "qdd", i)?,
             to_model(&s.aba_tau, "aba_tau", i)?,
         );
-        let g = rbd::generalized_gravity(model, &mut ws, &q)
-            .map_err(e)?
-            .clone();
+        let g = rbd::generalized_gravity(model, &mut ws, &q).map_err(e)?.clone();
         let m = rbd::crba(model, &mut ws, &q).map_err(e)?.clone();
-        let c = rbd::coriolis_matrix(model, &mut ws, &q, &qd)
-            .map_err(e)?
-            .clone();
+        let c = rbd::coriolis_matrix(model, &mut ws, &q, &qd).map_err(e)?.clone();
         let tau = rbd::rnea(model, &mut ws, &q, &qd, &qdd).map_err(e)?.clone();
         let jdqd = rbd::frame_jdot_qd(model, &mut ws, &q, &qd, fid).map_err(e)?;
         let j = ws.jacobian().clone();
         let x = rbd::frame_placement(model, &mut ws, &q, fid).map_err(e)?;
-        let qdd_aba = rbd::aba(model, &mut ws, &q, &qd, &tau_in)
-            .map_err(e)?
-            .clone();
-        let j_out: Vec<Vec<f64>> = (0..6)
-            .map(|r| perm.iter().map(|&c| j[(r, c)]).collect())
-            .collect();
-        let rot: Vec<Vec<f64>> = (0..3)
-            .map(|r| (0..3).map(|c| x.rotation[(r, c)]).collect())
-            .collect();
+        let qdd_aba = rbd::aba(model, &mut ws, &q, &qd, &tau_in).map_err(e)?.clone();
+        let j_out: Vec<Vec<f64>> = (0..6).map(|r| perm.iter().map(|&c| j[(r, c)]).collect()).collect();
+        let rot: Vec<Vec<f64>> = (0..3).map(|r| (0..3).map(|c| x.rotation[(r, c)]).collect()).collect();
         out.push(json!({
             "q": s.q, "qd": s.qd, "qdd": s.qdd, "aba_tau": s.aba_tau,
             "g": vec_out(&g), "M": mat_out(&m), "C": mat_out(&c), "tau_rnea": vec_out(&tau),
@@ -196,19 +167,18 @@ pub fn dump(model: &Model, tip: &str, input: &OracleInput) -> Result<Value, Conf
             "aba_qdd": vec_out(&qdd_aba),
         }));
     }
-    let names: Vec<&str> = perm
-        .iter()
-        .map(|&p| model.bodies()[p].joint.name.as_str())
-        .collect();
+    let names: Vec<&str> = perm.iter().map(|&p| model.bodies()[p].joint.name.as_str()).collect();
     Ok(json!({
         "meta": {"joint_names": names, "tip_frame": tip, "nq": model.nq(), "nv": n, "library": "rbd", "gravity": model.gravity().as_slice()},
         "samples": out,
     }))
 }
 
-/// Oracle-style relative error `max|a − b| / (1 + max|b|)` of two JSON numeric trees of the same
-/// shape (numbers, or nested lists of numbers); `None` when the shapes differ.
-pub fn relative_error(a: &Value, b: &Value) -> Option<f64> {
+/// Two relative errors of JSON numeric trees of the same shape (numbers, or nested lists of
+/// numbers): the oracle's `max|a − b| / (1 + max|b|)` and the scale-free `max|a − b| / max|b|`
+/// (0 when both are zero), which stays strict for quantities far below 1 (a small hand's M).
+/// `None` when the shapes differ.
+pub fn relative_errors(a: &Value, b: &Value) -> Option<(f64, f64)> {
     fn flat(v: &Value, out: &mut Vec<f64>) -> Option<()> {
         match v {
             Value::Number(x) => out.push(x.as_f64()?),
@@ -223,16 +193,104 @@ pub fn relative_error(a: &Value, b: &Value) -> Option<f64> {
     if x.len() != y.len() {
         return None;
     }
-    let err = x
-        .iter()
-        .zip(&y)
-        .map(|(p, q)| (p - q).abs())
-        .fold(0.0, f64::max);
+    let err = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
     let scale = y.iter().map(|q| q.abs()).fold(0.0, f64::max);
-    Some(err / (1.0 + scale))
+    let scaled = if err == 0.0 { 0.0 } else { err / scale };
+    Some((err / (1.0 + scale), scaled))
 }
 
 /// The fields of the oracle format that [`dump`] computes.
-pub const FIELDS: [&str; 9] = [
-    "g", "M", "C", "tau_rnea", "J", "Jdot_qd", "tip_pos", "tip_rot", "aba_qdd",
-];
+pub const FIELDS: [&str; 9] = ["g", "M", "C", "tau_rnea", "J", "Jdot_qd", "tip_pos", "tip_rot", "aba_qdd"];
+
+/// The worst relative error of each field for one fixture of the manifest.
+#[derive(Clone, Debug)]
+pub struct CaseReport {
+    /// Fixture name.
+    pub name: String,
+    /// Number of movable joints of the (reduced) model.
+    pub nv: usize,
+    /// Number of samples compared.
+    pub samples: usize,
+    /// Warnings the model loaded with.
+    pub warnings: usize,
+    /// `(field, worst oracle-relative error, worst scale-free error)` in [`FIELDS`] order
+    /// (see [`relative_errors`]).
+    pub worst: Vec<(&'static str, f64, f64)>,
+}
+
+/// Evaluate every fixture listed in `tests/fixtures/manifest.json` under `root` (the workspace
+/// root) and compare it field by field with the stored Pinocchio values. `<mimic>` joints load
+/// as independent joints, as in Pinocchio.
+pub fn check_manifest(root: &std::path::Path) -> Result<Vec<CaseReport>, ConformanceError> {
+    let read = |p: &str| {
+        std::fs::read_to_string(root.join(p)).map_err(|e| ConformanceError::Format(format!("{p}: {e}")))
+    };
+    let manifest: Value = serde_json::from_str(&read("tests/fixtures/manifest.json")?)
+        .map_err(|e| ConformanceError::Format(e.to_string()))?;
+    let cases =
+        manifest.as_array().ok_or_else(|| ConformanceError::Format("manifest is not a list".into()))?;
+    let field = |c: &Value, k: &str| {
+        c[k].as_str()
+            .map(str::to_owned)
+            .ok_or_else(|| ConformanceError::Format(format!("manifest entry without '{k}'")))
+    };
+    let mut reports = Vec::with_capacity(cases.len());
+    for case in cases {
+        let name = field(case, "name")?;
+        let opts = rbd::LoadOptions { mimic_as_independent: true, ..Default::default() };
+        let mut model = Model::from_urdf_file_with(root.join(field(case, "urdf")?), opts)?;
+        let lock: Vec<&str> =
+            case["lock"].as_array().map(|a| a.iter().filter_map(Value::as_str).collect()).unwrap_or_default();
+        if !lock.is_empty() {
+            model = model.reduced(&lock, &vec![0.0; lock.len()])?;
+        }
+        let input = read_oracle(&read(&field(case, "fixture")?)?)?;
+        let out = dump(&model, &field(case, "tip")?, &input)?;
+        let empty = Vec::new();
+        let ours = out["samples"].as_array().unwrap_or(&empty);
+        let refs = input.doc["samples"].as_array().unwrap_or(&empty);
+        let worst = FIELDS
+            .iter()
+            .map(|&f| {
+                let (w, ws) = ours
+                    .iter()
+                    .zip(refs)
+                    .map(|(a, b)| {
+                        relative_errors(&a[f], &b[f]).ok_or_else(|| {
+                            ConformanceError::Format(format!("{name}: field {f} has another shape"))
+                        })
+                    })
+                    .try_fold((0.0, 0.0), |acc: (f64, f64), e| e.map(|e| (acc.0.max(e.0), acc.1.max(e.1))))?;
+                Ok((f, w, ws))
+            })
+            .collect::<Result<Vec<_>, ConformanceError>>()?;
+        reports.push(CaseReport {
+            name,
+            nv: model.nv(),
+            samples: ours.len(),
+            warnings: model.warnings().len(),
+            worst,
+        });
+    }
+    Ok(reports)
+}
+
+/// A markdown table of [`check_manifest`] results: one row per fixture, one column per field.
+pub fn report_table(reports: &[CaseReport]) -> String {
+    let mut s = String::from("| fixture | nv | samples | warnings |");
+    for f in FIELDS {
+        s.push_str(&format!(" {f} |"));
+    }
+    s.push_str(" worst scale-free |\n|---|---|---|---|");
+    s.push_str(&"---|".repeat(FIELDS.len() + 1));
+    for r in reports {
+        s.push_str(&format!("\n| {} | {} | {} | {} |", r.name, r.nv, r.samples, r.warnings));
+        for (_, w, _) in &r.worst {
+            s.push_str(&format!(" {w:.1e} |"));
+        }
+        let scaled = r.worst.iter().map(|w| w.2).fold(0.0, f64::max);
+        s.push_str(&format!(" {scaled:.1e} |"));
+    }
+    s.push('\n');
+    s
+}

@@ -37,11 +37,8 @@ pub(crate) fn pass(
         let s = b.joint.motion_subspace().to_vector();
         let u_vec: Vector6<f64> = ws.ia[i] * s;
         let d = s.dot(&u_vec);
-        if !(d > 0.0) {
-            return Err(RbdError::NotPositiveDefinite {
-                joint: b.joint.name.clone(),
-                pivot: d,
-            });
+        if d.is_nan() || d <= 0.0 {
+            return Err(RbdError::NotPositiveDefinite { joint: b.joint.name.clone(), pivot: d });
         }
         let u = tau[i] - s.dot(&ws.pa[i]);
         ws.u_vec[i] = u_vec;

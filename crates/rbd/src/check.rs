@@ -24,11 +24,7 @@ pub(crate) fn finite3(what: &'static str, v: &Vector3<f64>) -> Result<()> {
 /// A joint-space vector of length nv with finite entries.
 pub(crate) fn joint_vector(model: &Model, what: &'static str, v: &DVector<f64>) -> Result<()> {
     if v.len() != model.nv() {
-        return Err(RbdError::DimensionMismatch {
-            what,
-            expected: model.nv(),
-            got: v.len(),
-        });
+        return Err(RbdError::DimensionMismatch { what, expected: model.nv(), got: v.len() });
     }
     finite(what, v.iter().copied())
 }

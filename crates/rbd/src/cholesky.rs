@@ -20,7 +20,7 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace) -> Result<()> {
     let parent = |i: usize| model.bodies[i].parent;
     for k in (0..n).rev() {
         let hkk = h[(k, k)];
-        if !(hkk > 0.0) {
+        if hkk.is_nan() || hkk <= 0.0 {
             return Err(RbdError::NotPositiveDefinite {
                 joint: model.bodies[k].joint.name.clone(),
                 pivot: hkk,
@@ -78,7 +78,7 @@ pub(crate) fn solve_in_place(model: &Model, l: &nalgebra::DMatrix<f64>, x: &mut 
     }
 }
 
-/// Factor the mass matrix last computed by [`crate::crba`] as M = Lᵀ L (RBDA §6.5).
+/// Factor the mass matrix last computed by [`crate::crba()`] as M = Lᵀ L (RBDA §6.5).
 ///
 /// Result in [`Workspace::cholesky_factor`] (lower triangle, zero above). Fails with
 /// [`RbdError::NotPositiveDefinite`] naming the joint of a non-positive pivot.
@@ -96,7 +96,7 @@ pub fn solve(model: &Model, ws: &Workspace, b: &mut DVector<f64>) -> Result<()> 
 }
 
 /// Forward dynamics through the mass matrix: CRBA, RNEA bias, Cholesky and solve,
-/// `q̈ = M⁻¹(τ − C q̇ − g)`. Same result as [`crate::aba`]; leaves M, its factor and the bias
+/// `q̈ = M⁻¹(τ − C q̇ − g)`. Same result as [`crate::aba()`]; leaves M, its factor and the bias
 /// `C q̇ + g` (in [`Workspace::nonlinear_effects`]) in the workspace. Result in [`Workspace::qdd`].
 pub fn forward_dynamics<'w>(
     model: &Model,

@@ -41,11 +41,7 @@ pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
 /// Featherstone 2008), full and symmetric (both triangles filled, unlike Pinocchio's `crba`).
 ///
 /// Result in [`Workspace::mass_matrix`]. Column i equals `rnea(q, 0, e_i) − g(q)`.
-pub fn crba<'w>(
-    model: &Model,
-    ws: &'w mut Workspace,
-    q: &DVector<f64>,
-) -> Result<&'w DMatrix<f64>> {
+pub fn crba<'w>(model: &Model, ws: &'w mut Workspace, q: &DVector<f64>) -> Result<&'w DMatrix<f64>> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     kinematics::placements(model, ws, q);

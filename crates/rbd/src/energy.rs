@@ -8,26 +8,16 @@ use crate::kinematics;
 use crate::model::Model;
 use crate::workspace::Workspace;
 
-/// Kinetic energy `T = ½ q̇ᵀ M(q) q̇ = Σ_i ½ v_iᵀ I_i v_i` [J].
-pub fn kinetic_energy(
-    model: &Model,
-    ws: &mut Workspace,
-    q: &DVector<f64>,
-    qd: &DVector<f64>,
-) -> Result<f64> {
+/// Kinetic energy `T = ½ q̇ᵀ M(q) q̇ = Σ_i ½ v_iᵀ I_i v_i` \[J\].
+pub fn kinetic_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &DVector<f64>) -> Result<f64> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     kinematics::velocities(model, ws, q, qd);
-    Ok(model
-        .bodies
-        .iter()
-        .enumerate()
-        .map(|(i, b)| 0.5 * ws.v[i].dot(&b.inertia.mul_motion(&ws.v[i])))
-        .sum())
+    Ok(model.bodies.iter().enumerate().map(|(i, b)| 0.5 * ws.v[i].dot(&b.inertia.mul_motion(&ws.v[i]))).sum())
 }
 
-/// Potential energy of gravity `V = −Σ_i m_i gᵀ c_i` [J] (zero at the world origin), so that
+/// Potential energy of gravity `V = −Σ_i m_i gᵀ c_i` \[J\] (zero at the world origin), so that
 /// `∂V/∂q = g(q)` of [`crate::generalized_gravity`].
 pub fn potential_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -> Result<f64> {
     check::workspace(model, ws)?;

@@ -20,9 +20,7 @@ pub enum RbdError {
         source: std::io::Error,
     },
     /// A joint type or feature this crate does not model.
-    #[error(
-        "joint '{joint}': {what} is not supported (supported: revolute, continuous, prismatic, fixed)"
-    )]
+    #[error("joint '{joint}': {what} is not supported (supported: revolute, continuous, prismatic, fixed)")]
     Unsupported {
         /// Name of the joint.
         joint: String,

@@ -70,12 +70,7 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -
 }
 
 /// World placement of one frame at configuration `q` (frame → world: `p_w = R p_f + t`).
-pub fn frame_placement(
-    model: &Model,
-    ws: &mut Workspace,
-    q: &DVector<f64>,
-    id: FrameId,
-) -> Result<Se3> {
+pub fn frame_placement(model: &Model, ws: &mut Workspace, q: &DVector<f64>, id: FrameId) -> Result<Se3> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     check::frame(model, id)?;

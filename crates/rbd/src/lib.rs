@@ -45,10 +45,10 @@
 //! |---|---|---|
 //! | [`kinematics`] | [`forward_kinematics`], [`frame_placement`], [`frame_velocity`] | RBDA §4.4 |
 //! | [`jacobian`] | [`frame_jacobian`], [`frame_jacobian_local`], [`frame_jacobian_dot`], [`frame_jdot_qd`] | RBDA §4.7 |
-//! | [`rnea`] | [`rnea()`], [`rnea_with_external_forces`], [`generalized_gravity`], [`nonlinear_effects`] | RBDA §5.3, Table 5.1 |
-//! | [`crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
+//! | [`mod@rnea`] | [`rnea()`], [`rnea_with_external_forces`], [`generalized_gravity`], [`nonlinear_effects`] | RBDA §5.3, Table 5.1 |
+//! | [`mod@crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
 //! | [`coriolis`] | [`coriolis_matrix`] | Echeandia & Wensing 2021 |
-//! | [`aba`] | [`aba()`] | RBDA §7.3, Table 7.1 |
+//! | [`mod@aba`] | [`aba()`] | RBDA §7.3, Table 7.1 |
 //! | [`cholesky`] | [`cholesky::factor`], [`cholesky::solve`], [`cholesky::forward_dynamics`] | RBDA §6.5, Table 6.3 |
 //! | [`energy`] | [`kinetic_energy`], [`potential_energy`] | RBDA §2.13 |
 //!
@@ -81,8 +81,7 @@ pub use error::{RbdError, Result};
 pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_local, frame_jdot_qd};
 pub use kinematics::{forward_kinematics, frame_placement, frame_velocity};
 pub use model::{
-    Body, Frame, FrameId, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model,
-    ModelWarning,
+    Body, Frame, FrameId, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning,
 };
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea, rnea_with_external_forces};
 pub use spatial::{Force, Inertia, Motion, Se3};

@@ -27,13 +27,13 @@ pub enum JointKind {
 /// Limits of one movable joint. A limit the URDF does not give is ±∞.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimits {
-    /// Lower position limit [rad or m] (−∞ for continuous joints).
+    /// Lower position limit \[rad or m\] (−∞ for continuous joints).
     pub lower: f64,
-    /// Upper position limit [rad or m] (+∞ for continuous joints).
+    /// Upper position limit \[rad or m\] (+∞ for continuous joints).
     pub upper: f64,
-    /// Velocity limit (absolute) [rad/s or m/s]; +∞ when not given.
+    /// Velocity limit (absolute) \[rad/s or m/s\]; +∞ when not given.
     pub velocity: f64,
-    /// Effort limit (absolute) [Nm or N]; +∞ when not given.
+    /// Effort limit (absolute) \[Nm or N\]; +∞ when not given.
     pub effort: f64,
 }
 
@@ -65,10 +65,7 @@ impl Joint {
                     translation: Vector3::zeros(),
                 }
             }
-            JointKind::Prismatic => Se3 {
-                rotation: Matrix3::identity(),
-                translation: self.axis * q,
-            },
+            JointKind::Prismatic => Se3 { rotation: Matrix3::identity(), translation: self.axis * q },
         }
     }
 
@@ -135,7 +132,7 @@ pub enum ModelWarning {
     TriangleInequality {
         /// Link name.
         link: String,
-        /// Principal moments, ascending [kg m²].
+        /// Principal moments, ascending \[kg m²\].
         moments: [f64; 3],
     },
     /// A link moved by a joint has zero mass and inertia (URDF without `<inertial>`: urdf-rs
@@ -168,22 +165,13 @@ impl fmt::Display for ModelWarning {
                 "link '{link}': principal moments {moments:?} kg m² violate the triangle inequality (accepted; physically inconsistent)"
             ),
             Self::Massless { link } => {
-                write!(
-                    f,
-                    "link '{link}' has zero mass and inertia (no <inertial> in the URDF?)"
-                )
+                write!(f, "link '{link}' has zero mass and inertia (no <inertial> in the URDF?)")
             }
             Self::MimicIgnored { joint, of } => {
-                write!(
-                    f,
-                    "joint '{joint}' mimics '{of}' in the URDF; loaded as an independent joint"
-                )
+                write!(f, "joint '{joint}' mimics '{of}' in the URDF; loaded as an independent joint")
             }
             Self::MissingLimit { joint, which } => {
-                write!(
-                    f,
-                    "joint '{joint}' has no {which} limit (taken as unlimited)"
-                )
+                write!(f, "joint '{joint}' has no {which} limit (taken as unlimited)")
             }
         }
     }
@@ -234,15 +222,10 @@ impl Model {
     }
 
     /// Load a model from a URDF file with options.
-    pub fn from_urdf_file_with(
-        path: impl AsRef<std::path::Path>,
-        options: LoadOptions,
-    ) -> Result<Self> {
+    pub fn from_urdf_file_with(path: impl AsRef<std::path::Path>, options: LoadOptions) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| RbdError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| RbdError::Io { path: path.display().to_string(), source })?;
         Self::from_urdf_str_with(&text, options)
     }
 
@@ -294,13 +277,10 @@ impl Model {
 
     /// Index of a movable joint by name.
     pub fn joint_index(&self, name: &str) -> Result<usize> {
-        self.bodies
-            .iter()
-            .position(|b| b.joint.name == name)
-            .ok_or_else(|| RbdError::UnknownJoint {
-                name: name.to_owned(),
-                known: self.joint_names().collect::<Vec<_>>().join(", "),
-            })
+        self.bodies.iter().position(|b| b.joint.name == name).ok_or_else(|| RbdError::UnknownJoint {
+            name: name.to_owned(),
+            known: self.joint_names().collect::<Vec<_>>().join(", "),
+        })
     }
 
     /// Id of a frame by name.
@@ -309,25 +289,20 @@ impl Model {
             .iter()
             .position(|f| f.name == name)
             .map(FrameId)
-            .ok_or_else(|| RbdError::UnknownFrame {
-                name: name.to_owned(),
-            })
+            .ok_or_else(|| RbdError::UnknownFrame { name: name.to_owned() })
     }
 
     /// The frame with this id.
     pub fn frame(&self, id: FrameId) -> Result<&Frame> {
-        self.frames.get(id.0).ok_or(RbdError::FrameIdOutOfRange {
-            id: id.0,
-            nframes: self.frames.len(),
-        })
+        self.frames.get(id.0).ok_or(RbdError::FrameIdOutOfRange { id: id.0, nframes: self.frames.len() })
     }
 
-    /// Gravity acceleration in the world frame [m/s²]; (0, 0, −9.81) by default.
+    /// Gravity acceleration in the world frame \[m/s²\]; (0, 0, −9.81) by default.
     pub fn gravity(&self) -> Vector3<f64> {
         self.gravity
     }
 
-    /// Set the gravity acceleration (world frame) [m/s²].
+    /// Set the gravity acceleration (world frame) \[m/s²\].
     pub fn set_gravity(&mut self, gravity: Vector3<f64>) -> Result<()> {
         crate::check::finite3("gravity", &gravity)?;
         self.gravity = gravity;
@@ -359,7 +334,7 @@ impl Model {
         &self.warnings
     }
 
-    /// Total mass of the moving bodies [kg] (links merged into the fixed root are not counted).
+    /// Total mass of the moving bodies \[kg\] (links merged into the fixed root are not counted).
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.inertia.mass).sum()
     }
@@ -370,9 +345,7 @@ impl Model {
     pub fn add_frame(&mut self, name: &str, parent_frame: &str, offset: Se3) -> Result<FrameId> {
         crate::check::finite3("frame offset translation", &offset.translation)?;
         if self.frames.iter().any(|f| f.name == name) {
-            return Err(RbdError::DuplicateFrame {
-                name: name.to_owned(),
-            });
+            return Err(RbdError::DuplicateFrame { name: name.to_owned() });
         }
         let parent = &self.frames[self.frame_id(parent_frame)?.0];
         let frame = Frame {

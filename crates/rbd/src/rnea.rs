@@ -22,11 +22,7 @@ pub(crate) fn pass(
     gravity: bool,
     f_ext: Option<&[Force]>,
 ) {
-    let a0 = if gravity {
-        Motion::new(-model.gravity, nalgebra::Vector3::zeros())
-    } else {
-        Motion::zero()
-    };
+    let a0 = if gravity { Motion::new(-model.gravity, nalgebra::Vector3::zeros()) } else { Motion::zero() };
     // forward pass: placements, velocities, accelerations, net body forces
     for (i, b) in model.bodies.iter().enumerate() {
         ws.li_m_i[i] = b.x_tree.compose(&b.joint.transform(q[i]));
@@ -42,9 +38,8 @@ pub(crate) fn pass(
         };
         // v_i = X_i⁻¹ v_λ + S q̇_i ;  a_i = X_i⁻¹ a_λ + S q̈_i + v_i × S q̇_i
         ws.v[i] = ws.li_m_i[i].inv_act_motion(&v_parent) + vj;
-        ws.a[i] = ws.li_m_i[i].inv_act_motion(&a_parent)
-            + s.scale(qdd.map_or(0.0, |a| a[i]))
-            + ws.v[i].cross(&vj);
+        ws.a[i] =
+            ws.li_m_i[i].inv_act_motion(&a_parent) + s.scale(qdd.map_or(0.0, |a| a[i])) + ws.v[i].cross(&vj);
         // f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext
         let y = &b.inertia;
         ws.f[i] = y.mul_motion(&ws.a[i]) + ws.v[i].cross_force(&y.mul_motion(&ws.v[i]));
@@ -99,18 +94,9 @@ pub fn rnea_with_external_forces<'w>(
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "qdd", qdd)?;
     if f_ext.len() != model.nv() {
-        return Err(RbdError::DimensionMismatch {
-            what: "f_ext",
-            expected: model.nv(),
-            got: f_ext.len(),
-        });
+        return Err(RbdError::DimensionMismatch { what: "f_ext", expected: model.nv(), got: f_ext.len() });
     }
-    check::finite(
-        "f_ext",
-        f_ext
-            .iter()
-            .flat_map(|f| f.lin.iter().chain(f.ang.iter()).copied()),
-    )?;
+    check::finite("f_ext", f_ext.iter().flat_map(|f| f.lin.iter().chain(f.ang.iter()).copied()))?;
     pass(model, ws, q, Some(qd), Some(qdd), true, Some(f_ext));
     Ok(&ws.tau)
 }

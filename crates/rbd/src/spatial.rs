@@ -40,35 +40,23 @@ impl Default for Se3 {
 impl Se3 {
     /// The identity transform.
     pub fn identity() -> Self {
-        Self {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        }
+        Self { rotation: Matrix3::identity(), translation: Vector3::zeros() }
     }
 
     /// From a rotation matrix and a translation.
     pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
-        Self {
-            rotation,
-            translation,
-        }
+        Self { rotation, translation }
     }
 
     /// URDF `<origin xyz rpy>`: R = Rz(yaw) Ry(pitch) Rx(roll), fixed-axis roll-pitch-yaw.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         let r = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]);
-        Self {
-            rotation: *r.to_rotation_matrix().matrix(),
-            translation: Vector3::from(xyz),
-        }
+        Self { rotation: *r.to_rotation_matrix().matrix(), translation: Vector3::from(xyz) }
     }
 
     /// From a nalgebra isometry.
     pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
-        Self {
-            rotation: *iso.rotation.to_rotation_matrix().matrix(),
-            translation: iso.translation.vector,
-        }
+        Self { rotation: *iso.rotation.to_rotation_matrix().matrix(), translation: iso.translation.vector }
     }
 
     /// As a nalgebra isometry (the rotation is re-orthonormalised through a quaternion).
@@ -93,10 +81,7 @@ impl Se3 {
     #[inline]
     pub fn inverse(&self) -> Se3 {
         let rt = self.rotation.transpose();
-        Se3 {
-            rotation: rt,
-            translation: -(rt * self.translation),
-        }
+        Se3 { rotation: rt, translation: -(rt * self.translation) }
     }
 
     /// Transform a point from b- to a-coordinates.
@@ -109,40 +94,28 @@ impl Se3 {
     #[inline]
     pub fn act_motion(&self, m: &Motion) -> Motion {
         let ang = self.rotation * m.ang;
-        Motion {
-            lin: self.rotation * m.lin + self.translation.cross(&ang),
-            ang,
-        }
+        Motion { lin: self.rotation * m.lin + self.translation.cross(&ang), ang }
     }
 
     /// Motion vector from a- to b-coordinates (X⁻¹).
     #[inline]
     pub fn inv_act_motion(&self, m: &Motion) -> Motion {
         let rt = self.rotation.transpose();
-        Motion {
-            lin: rt * (m.lin - self.translation.cross(&m.ang)),
-            ang: rt * m.ang,
-        }
+        Motion { lin: rt * (m.lin - self.translation.cross(&m.ang)), ang: rt * m.ang }
     }
 
     /// Force vector from b- to a-coordinates (X* = X⁻ᵀ, RBDA eq. 2.25).
     #[inline]
     pub fn act_force(&self, f: &Force) -> Force {
         let lin = self.rotation * f.lin;
-        Force {
-            lin,
-            ang: self.rotation * f.ang + self.translation.cross(&lin),
-        }
+        Force { lin, ang: self.rotation * f.ang + self.translation.cross(&lin) }
     }
 
     /// Force vector from a- to b-coordinates.
     #[inline]
     pub fn inv_act_force(&self, f: &Force) -> Force {
         let rt = self.rotation.transpose();
-        Force {
-            lin: rt * f.lin,
-            ang: rt * (f.ang - self.translation.cross(&f.lin)),
-        }
+        Force { lin: rt * f.lin, ang: rt * (f.ang - self.translation.cross(&f.lin)) }
     }
 
     /// Spatial inertia from b- to a-coordinates (X* I X⁻¹, RBDA eq. 2.66), in (m, h, I_o) form.
@@ -183,10 +156,7 @@ pub struct Motion {
 impl Motion {
     /// The zero motion.
     pub fn zero() -> Self {
-        Self {
-            lin: Vector3::zeros(),
-            ang: Vector3::zeros(),
-        }
+        Self { lin: Vector3::zeros(), ang: Vector3::zeros() }
     }
 
     /// From linear and angular parts.
@@ -197,19 +167,13 @@ impl Motion {
     /// Motion cross product `self × m` (RBDA eq. 2.31).
     #[inline]
     pub fn cross(&self, m: &Motion) -> Motion {
-        Motion {
-            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
-            ang: self.ang.cross(&m.ang),
-        }
+        Motion { lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang), ang: self.ang.cross(&m.ang) }
     }
 
     /// Force cross product `self ×* f` (RBDA eq. 2.32).
     #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
-        Force {
-            lin: self.ang.cross(&f.lin),
-            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
-        }
+        Force { lin: self.ang.cross(&f.lin), ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin) }
     }
 
     /// Power pairing `f · self`.
@@ -221,27 +185,19 @@ impl Motion {
     /// Scale by `s`.
     #[inline]
     pub fn scale(&self, s: f64) -> Motion {
-        Motion {
-            lin: self.lin * s,
-            ang: self.ang * s,
-        }
+        Motion { lin: self.lin * s, ang: self.ang * s }
     }
 
     /// As a 6-vector [linear; angular].
     #[inline]
     pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
-        )
+        Vector6::new(self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z)
     }
 
     /// From a 6-vector [linear; angular].
     #[inline]
     pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Self {
-            lin: Vector3::new(v[0], v[1], v[2]),
-            ang: Vector3::new(v[3], v[4], v[5]),
-        }
+        Self { lin: Vector3::new(v[0], v[1], v[2]), ang: Vector3::new(v[3], v[4], v[5]) }
     }
 }
 
@@ -249,10 +205,7 @@ impl std::ops::Add for Motion {
     type Output = Motion;
     #[inline]
     fn add(self, o: Motion) -> Motion {
-        Motion {
-            lin: self.lin + o.lin,
-            ang: self.ang + o.ang,
-        }
+        Motion { lin: self.lin + o.lin, ang: self.ang + o.ang }
     }
 }
 
@@ -276,10 +229,7 @@ pub struct Force {
 impl Force {
     /// The zero force.
     pub fn zero() -> Self {
-        Self {
-            lin: Vector3::zeros(),
-            ang: Vector3::zeros(),
-        }
+        Self { lin: Vector3::zeros(), ang: Vector3::zeros() }
     }
 
     /// From force and moment.
@@ -290,18 +240,13 @@ impl Force {
     /// As a 6-vector [force; moment].
     #[inline]
     pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
-        )
+        Vector6::new(self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z)
     }
 
     /// From a 6-vector [force; moment].
     #[inline]
     pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Self {
-            lin: Vector3::new(v[0], v[1], v[2]),
-            ang: Vector3::new(v[3], v[4], v[5]),
-        }
+        Self { lin: Vector3::new(v[0], v[1], v[2]), ang: Vector3::new(v[3], v[4], v[5]) }
     }
 }
 
@@ -309,10 +254,7 @@ impl std::ops::Add for Force {
     type Output = Force;
     #[inline]
     fn add(self, o: Force) -> Force {
-        Force {
-            lin: self.lin + o.lin,
-            ang: self.ang + o.ang,
-        }
+        Force { lin: self.lin + o.lin, ang: self.ang + o.ang }
     }
 }
 
@@ -328,10 +270,7 @@ impl std::ops::Sub for Force {
     type Output = Force;
     #[inline]
     fn sub(self, o: Force) -> Force {
-        Force {
-            lin: self.lin - o.lin,
-            ang: self.ang - o.ang,
-        }
+        Force { lin: self.lin - o.lin, ang: self.ang - o.ang }
     }
 }
 
@@ -339,11 +278,11 @@ impl std::ops::Sub for Force {
 /// inertia about the frame origin `I_o = I_c − m [c]×[c]×` (RBDA eq. 2.63).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// First moment of mass `m c` [kg m].
+    /// First moment of mass `m c` \[kg m\].
     pub h: Vector3<f64>,
-    /// Rotational inertia about the frame origin, in frame axes [kg m²].
+    /// Rotational inertia about the frame origin, in frame axes \[kg m²\].
     pub i_o: Matrix3<f64>,
 }
 
@@ -356,31 +295,19 @@ impl Default for Inertia {
 impl Inertia {
     /// A massless inertia.
     pub fn zero() -> Self {
-        Self {
-            mass: 0.0,
-            h: Vector3::zeros(),
-            i_o: Matrix3::zeros(),
-        }
+        Self { mass: 0.0, h: Vector3::zeros(), i_o: Matrix3::zeros() }
     }
 
     /// From mass, centre of mass `c` and the inertia tensor `i_c` about the centre of mass
     /// (all in the same frame).
     pub fn from_com(mass: f64, c: Vector3<f64>, i_c: Matrix3<f64>) -> Self {
         let sc = skew(&c);
-        Self {
-            mass,
-            h: mass * c,
-            i_o: i_c - mass * sc * sc,
-        }
+        Self { mass, h: mass * c, i_o: i_c - mass * sc * sc }
     }
 
     /// Centre of mass (the origin when massless).
     pub fn com(&self) -> Vector3<f64> {
-        if self.mass > 0.0 {
-            self.h / self.mass
-        } else {
-            Vector3::zeros()
-        }
+        if self.mass > 0.0 { self.h / self.mass } else { Vector3::zeros() }
     }
 
     /// Rotational inertia about the centre of mass.
@@ -393,18 +320,14 @@ impl Inertia {
     /// The momentum `I v` (RBDA eq. 2.62).
     #[inline]
     pub fn mul_motion(&self, v: &Motion) -> Force {
-        Force {
-            lin: self.mass * v.lin - self.h.cross(&v.ang),
-            ang: self.i_o * v.ang + self.h.cross(&v.lin),
-        }
+        Force { lin: self.mass * v.lin - self.h.cross(&v.ang), ang: self.i_o * v.ang + self.h.cross(&v.lin) }
     }
 
     /// The 6×6 matrix `[[m 1, −[h]×], [[h]×, I_o]]` in [linear; angular] order.
     pub fn to_matrix(&self) -> Matrix6<f64> {
         let mut y = Matrix6::zeros();
         let sh = skew(&self.h);
-        y.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(Matrix3::identity() * self.mass));
+        y.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * self.mass));
         y.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-sh));
         y.fixed_view_mut::<3, 3>(3, 0).copy_from(&sh);
         y.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.i_o);
@@ -416,11 +339,7 @@ impl std::ops::Add for Inertia {
     type Output = Inertia;
     #[inline]
     fn add(self, o: Inertia) -> Inertia {
-        Inertia {
-            mass: self.mass + o.mass,
-            h: self.h + o.h,
-            i_o: self.i_o + o.i_o,
-        }
+        Inertia { mass: self.mass + o.mass, h: self.h + o.h, i_o: self.i_o + o.i_o }
     }
 }
 
@@ -469,11 +388,7 @@ mod tests {
         let lhs = x.act_force(&i.mul_motion(&m));
         let rhs = x.act_inertia(&i).mul_motion(&x.act_motion(&m));
         assert_relative_eq!(lhs.to_vector(), rhs.to_vector(), epsilon = 1e-12);
-        assert_relative_eq!(
-            i.to_matrix() * m.to_vector(),
-            i.mul_motion(&m).to_vector(),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(i.to_matrix() * m.to_vector(), i.mul_motion(&m).to_vector(), epsilon = 1e-12);
         let xf = x.force_matrix();
         assert_relative_eq!(xf * f_vec(&i, &m), lhs.to_vector(), epsilon = 1e-12);
     }
@@ -487,11 +402,7 @@ mod tests {
         // (v ×* f) · m = −f · (v × m)
         let (_, m, f, _) = sample();
         let v = Motion::new(Vector3::new(0.4, 0.0, -1.0), Vector3::new(2.0, -0.1, 0.3));
-        assert_relative_eq!(
-            m.dot(&v.cross_force(&f)),
-            -v.cross(&m).dot(&f),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(m.dot(&v.cross_force(&f)), -v.cross(&m).dot(&f), epsilon = 1e-12);
     }
 
     #[test]

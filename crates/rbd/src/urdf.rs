@@ -26,9 +26,7 @@ use std::collections::HashMap;
 use nalgebra::{DVector, Matrix3, SymmetricEigen, Vector3};
 
 use crate::error::{RbdError, Result};
-use crate::model::{
-    Body, Frame, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning,
-};
+use crate::model::{Body, Frame, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning};
 use crate::spatial::{Inertia, Se3};
 
 /// Relative tolerance of the inertia checks (scaled by the largest principal moment).
@@ -73,17 +71,12 @@ pub(crate) struct TreeDesc {
 impl TreeDesc {
     /// Turn a movable joint into a fixed one at position `q` (`Model::reduced`).
     pub(crate) fn lock(&mut self, name: &str, q: f64) {
-        if let Some(j) = self.joints.iter_mut().find(|j| j.name == name) {
-            if let JointDescKind::Movable(kind) = j.kind {
-                let joint = Joint {
-                    name: j.name.clone(),
-                    kind,
-                    axis: j.axis,
-                    limits: j.limits,
-                };
-                j.origin = j.origin.compose(&joint.transform(q));
-                j.kind = JointDescKind::Fixed;
-            }
+        if let Some(j) = self.joints.iter_mut().find(|j| j.name == name)
+            && let JointDescKind::Movable(kind) = j.kind
+        {
+            let joint = Joint { name: j.name.clone(), kind, axis: j.axis, limits: j.limits };
+            j.origin = j.origin.compose(&joint.transform(q));
+            j.kind = JointDescKind::Fixed;
         }
     }
 }
@@ -101,9 +94,7 @@ fn finite_or(element: &'static str, name: &str, what: &str, v: &[f64]) -> Result
 
 /// Parse and validate URDF text into a tree description.
 pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| RbdError::Urdf {
-        message: e.to_string(),
-    })?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| RbdError::Urdf { message: e.to_string() })?;
     let mut warnings = Vec::new();
     let mut inertia_issues = Vec::new();
 
@@ -112,39 +103,24 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
     let mut links = Vec::with_capacity(robot.links.len());
     for l in &robot.links {
         if link_index.insert(l.name.clone(), links.len()).is_some() {
-            return Err(RbdError::Topology {
-                message: format!("duplicate link name '{}'", l.name),
-            });
+            return Err(RbdError::Topology { message: format!("duplicate link name '{}'", l.name) });
         }
         let inr = &l.inertial;
         let m = inr.mass.value;
         let t = &inr.inertia;
         let vals = [m, t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
         finite_or("link", &l.name, "inertial value", &vals)?;
-        finite_or(
-            "link",
-            &l.name,
-            "inertial origin",
-            &[inr.origin.xyz.0, inr.origin.rpy.0].concat(),
-        )?;
+        finite_or("link", &l.name, "inertial origin", &[inr.origin.xyz.0, inr.origin.rpy.0].concat())?;
         if m < 0.0 {
-            return Err(RbdError::NegativeMass {
-                link: l.name.clone(),
-                mass: m,
-            });
+            return Err(RbdError::NegativeMass { link: l.name.clone(), mass: m });
         }
-        let i_com = Matrix3::new(
-            t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-        );
+        let i_com = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
         let mut ev = SymmetricEigen::new(i_com).eigenvalues;
         ev.as_mut_slice().sort_by(f64::total_cmp);
         let ev = [ev[0], ev[1], ev[2]];
         let scale = ev[2].abs().max(f64::MIN_POSITIVE);
         if ev[0] < -INERTIA_TOL * scale {
-            return Err(RbdError::InertiaNotPsd {
-                link: l.name.clone(),
-                eigenvalues: ev,
-            });
+            return Err(RbdError::InertiaNotPsd { link: l.name.clone(), eigenvalues: ev });
         }
         if ev[0] + ev[1] < ev[2] - INERTIA_TOL * scale {
             inertia_issues.push((l.name.clone(), ev));
@@ -164,14 +140,9 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
     let mut joints = Vec::with_capacity(robot.joints.len());
     for j in &robot.joints {
         if joint_names.insert(j.name.clone(), ()).is_some() {
-            return Err(RbdError::Topology {
-                message: format!("duplicate joint name '{}'", j.name),
-            });
+            return Err(RbdError::Topology { message: format!("duplicate joint name '{}'", j.name) });
         }
-        let unsupported = |what: String| RbdError::Unsupported {
-            joint: j.name.clone(),
-            what,
-        };
+        let unsupported = |what: String| RbdError::Unsupported { joint: j.name.clone(), what };
         let kind = match j.joint_type {
             urdf_rs::JointType::Revolute => JointDescKind::Movable(JointKind::Revolute),
             urdf_rs::JointType::Continuous => JointDescKind::Movable(JointKind::Continuous),
@@ -185,18 +156,12 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
             if !options.mimic_as_independent {
                 return Err(unsupported(format!("<mimic joint=\"{}\">", m.joint)));
             }
-            warnings.push(ModelWarning::MimicIgnored {
-                joint: j.name.clone(),
-                of: m.joint.clone(),
-            });
+            warnings.push(ModelWarning::MimicIgnored { joint: j.name.clone(), of: m.joint.clone() });
         }
         let find = |name: &str, role: &str| {
-            link_index
-                .get(name)
-                .copied()
-                .ok_or_else(|| RbdError::Topology {
-                    message: format!("joint '{}' names unknown {role} link '{name}'", j.name),
-                })
+            link_index.get(name).copied().ok_or_else(|| RbdError::Topology {
+                message: format!("joint '{}' names unknown {role} link '{name}'", j.name),
+            })
         };
         let parent = find(&j.parent.link, "parent")?;
         let child = find(&j.child.link, "child")?;
@@ -210,12 +175,7 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
         }
         parent_of[child] = Some(joints.len());
         children[parent].push(joints.len());
-        finite_or(
-            "joint",
-            &j.name,
-            "origin",
-            &[j.origin.xyz.0, j.origin.rpy.0].concat(),
-        )?;
+        finite_or("joint", &j.name, "origin", &[j.origin.xyz.0, j.origin.rpy.0].concat())?;
         finite_or("joint", &j.name, "axis", &j.axis.xyz.0)?;
         let axis = Vector3::from(j.axis.xyz.0);
         let norm = axis.norm();
@@ -226,11 +186,7 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
                 what: "axis has zero length".into(),
             });
         }
-        let axis = if norm > 0.0 {
-            axis / norm
-        } else {
-            Vector3::x()
-        };
+        let axis = if norm > 0.0 { axis / norm } else { Vector3::x() };
         let limits = read_limits(j, kind, &mut warnings)?;
         joints.push(JointDesc {
             name: j.name.clone(),
@@ -243,9 +199,7 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
     }
 
     // exactly one root, and every link reachable from it (no cycles)
-    let roots: Vec<usize> = (0..links.len())
-        .filter(|&l| parent_of[l].is_none())
-        .collect();
+    let roots: Vec<usize> = (0..links.len()).filter(|&l| parent_of[l].is_none()).collect();
     let root = match roots.as_slice() {
         [r] => *r,
         [] => {
@@ -255,9 +209,7 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
         }
         many => {
             let names: Vec<&str> = many.iter().map(|&l| links[l].name.as_str()).collect();
-            return Err(RbdError::Topology {
-                message: format!("several root links: {}", names.join(", ")),
-            });
+            return Err(RbdError::Topology { message: format!("several root links: {}", names.join(", ")) });
         }
     };
     let mut seen = vec![false; links.len()];
@@ -268,22 +220,11 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
     }
     if let Some(l) = seen.iter().position(|s| !s) {
         return Err(RbdError::Topology {
-            message: format!(
-                "link '{}' is not connected to the root (cycle)",
-                links[l].name
-            ),
+            message: format!("link '{}' is not connected to the root (cycle)", links[l].name),
         });
     }
 
-    Ok(TreeDesc {
-        name: robot.name.clone(),
-        links,
-        joints,
-        children,
-        root,
-        warnings,
-        inertia_issues,
-    })
+    Ok(TreeDesc { name: robot.name.clone(), links, joints, children, root, warnings, inertia_issues })
 }
 
 fn read_limits(
@@ -294,19 +235,10 @@ fn read_limits(
     let l = &j.limit;
     let inf = f64::INFINITY;
     let JointDescKind::Movable(kind) = kind else {
-        return Ok(JointLimits {
-            lower: -inf,
-            upper: inf,
-            velocity: inf,
-            effort: inf,
-        });
+        return Ok(JointLimits { lower: -inf, upper: inf, velocity: inf, effort: inf });
     };
-    for (what, v) in [
-        ("lower", l.lower),
-        ("upper", l.upper),
-        ("velocity", l.velocity),
-        ("effort", l.effort),
-    ] {
+    for (what, v) in [("lower", l.lower), ("upper", l.upper), ("velocity", l.velocity), ("effort", l.effort)]
+    {
         if v.is_nan() {
             return Err(RbdError::InvalidValue {
                 element: "joint",
@@ -315,12 +247,7 @@ fn read_limits(
             });
         }
     }
-    let mut missing = |which| {
-        warnings.push(ModelWarning::MissingLimit {
-            joint: j.name.clone(),
-            which,
-        })
-    };
+    let mut missing = |which| warnings.push(ModelWarning::MissingLimit { joint: j.name.clone(), which });
     let (lower, upper) = if kind == JointKind::Continuous {
         (-inf, inf)
     } else if l.upper > l.lower {
@@ -345,12 +272,7 @@ fn read_limits(
     };
     let velocity = positive(l.velocity.abs(), "velocity");
     let effort = positive(l.effort.abs(), "effort");
-    Ok(JointLimits {
-        lower,
-        upper,
-        velocity,
-        effort,
-    })
+    Ok(JointLimits { lower, upper, velocity, effort })
 }
 
 /// Build the model: depth-first traversal from the root, merging fixed joints.
@@ -358,15 +280,9 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
     let mut warnings = tree.warnings.clone();
     for (link, moments) in &tree.inertia_issues {
         if options.strict {
-            return Err(RbdError::TriangleInequality {
-                link: link.clone(),
-                moments: *moments,
-            });
+            return Err(RbdError::TriangleInequality { link: link.clone(), moments: *moments });
         }
-        warnings.push(ModelWarning::TriangleInequality {
-            link: link.clone(),
-            moments: *moments,
-        });
+        warnings.push(ModelWarning::TriangleInequality { link: link.clone(), moments: *moments });
     }
 
     // depth first over joints, bodies numbered in visiting order (so parent(i) < i)
@@ -381,11 +297,8 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
     });
 
     // stack entries: (joint index, parent body, placement of the joint's parent link in that body)
-    let mut stack: Vec<(usize, Option<usize>, Se3)> = tree.children[tree.root]
-        .iter()
-        .rev()
-        .map(|&j| (j, None, Se3::identity()))
-        .collect();
+    let mut stack: Vec<(usize, Option<usize>, Se3)> =
+        tree.children[tree.root].iter().rev().map(|&j| (j, None, Se3::identity())).collect();
     while let Some((ji, parent_body, x_parent_link)) = stack.pop() {
         let j = &tree.joints[ji];
         let child = &tree.links[j.child];
@@ -401,12 +314,7 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
             JointDescKind::Movable(kind) => {
                 bodies.push(Body {
                     link: child.name.clone(),
-                    joint: Joint {
-                        name: j.name.clone(),
-                        kind,
-                        axis: j.axis,
-                        limits: j.limits,
-                    },
+                    joint: Joint { name: j.name.clone(), kind, axis: j.axis, limits: j.limits },
                     parent: parent_body,
                     x_tree: x_joint,
                     inertia: child.inertia,
@@ -414,45 +322,23 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
                 (Some(bodies.len() - 1), Se3::identity())
             }
         };
-        frames.push(Frame {
-            name: child.name.clone(),
-            body,
-            placement: x_child,
-            kind: FrameKind::Link,
-        });
+        frames.push(Frame { name: child.name.clone(), body, placement: x_child, kind: FrameKind::Link });
         if !frames.iter().any(|f| f.name == j.name) {
-            frames.push(Frame {
-                name: j.name.clone(),
-                body,
-                placement: x_child,
-                kind: FrameKind::Joint,
-            });
+            frames.push(Frame { name: j.name.clone(), body, placement: x_child, kind: FrameKind::Joint });
         }
-        stack.extend(
-            tree.children[j.child]
-                .iter()
-                .rev()
-                .map(|&c| (c, body, x_child)),
-        );
+        stack.extend(tree.children[j.child].iter().rev().map(|&c| (c, body, x_child)));
     }
 
     for b in &bodies {
         if b.inertia.mass == 0.0 && b.inertia.i_o.norm() == 0.0 {
-            warnings.push(ModelWarning::Massless {
-                link: b.link.clone(),
-            });
+            warnings.push(ModelWarning::Massless { link: b.link.clone() });
         }
     }
     let n = bodies.len();
-    let lim = |f: fn(&JointLimits) -> f64| {
-        DVector::from_iterator(n, bodies.iter().map(|b| f(&b.joint.limits)))
-    };
-    let (lower, upper, velocity, effort) = (
-        lim(|l| l.lower),
-        lim(|l| l.upper),
-        lim(|l| l.velocity),
-        lim(|l| l.effort),
-    );
+    let lim =
+        |f: fn(&JointLimits) -> f64| DVector::from_iterator(n, bodies.iter().map(|b| f(&b.joint.limits)));
+    let (lower, upper, velocity, effort) =
+        (lim(|l| l.lower), lim(|l| l.upper), lim(|l| l.velocity), lim(|l| l.effort));
     Ok(Model {
         name: tree.name.clone(),
         root_link: root.name.clone(),

@@ -121,7 +121,7 @@ impl Workspace {
         &self.ov
     }
 
-    /// Joint torques of the last [`crate::rnea`].
+    /// Joint torques of the last [`crate::rnea()`].
     pub fn tau(&self) -> &DVector<f64> {
         &self.tau
     }
@@ -141,7 +141,7 @@ impl Workspace {
         &self.qdd
     }
 
-    /// M of the last [`crate::crba`] (full symmetric).
+    /// M of the last [`crate::crba()`] (full symmetric).
     pub fn mass_matrix(&self) -> &DMatrix<f64> {
         &self.m
     }

@@ -13,10 +13,15 @@ pub fn repo(path: &str) -> String {
 /// The models the identity tests sweep: a 7-DoF arm, a 9-DoF arm with fingers, branching trees.
 pub fn models() -> Vec<(&'static str, Model)> {
     let opts = LoadOptions { strict: false, mimic_as_independent: true };
-    ["models/lwr4plus.urdf", "tests/data/panda.urdf", "tests/data/two_arm_torso.urdf", "tests/data/baxter.urdf"]
-        .into_iter()
-        .map(|p| (p, Model::from_urdf_file_with(repo(p), opts).unwrap_or_else(|e| panic!("{p}: {e}"))))
-        .collect()
+    [
+        "models/lwr4plus.urdf",
+        "tests/data/panda.urdf",
+        "tests/data/two_arm_torso.urdf",
+        "tests/data/baxter.urdf",
+    ]
+    .into_iter()
+    .map(|p| (p, Model::from_urdf_file_with(repo(p), opts).unwrap_or_else(|e| panic!("{p}: {e}"))))
+    .collect()
 }
 
 pub struct States {

@@ -139,7 +139,9 @@ fn power_balance_d_dt_energy_equals_qd_tau() {
         for i in 0..m.nv() {
             let mut dq = DVector::zeros(m.nv());
             dq[i] = 1e-6;
-            let dv = (rbd::potential_energy(m, ws, &(&q + &dq)).unwrap() - rbd::potential_energy(m, ws, &(&q - &dq)).unwrap()) / 2e-6;
+            let dv = (rbd::potential_energy(m, ws, &(&q + &dq)).unwrap()
+                - rbd::potential_energy(m, ws, &(&q - &dq)).unwrap())
+                / 2e-6;
             assert!((dv - g[i]).abs() < 1e-6 * (1.0 + g.amax()), "{name}: dV/dq[{i}] {dv} vs g {}", g[i]);
         }
     });
@@ -199,7 +201,9 @@ fn external_wrenches_enter_as_minus_jt_f() {
         let n = m.nv();
         let (q, qd, qdd) = (st.q(m), st.v(n, 1.0), st.v(n, 3.0));
         let tau0 = rbd::rnea(m, ws, &q, &qd, &qdd).unwrap().clone();
-        let fe: Vec<Force> = (0..n).map(|_| Force::from_vector(&nalgebra::Vector6::from_iterator(st.v(6, 5.0).iter().copied()))).collect();
+        let fe: Vec<Force> = (0..n)
+            .map(|_| Force::from_vector(&nalgebra::Vector6::from_iterator(st.v(6, 5.0).iter().copied())))
+            .collect();
         let tau = rbd::rnea_with_external_forces(m, ws, &q, &qd, &qdd, &fe).unwrap().clone();
         // reference: τ0 − Σ_i J_i,localᵀ f_i, J_i,local the body-frame Jacobian of body i's link frame
         let mut expect = tau0.clone();
@@ -220,7 +224,10 @@ fn forward_kinematics_fills_every_frame() {
         let all = ws.frame_placements().to_vec();
         for k in 0..m.frames().len() {
             let x = rbd::frame_placement(m, ws, &q, FrameId(k)).unwrap();
-            assert!(rel(x.translation.as_slice(), all[k].translation.as_slice()) < 1e-15, "{name}: frame {k}");
+            assert!(
+                rel(x.translation.as_slice(), all[k].translation.as_slice()) < 1e-15,
+                "{name}: frame {k}"
+            );
             assert!(rel(x.rotation.as_slice(), all[k].rotation.as_slice()) < 1e-15);
             let orth = x.rotation.transpose() * x.rotation - nalgebra::Matrix3::identity();
             assert!(orth.amax() < 1e-12, "{name}: rotation orthonormal");
@@ -265,12 +272,18 @@ fn reduced_model_is_the_sub_block_of_the_full_model() {
 fn continuous_joint_is_an_unlimited_revolute() {
     let path = common::repo("models/lwr4plus.urdf");
     let text = std::fs::read_to_string(path).unwrap();
-    let cont = text.replacen(r#"name="lwr_a6_joint" type="revolute""#, r#"name="lwr_a6_joint" type="continuous""#, 1);
+    let cont = text.replacen(
+        r#"name="lwr_a6_joint" type="revolute""#,
+        r#"name="lwr_a6_joint" type="continuous""#,
+        1,
+    );
     assert_ne!(cont, text, "the replacement must hit");
     let (a, b) = (Model::from_urdf_str(&text).unwrap(), Model::from_urdf_str(&cont).unwrap());
     let k = b.joint_index("lwr_a6_joint").unwrap();
     assert_eq!(b.bodies()[k].joint.kind, rbd::JointKind::Continuous);
-    assert!(b.lower_position_limits()[k] == f64::NEG_INFINITY && b.upper_position_limits()[k] == f64::INFINITY);
+    assert!(
+        b.lower_position_limits()[k] == f64::NEG_INFINITY && b.upper_position_limits()[k] == f64::INFINITY
+    );
     assert_eq!(a.velocity_limits(), b.velocity_limits());
     let (mut wa, mut wb) = (Workspace::new(&a), Workspace::new(&b));
     let mut st = States::new(9);
@@ -308,7 +321,18 @@ fn lwr_model_facts() {
     assert_eq!(m.nv(), 7);
     assert!(m.warnings().is_empty(), "the shipped LWR model is consistent: {:?}", m.warnings());
     let names: Vec<&str> = m.joint_names().collect();
-    assert_eq!(names, ["lwr_a1_joint", "lwr_a2_joint", "lwr_e1_joint", "lwr_a3_joint", "lwr_a4_joint", "lwr_a5_joint", "lwr_a6_joint"]);
+    assert_eq!(
+        names,
+        [
+            "lwr_a1_joint",
+            "lwr_a2_joint",
+            "lwr_e1_joint",
+            "lwr_a3_joint",
+            "lwr_a4_joint",
+            "lwr_a5_joint",
+            "lwr_a6_joint"
+        ]
+    );
     // flange height 1.1785 m at q = 0 (fact sheet §1), tool tip above it
     let mut ws = Workspace::new(&m);
     let q0 = DVector::zeros(7);

@@ -1,0 +1,129 @@
+//! Zero heap allocations per call after set-up, for every algorithm of the 1 kHz loop.
+//!
+//! A counting global allocator counts allocations made on the test thread while a flag is set.
+//! Each algorithm runs once before counting (nothing is lazily allocated in this workspace
+//! anyway), then every call is counted. Later crates extend `hot_loop` with their steps.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use hfic::rbd::{self, Force, LoadOptions, Model, Workspace};
+use nalgebra::DVector;
+
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    COUNT.with(|c| c.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    COUNT.with(Cell::get)
+}
+
+fn root(p: &str) -> String {
+    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// One pass of every rbd algorithm; returns a checksum so nothing is optimised away.
+fn rbd_pass(
+    m: &Model,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    qdd: &DVector<f64>,
+    fext: &[Force],
+    b: &mut DVector<f64>,
+) -> f64 {
+    let tip = rbd::FrameId(m.frames().len() - 1);
+    let mut s = 0.0;
+    rbd::forward_kinematics(m, ws, q).unwrap();
+    s += rbd::frame_placement(m, ws, q, tip).unwrap().translation.x;
+    s += rbd::frame_velocity(m, ws, q, qd, tip).unwrap().lin.x;
+    s += rbd::frame_jacobian(m, ws, q, tip).unwrap()[(0, 0)];
+    s += rbd::frame_jacobian_local(m, ws, q, tip).unwrap()[(0, 0)];
+    s += rbd::frame_jacobian_dot(m, ws, q, qd, tip).unwrap()[(0, 0)];
+    s += rbd::frame_jdot_qd(m, ws, q, qd, tip).unwrap()[0];
+    s += rbd::rnea(m, ws, q, qd, qdd).unwrap()[0];
+    s += rbd::rnea_with_external_forces(m, ws, q, qd, qdd, fext).unwrap()[0];
+    s += rbd::generalized_gravity(m, ws, q).unwrap()[0];
+    s += rbd::nonlinear_effects(m, ws, q, qd).unwrap()[0];
+    s += rbd::crba(m, ws, q).unwrap()[(0, 0)];
+    s += rbd::coriolis_matrix(m, ws, q, qd).unwrap()[(0, 0)];
+    s += rbd::aba(m, ws, q, qd, qdd).unwrap()[0];
+    s += rbd::cholesky::forward_dynamics(m, ws, q, qd, qdd).unwrap()[0];
+    rbd::crba(m, ws, q).unwrap();
+    rbd::cholesky::factor(m, ws).unwrap();
+    rbd::cholesky::solve(m, ws, b).unwrap();
+    s += b[0];
+    s += rbd::kinetic_energy(m, ws, q, qd).unwrap();
+    s += rbd::potential_energy(m, ws, q).unwrap();
+    s
+}
+
+#[test]
+fn rbd_algorithms_do_not_allocate() {
+    let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
+    for path in ["models/lwr4plus.urdf", "tests/data/panda.urdf", "tests/data/two_arm_torso.urdf"] {
+        let m = Model::from_urdf_file_with(root(path), opts).unwrap();
+        let n = m.nv();
+        let mut ws = Workspace::new(&m);
+        let q = DVector::from_fn(n, |i, _| 0.1 + 0.05 * i as f64);
+        let qd = DVector::from_fn(n, |i, _| 0.3 - 0.07 * i as f64);
+        let qdd = DVector::from_fn(n, |i, _| 1.0 + 0.2 * i as f64);
+        let fext =
+            vec![Force::new(nalgebra::Vector3::new(1.0, 2.0, 3.0), nalgebra::Vector3::new(0.1, 0.2, 0.3)); n];
+        let mut b = DVector::from_element(n, 1.0);
+        let warm = rbd_pass(&m, &mut ws, &q, &qd, &qdd, &fext, &mut b);
+        assert!(warm.is_finite());
+        let mut sum = 0.0;
+        let count = allocations(|| {
+            for _ in 0..10 {
+                b.fill(1.0);
+                sum += rbd_pass(&m, &mut ws, &q, &qd, &qdd, &fext, &mut b);
+            }
+        });
+        assert!(sum.is_finite());
+        assert_eq!(count, 0, "{path}: {count} heap allocations in 10 passes over every rbd algorithm");
+    }
+}
+
+#[test]
+fn the_counter_counts() {
+    // guard against a test that cannot fail: an allocation inside the window is seen
+    let n = allocations(|| {
+        let v: Vec<u64> = std::hint::black_box(vec![1, 2, 3]);
+        drop(v);
+    });
+    assert_eq!(n, 1);
+}
