@@ -10,4 +10,9 @@
 
 pub use rbd;
 
+// The README's examples compile and run as doctests of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod conformance;
