@@ -6,8 +6,10 @@
 //! benchmarks.
 //!
 //! - [`rbd`]: URDF model, kinematics, Jacobians, RNEA, CRBA, Coriolis matrix, ABA.
+//! - [`constraints`]: surface contact constraints Φ, J_Φ, J̇_Φq̇ and free surface coordinates.
 //! - [`conformance`]: evaluation in the JSON format of the Pinocchio oracle, for cross-checks.
 
+pub use constraints;
 pub use rbd;
 
 // The README's examples compile and run as doctests of this crate.

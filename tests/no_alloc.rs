@@ -7,7 +7,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use hfic::rbd::{self, Force, LoadOptions, Model, Workspace};
+use hfic::constraints::{ConstraintWorkspace, ContactConstraint, Cylinder, Plane, Sphere, Surface};
+use hfic::rbd::{self, Force, LoadOptions, Model, Se3, Workspace};
 use nalgebra::DVector;
 
 struct Counting;
@@ -126,4 +127,45 @@ fn the_counter_counts() {
         drop(v);
     });
     assert_eq!(n, 1);
+}
+
+/// One constraint update; returns a checksum.
+fn contact_pass<S: Surface>(
+    c: &ContactConstraint<S>,
+    m: &Model,
+    rws: &mut Workspace,
+    ws: &mut ConstraintWorkspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+) -> f64 {
+    c.update(m, rws, ws, q, qd).unwrap();
+    ws.phi()[0] + ws.j_phi_dot_qd()[0] + ws.j_x_dot_qd()[0] + ws.orientation_error()[0]
+}
+
+#[test]
+fn contact_constraints_do_not_allocate() {
+    let m = Model::from_urdf_file(root("models/lwr4plus.urdf")).unwrap();
+    let q = DVector::from_vec(vec![0.1, 0.6, 0.0, -1.2, 0.1, 0.5, 0.2]);
+    let qd = DVector::from_element(7, 0.3);
+    let mut rws = Workspace::new(&m);
+    let p = rbd::frame_placement(&m, &mut rws, &q, m.frame_id("lwr_tool_tip").unwrap()).unwrap().translation;
+    let below = Se3::new(nalgebra::Matrix3::identity(), p - nalgebra::Vector3::new(0.0, 0.0, 0.2));
+    let plane = ContactConstraint::new(&m, "lwr_tool_tip", Plane::new(below)).unwrap();
+    let cyl = ContactConstraint::new(&m, "lwr_tool_tip", Cylinder::new(0.15, 1.0, below).unwrap()).unwrap();
+    let beside = Se3::new(nalgebra::Matrix3::identity(), p - nalgebra::Vector3::new(0.1, 0.05, 0.2));
+    let sph = ContactConstraint::new(&m, "lwr_tool_tip", Sphere::new(0.15, beside).unwrap()).unwrap();
+    let boxed: ContactConstraint<Box<dyn Surface>> =
+        ContactConstraint::new(&m, "lwr_tool_tip", Box::new(Plane::new(below)) as Box<dyn Surface>).unwrap();
+    let mut ws = ConstraintWorkspace::new(&m);
+    let mut sum = contact_pass(&plane, &m, &mut rws, &mut ws, &q, &qd);
+    let count = allocations(|| {
+        for _ in 0..10 {
+            sum += contact_pass(&plane, &m, &mut rws, &mut ws, &q, &qd);
+            sum += contact_pass(&cyl, &m, &mut rws, &mut ws, &q, &qd);
+            sum += contact_pass(&sph, &m, &mut rws, &mut ws, &q, &qd);
+            sum += contact_pass(&boxed, &m, &mut rws, &mut ws, &q, &qd);
+        }
+    });
+    assert!(sum.is_finite());
+    assert_eq!(count, 0, "{count} heap allocations in 40 contact updates");
 }

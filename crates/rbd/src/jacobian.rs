@@ -137,3 +137,32 @@ pub fn frame_jdot_qd(
     ws.jdot_qd = &ws.jdot * qd;
     Ok(ws.jdot_qd)
 }
+
+/// Pose, twist and J̇q̇ of one frame, from one kinematics pass ([`frame_motion`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameMotion {
+    /// Placement of the frame in world.
+    pub placement: crate::Se3,
+    /// Twist `J q̇`: [velocity of the frame origin; angular velocity], world axes.
+    pub velocity: Motion,
+    /// `J̇ q̇`: classical acceleration of the origin and angular acceleration at q̈ = 0.
+    pub jdot_qd: Vector6<f64>,
+}
+
+/// Everything a task-space controller needs about one frame in one pass: placement, twist,
+/// J and J̇ (left in [`Workspace::jacobian`] and [`Workspace::jacobian_dot`]) and J̇ q̇.
+/// Same values as [`frame_placement`](crate::frame_placement), [`frame_velocity`](crate::frame_velocity),
+/// [`frame_jacobian_dot`] and [`frame_jdot_qd`], computed once.
+pub fn frame_motion(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    id: FrameId,
+) -> Result<FrameMotion> {
+    frame_jacobian_dot(model, ws, q, qd, id)?;
+    let placement = kinematics::frame(model, ws, id);
+    let twist = &ws.j * qd;
+    ws.jdot_qd = &ws.jdot * qd;
+    Ok(FrameMotion { placement, velocity: Motion::from_vector(&twist), jdot_qd: ws.jdot_qd })
+}

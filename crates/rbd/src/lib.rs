@@ -44,7 +44,7 @@
 //! | module | functions | source |
 //! |---|---|---|
 //! | [`kinematics`] | [`forward_kinematics`], [`frame_placement`], [`frame_velocity`] | RBDA §4.4 |
-//! | [`jacobian`] | [`frame_jacobian`], [`frame_jacobian_local`], [`frame_jacobian_dot`], [`frame_jdot_qd`] | RBDA §4.7 |
+//! | [`jacobian`] | [`frame_jacobian`], [`frame_jacobian_local`], [`frame_jacobian_dot`], [`frame_jdot_qd`], [`frame_motion`] | RBDA §4.7 |
 //! | [`mod@rnea`] | [`rnea()`], [`rnea_with_external_forces`], [`generalized_gravity`], [`nonlinear_effects`] | RBDA §5.3, Table 5.1 |
 //! | [`mod@crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
 //! | [`coriolis`] | [`coriolis_matrix`] | Echeandia & Wensing 2021 |
@@ -78,7 +78,9 @@ pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::{RbdError, Result};
-pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_local, frame_jdot_qd};
+pub use jacobian::{
+    FrameMotion, frame_jacobian, frame_jacobian_dot, frame_jacobian_local, frame_jdot_qd, frame_motion,
+};
 pub use kinematics::{forward_kinematics, frame_placement, frame_velocity};
 pub use model::{
     Body, Frame, FrameId, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning,

@@ -1,0 +1,94 @@
+//! The crate's error type: geometry that cannot give a normal, a coordinate or a distance is a
+//! typed error, never a NaN.
+
+/// Errors of surface queries and contact constraints.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConstraintError {
+    /// The normal is undefined at this point (on a cylinder's axis, at a sphere's centre).
+    #[error("{surface}: normal undefined at distance {distance:e} m from the {feature}")]
+    NormalUndefined {
+        /// Surface kind.
+        surface: &'static str,
+        /// The degenerate feature ("axis", "centre").
+        feature: &'static str,
+        /// Distance of the query point from it \[m\].
+        distance: f64,
+    },
+    /// The surface coordinates are singular at this point (a sphere's poles).
+    #[error("{surface}: surface coordinates singular at the {feature} (distance {distance:e} m)")]
+    CoordinateSingular {
+        /// Surface kind.
+        surface: &'static str,
+        /// The singular feature.
+        feature: &'static str,
+        /// Distance from the singular set \[m\].
+        distance: f64,
+    },
+    /// The query point is too far from a bounded surface for its closest point to be meaningful.
+    #[error("{surface}: point is {distance} m from the surface, beyond the allowed {max} m")]
+    TooFar {
+        /// Surface kind.
+        surface: &'static str,
+        /// Distance found \[m\].
+        distance: f64,
+        /// The surface's limit \[m\].
+        max: f64,
+    },
+    /// The closest point lies beyond the end of a bounded surface (past a cylinder's end).
+    #[error("{surface}: closest point beyond the surface's edge ({what})")]
+    OutsideSurface {
+        /// Surface kind.
+        surface: &'static str,
+        /// What was exceeded, with numbers.
+        what: String,
+    },
+    /// A surface description that makes no sense (non-positive radius, non-unit axis, …).
+    #[error("{surface}: invalid geometry: {what}")]
+    InvalidGeometry {
+        /// Surface kind.
+        surface: &'static str,
+        /// What is wrong.
+        what: String,
+    },
+    /// A mesh that cannot carry smooth normals and curvatures.
+    #[error("mesh: {what}")]
+    BadMesh {
+        /// What is wrong (degenerate triangle, non-manifold edge, inconsistent orientation, …).
+        what: String,
+    },
+    /// A NaN or infinite entry in an input.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// Index of the first bad entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A workspace built for another model or constraint.
+    #[error("constraint workspace built for nv = {ws_nv}, model has nv = {nv}")]
+    WorkspaceMismatch {
+        /// nv of the workspace.
+        ws_nv: usize,
+        /// nv of the model.
+        nv: usize,
+    },
+    /// An error of the rigid-body layer (wrong lengths, unknown frame, …).
+    #[error(transparent)]
+    Rbd(#[from] rbd::RbdError),
+}
+
+/// Shorthand for `Result<T, ConstraintError>`.
+pub type Result<T> = std::result::Result<T, ConstraintError>;
+
+/// A 3-vector with finite entries.
+pub(crate) fn finite3(what: &'static str, v: &nalgebra::Vector3<f64>) -> Result<()> {
+    for (index, &value) in v.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(ConstraintError::NonFinite { what, index, value });
+        }
+    }
+    Ok(())
+}
