@@ -7,9 +7,11 @@
 //!
 //! - [`rbd`]: URDF model, kinematics, Jacobians, RNEA, CRBA, Coriolis matrix, ABA.
 //! - [`constraints`]: surface contact constraints Φ, J_Φ, J̇_Φq̇ and free surface coordinates.
+//! - [`nullspace`]: dynamically consistent projectors and the extended Jacobian (eq. 9–12).
 //! - [`conformance`]: evaluation in the JSON format of the Pinocchio oracle, for cross-checks.
 
 pub use constraints;
+pub use nullspace;
 pub use rbd;
 
 // The README's examples compile and run as doctests of this crate.

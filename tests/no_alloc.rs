@@ -7,7 +7,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use hfic::constraints::{ConstraintWorkspace, ContactConstraint, Cylinder, Plane, Sphere, Surface};
+use hfic::constraints::{ConstraintWorkspace, ContactConstraint, Cylinder, Mesh, Plane, Sphere, Surface};
+use hfic::nullspace::{ExtendedJacobian, PriorityProjectors, TaskJacobians, TaskProjector, joint_selection};
 use hfic::rbd::{self, Force, LoadOptions, Model, Se3, Workspace};
 use nalgebra::DVector;
 
@@ -87,6 +88,8 @@ fn rbd_pass(
     rbd::cholesky::factor(m, ws).unwrap();
     rbd::cholesky::solve(m, ws, b).unwrap();
     s += b[0];
+    s += rbd::cholesky::mass_matrix_inverse(m, ws, q).unwrap()[(0, 0)];
+    s += rbd::frame_motion(m, ws, q, qd, tip).unwrap().jdot_qd[0];
     s += rbd::kinetic_energy(m, ws, q, qd).unwrap();
     s += rbd::potential_energy(m, ws, q).unwrap();
     s
@@ -154,6 +157,8 @@ fn contact_constraints_do_not_allocate() {
     let cyl = ContactConstraint::new(&m, "lwr_tool_tip", Cylinder::new(0.15, 1.0, below).unwrap()).unwrap();
     let beside = Se3::new(nalgebra::Matrix3::identity(), p - nalgebra::Vector3::new(0.1, 0.05, 0.2));
     let sph = ContactConstraint::new(&m, "lwr_tool_tip", Sphere::new(0.15, beside).unwrap()).unwrap();
+    let patch = Mesh::cylinder_patch(0.15, 0.5, (-0.8, 0.8), 24, 12, below).unwrap();
+    let mesh = ContactConstraint::new(&m, "lwr_tool_tip", patch).unwrap();
     let boxed: ContactConstraint<Box<dyn Surface>> =
         ContactConstraint::new(&m, "lwr_tool_tip", Box::new(Plane::new(below)) as Box<dyn Surface>).unwrap();
     let mut ws = ConstraintWorkspace::new(&m);
@@ -164,8 +169,68 @@ fn contact_constraints_do_not_allocate() {
             sum += contact_pass(&cyl, &m, &mut rws, &mut ws, &q, &qd);
             sum += contact_pass(&sph, &m, &mut rws, &mut ws, &q, &qd);
             sum += contact_pass(&boxed, &m, &mut rws, &mut ws, &q, &qd);
+            sum += contact_pass(&mesh, &m, &mut rws, &mut ws, &q, &qd);
         }
     });
     assert!(sum.is_finite());
-    assert_eq!(count, 0, "{count} heap allocations in 40 contact updates");
+    assert_eq!(count, 0, "{count} heap allocations in 50 contact updates");
+}
+
+#[test]
+fn projectors_and_extended_jacobian_do_not_allocate() {
+    let m = Model::from_urdf_file(root("models/lwr4plus.urdf")).unwrap();
+    let q = DVector::from_vec(vec![0.1, 0.6, 0.3, -1.2, 0.1, 0.5, 0.2]);
+    let qd = DVector::from_element(7, 0.3);
+    let mut rws = Workspace::new(&m);
+    let p = rbd::frame_placement(&m, &mut rws, &q, m.frame_id("lwr_tool_tip").unwrap()).unwrap().translation;
+    let pose = Se3::new(nalgebra::Matrix3::identity(), p - nalgebra::Vector3::new(0.17, 0.0, 0.0));
+    let contact =
+        ContactConstraint::new(&m, "lwr_tool_tip", Cylinder::new(0.15, 1.0, pose).unwrap()).unwrap();
+    let mut cws = ConstraintWorkspace::new(&m);
+    let mut ext = ExtendedJacobian::new(7, 1, 5).unwrap();
+    let mut tp = TaskProjector::new(7, 5);
+    let mut pp = PriorityProjectors::new(7, &[3, 3, 1]);
+    let j2 = joint_selection(7, &[2]);
+    let j2_dot = &j2 * 0.0;
+    let z = nalgebra::DMatrix::<f64>::zeros;
+    let (mut mm, mut minv, mut cc, mut jpos, mut jrot) = (z(7, 7), z(7, 7), z(7, 7), z(3, 7), z(3, 7));
+    let mut step = || -> f64 {
+        mm.copy_from(rbd::crba(&m, &mut rws, &q).unwrap());
+        minv.copy_from(rbd::cholesky::mass_matrix_inverse(&m, &mut rws, &q).unwrap());
+        cc.copy_from(rbd::coriolis_matrix(&m, &mut rws, &q, &qd).unwrap());
+        contact.update(&m, &mut rws, &mut cws, &q, &qd).unwrap();
+        let t = TaskJacobians {
+            j_phi: cws.j_phi(),
+            j_phi_dot: cws.j_phi_dot(),
+            j_x: cws.j_x(),
+            j_x_dot: cws.j_x_dot(),
+            j2: &j2,
+            j2_dot: &j2_dot,
+        };
+        let a = allocations(|| ext.update(&mm, &minv, &cc, &t).unwrap());
+        let b = allocations(|| tp.update(cws.j_x(), &minv).unwrap());
+        let mut d = hfic::nullspace::dense::Dense::new(7);
+        let (mut sv, mut u, mut v) = (DVector::zeros(7), z(7, 7), z(7, 7));
+        let jb = ext.j_bar().clone();
+        d.svd(&jb, &mut sv, &mut u, &mut v).unwrap();
+        let c = allocations(|| d.svd(&jb, &mut sv, &mut u, &mut v).unwrap());
+        let mut inv = z(7, 7);
+        let mmc = mm.clone();
+        let e = allocations(|| d.spd_inverse("M", &mmc, &mut inv).unwrap());
+        eprintln!("ext {a} tp {b} svd {c} spd {e}");
+        // a three-level hierarchy: position (normal + tangents), orientation, elbow
+        jpos.rows_mut(0, 1).copy_from(cws.j_phi());
+        jpos.rows_mut(1, 2).copy_from(&cws.j_x().rows(0, 2));
+        jrot.copy_from(&cws.j_x().rows(2, 3));
+        pp.update(&[&jpos, &jrot, &j2], &minv).unwrap();
+        ext.c_bar()[(0, 0)] + ext.lambda_phi()[(0, 0)] + ext.sigma_min() + tp.lambda()[(0, 0)]
+    };
+    let mut sum = step();
+    let count = allocations(|| {
+        for _ in 0..10 {
+            sum += step();
+        }
+    });
+    assert!(sum.is_finite());
+    assert_eq!(count, 0, "{count} heap allocations in 10 projector + extended-Jacobian updates");
 }

@@ -1,6 +1,6 @@
 //! Orientation error for the rotational impedance: the quaternion (axis-angle) error of
 //! Caccavale, Natale, Siciliano, Villani, "Six-DOF impedance control based on angle/axis
-//! representations", IEEE T-RA 15(2), 1999 (reference [24] of Iskandar et al., RA-L 2023).
+//! representations", IEEE T-RA 15(2), 1999 (reference \[24\] of Iskandar et al., RA-L 2023).
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 

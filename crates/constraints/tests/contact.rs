@@ -41,7 +41,7 @@ impl Trajectory {
             q0,
             a: DVector::from_fn(n, |_, _| rng.random_range(0.05..0.3)),
             w: DVector::from_fn(n, |_, _| rng.random_range(1.0..6.0)),
-            ph: DVector::from_fn(n, |_, _| rng.random_range(0.0..6.28)),
+            ph: DVector::from_fn(n, |_, _| rng.random_range(0.0..std::f64::consts::TAU)),
         }
     }
     fn at(&self, t: f64) -> (DVector<f64>, DVector<f64>, DVector<f64>) {

@@ -118,3 +118,25 @@ pub fn forward_dynamics<'w>(
     solve_in_place(model, &ws.l, &mut ws.qdd);
     Ok(&ws.qdd)
 }
+
+/// M(q)⁻¹ (n × n, symmetric) from the tree-sparse factor: CRBA, LᵀL factorisation, then one
+/// solve per column (Pinocchio's `computeMinverse` computes the same by an ABA-like recursion).
+/// Result in [`Workspace::mass_matrix_inverse`]; M and L are left in the workspace too.
+pub fn mass_matrix_inverse<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &DVector<f64>,
+) -> Result<&'w nalgebra::DMatrix<f64>> {
+    check::workspace(model, ws)?;
+    check::joint_vector(model, "q", q)?;
+    crate::kinematics::placements(model, ws, q);
+    crate::crba::pass(model, ws);
+    factor_in_place(model, ws)?;
+    for j in 0..model.bodies.len() {
+        ws.col.fill(0.0);
+        ws.col[j] = 1.0;
+        solve_in_place(model, &ws.l, &mut ws.col);
+        ws.minv.set_column(j, &ws.col);
+    }
+    Ok(&ws.minv)
+}

@@ -49,7 +49,7 @@
 //! | [`mod@crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
 //! | [`coriolis`] | [`coriolis_matrix`] | Echeandia & Wensing 2021 |
 //! | [`mod@aba`] | [`aba()`] | RBDA §7.3, Table 7.1 |
-//! | [`cholesky`] | [`cholesky::factor`], [`cholesky::solve`], [`cholesky::forward_dynamics`] | RBDA §6.5, Table 6.3 |
+//! | [`cholesky`] | [`cholesky::factor`], [`cholesky::solve`], [`cholesky::forward_dynamics`], [`cholesky::mass_matrix_inverse`] | RBDA §6.5, Table 6.3 |
 //! | [`energy`] | [`kinetic_energy`], [`potential_energy`] | RBDA §2.13 |
 //!
 //! RBDA = R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008.

@@ -58,6 +58,10 @@ pub struct Workspace {
     pub(crate) c: DMatrix<f64>,
     /// Cholesky factor L of M = Lᵀ L (lower triangle, tree-sparse), RBDA §6.5.
     pub(crate) l: DMatrix<f64>,
+    /// M⁻¹ of the last [`crate::cholesky::mass_matrix_inverse`].
+    pub(crate) minv: DMatrix<f64>,
+    /// Scratch joint-space vector (a column of M⁻¹).
+    pub(crate) col: DVector<f64>,
     /// Frame Jacobian (6 × nv).
     pub(crate) j: Matrix6xX<f64>,
     /// Time derivative of the frame Jacobian (6 × nv).
@@ -99,6 +103,8 @@ impl Workspace {
             m: DMatrix::zeros(n, n),
             c: DMatrix::zeros(n, n),
             l: DMatrix::zeros(n, n),
+            minv: DMatrix::zeros(n, n),
+            col: DVector::zeros(n),
             j: Matrix6xX::zeros(n),
             jdot: Matrix6xX::zeros(n),
             jdot_qd: Vector6::zeros(),
@@ -154,6 +160,11 @@ impl Workspace {
     /// The factor L (M = Lᵀ L) of the last [`crate::cholesky::factor`].
     pub fn cholesky_factor(&self) -> &DMatrix<f64> {
         &self.l
+    }
+
+    /// M⁻¹ of the last [`crate::cholesky::mass_matrix_inverse`].
+    pub fn mass_matrix_inverse(&self) -> &DMatrix<f64> {
+        &self.minv
     }
 
     /// J of the last Jacobian call.

@@ -24,6 +24,7 @@ pub fn models() -> Vec<(&'static str, Model)> {
     .collect()
 }
 
+#[derive(Debug)]
 pub struct States {
     rng: ChaCha8Rng,
 }
@@ -37,7 +38,7 @@ impl States {
     pub fn q(&mut self, m: &Model) -> DVector<f64> {
         let (lo, hi) = (m.lower_position_limits(), m.upper_position_limits());
         DVector::from_fn(m.nv(), |i, _| {
-            let (a, b) = if lo[i].is_finite() && hi[i].is_finite() { (lo[i], hi[i]) } else { (-3.14, 3.14) };
+            let (a, b) = if lo[i].is_finite() && hi[i].is_finite() { (lo[i], hi[i]) } else { (-3.0, 3.0) };
             self.rng.random_range(a..b)
         })
     }

@@ -110,6 +110,9 @@ fn cholesky_solve_inverts_m() {
         let mut x = b.clone();
         rbd::cholesky::solve(m, ws, &mut x).unwrap();
         assert!(rel((&mm * &x).as_slice(), b.as_slice()) < 1e-10, "{name}: M (M⁻¹ b) = b");
+        let minv = rbd::cholesky::mass_matrix_inverse(m, ws, &q).unwrap();
+        let eye = nalgebra::DMatrix::<f64>::identity(m.nv(), m.nv());
+        assert!(rel((&mm * minv).as_slice(), eye.as_slice()) < 1e-10, "{name}: M M⁻¹ = I");
     });
 }
 

@@ -1,0 +1,355 @@
+//! The extended Jacobian of hybrid force-impedance control (Iskandar et al., RA-L 2023,
+//! eq. 9–12): J̄ = [J_Φ; J_x; J_v] with J_v = J₂ N (footnote 5), its inverse A, the free columns
+//! A S (eq. 10), the constrained-system inertia and Coriolis matrices M̄ = AᵀMA and
+//! C̄ = AᵀMȦ + AᵀCA (eq. 11), and Λ_Φ (eq. 14).
+//!
+//! Ȧ is analytic, `Ȧ = −A J̄̇ A`, with every piece of J̄̇ from derivatives, not from a finite
+//! difference over the control period (which would lag one period):
+//! - J̇_Φ, J̇_x from the task (rbd's J̇ through `constraints`);
+//! - `J̇_v = J̇₂ N + J₂ Ṅ`, `Ṅ = −(d/dt J^{M+}) J − J^{M+} J̇` with J = [J_Φ; J_x];
+//! - `d/dt J^{M+} = d/dt(M⁻¹) Jᵀ Λ + M⁻¹ J̇ᵀ Λ + M⁻¹ Jᵀ Λ̇`, `Λ̇ = −Λ (d/dt(J M⁻¹ Jᵀ)) Λ`,
+//!   `d/dt(M⁻¹) = −M⁻¹ Ṁ M⁻¹` with `Ṁ = C + Cᵀ`.
+//!
+//! Because J M⁻¹ J_vᵀ = 0, M̄ is block-diagonal between the task coordinates (Φ, x) and the
+//! null-space velocities v, and its task block equals the operational-space inertia Λ of
+//! J = [J_Φ; J_x].
+//!
+//! Conditioning: every update computes the singular values of J̄ (faer SVD) and fails with
+//! [`NullspaceError::Singular`] when σ_min is below the threshold, so a controller can react.
+//! Which subordinate tasks are well conditioned on the LWR IV+ (measured by
+//! `tests/extended.rs`, 6-D tool task, J₂ = e_kᵀ a joint selection):
+//! - e₃ᵀ (E1, the redundant "elbow" joint; the default of DESIGN.md) and e₁ᵀ, e₅ᵀ, e₇ᵀ:
+//!   σ_min(J̄) ≈ 0.1 at ordinary poses;
+//! - e₄ᵀ (A3, the elbow pitch) is **always** singular: with the tool pose fixed, the
+//!   shoulder–wrist distance fixes q₄, so the self-motion never moves it (σ_min ≈ 1e-16);
+//! - e₂ᵀ and e₆ᵀ become singular when the arm is planar (q₁ = q₃ = q₅ = 0);
+//! - every choice is singular at the stretched-arm singularity q₄ = 0.
+
+use nalgebra::{DMatrix, DMatrixView, DVector};
+
+use crate::dense::{Dense, gemm};
+use crate::error::{NullspaceError, Result, check};
+use crate::projector::TaskProjector;
+
+/// The task Jacobians and their derivatives for one update.
+#[derive(Clone, Copy, Debug)]
+pub struct TaskJacobians<'a> {
+    /// J_Φ (c × n), eq. 8.
+    pub j_phi: &'a DMatrix<f64>,
+    /// J̇_Φ (c × n).
+    pub j_phi_dot: &'a DMatrix<f64>,
+    /// J_x ((m − c) × n).
+    pub j_x: &'a DMatrix<f64>,
+    /// J̇_x ((m − c) × n).
+    pub j_x_dot: &'a DMatrix<f64>,
+    /// J₂ (p × n), the subordinate task of footnote 5.
+    pub j2: &'a DMatrix<f64>,
+    /// J̇₂ (p × n); zero for a joint selection.
+    pub j2_dot: &'a DMatrix<f64>,
+}
+
+/// The selection Jacobian of the given joints (p × n): the default subordinate task of
+/// footnote 5 (a joint-space impedance on those joints).
+pub fn joint_selection(n: usize, joints: &[usize]) -> DMatrix<f64> {
+    let mut s = DMatrix::zeros(joints.len(), n);
+    for (r, &j) in joints.iter().enumerate() {
+        if j < n {
+            s[(r, j)] = 1.0;
+        }
+    }
+    s
+}
+
+/// Preallocated extended-Jacobian computation for c constrained, m − c free and p null-space
+/// coordinates (n = m + p). See the module docs for the conditioning of J̄ on the LWR IV+.
+#[derive(Debug)]
+pub struct ExtendedJacobian {
+    n: usize,
+    c: usize,
+    mf: usize,
+    p: usize,
+    threshold: f64,
+    j_task: DMatrix<f64>,
+    j_task_dot: DMatrix<f64>,
+    proj: TaskProjector,
+    j_v: DMatrix<f64>,
+    j_v_dot: DMatrix<f64>,
+    j_bar: DMatrix<f64>,
+    j_bar_dot: DMatrix<f64>,
+    sigma: DVector<f64>,
+    u: DMatrix<f64>,
+    v: DMatrix<f64>,
+    a: DMatrix<f64>,
+    a_dot: DMatrix<f64>,
+    mdot: DMatrix<f64>,
+    dminv: DMatrix<f64>,
+    t_nn: DMatrix<f64>,
+    t_mn: DMatrix<f64>,
+    t_nm: DMatrix<f64>,
+    t_mm: DMatrix<f64>,
+    x_dot: DMatrix<f64>,
+    lambda_dot: DMatrix<f64>,
+    d_jmplus: DMatrix<f64>,
+    n_dot: DMatrix<f64>,
+    m_bar: DMatrix<f64>,
+    c_bar: DMatrix<f64>,
+    t_cn: DMatrix<f64>,
+    t_cc: DMatrix<f64>,
+    lambda_phi: DMatrix<f64>,
+    dense: Dense,
+}
+
+impl ExtendedJacobian {
+    /// Buffers for n joints, c constrained and `m_free` = m − c free task coordinates; the null
+    /// space has p = n − c − m_free coordinates. σ_min threshold 1e-6 by default.
+    pub fn new(n: usize, c: usize, m_free: usize) -> Result<Self> {
+        if c + m_free > n || c == 0 {
+            return Err(NullspaceError::DimensionMismatch {
+                what: "task (c + m_free must be ≤ n, c ≥ 1)",
+                expected_rows: n,
+                expected_cols: 1,
+                rows: c + m_free,
+                cols: c,
+            });
+        }
+        let m = c + m_free;
+        let p = n - m;
+        let z = DMatrix::zeros;
+        Ok(Self {
+            n,
+            c,
+            mf: m_free,
+            p,
+            threshold: 1e-6,
+            j_task: z(m, n),
+            j_task_dot: z(m, n),
+            proj: TaskProjector::new(n, m),
+            j_v: z(p, n),
+            j_v_dot: z(p, n),
+            j_bar: z(n, n),
+            j_bar_dot: z(n, n),
+            sigma: DVector::zeros(n),
+            u: z(n, n),
+            v: z(n, n),
+            a: z(n, n),
+            a_dot: z(n, n),
+            mdot: z(n, n),
+            dminv: z(n, n),
+            t_nn: z(n, n),
+            t_mn: z(m, n),
+            t_nm: z(n, m),
+            t_mm: z(m, m),
+            x_dot: z(m, m),
+            lambda_dot: z(m, m),
+            d_jmplus: z(n, m),
+            n_dot: z(n, n),
+            m_bar: z(n, n),
+            c_bar: z(n, n),
+            t_cn: z(c, n),
+            t_cc: z(c, c),
+            lambda_phi: z(c, c),
+            dense: Dense::new(n),
+        })
+    }
+
+    /// Fail with [`NullspaceError::Singular`] when σ_min(J̄) < `threshold`.
+    pub fn with_sigma_threshold(mut self, threshold: f64) -> Self {
+        self.threshold = threshold;
+        self
+    }
+
+    /// Compute J̄, A, Ȧ, M̄, C̄ and Λ_Φ from M, M⁻¹, C (n × n, e.g. from rbd) and the task
+    /// Jacobians. Allocation-free.
+    pub fn update(
+        &mut self,
+        m: &DMatrix<f64>,
+        minv: &DMatrix<f64>,
+        cmat: &DMatrix<f64>,
+        t: &TaskJacobians<'_>,
+    ) -> Result<()> {
+        let (n, c, mf, p) = (self.n, self.c, self.mf, self.p);
+        check("M", m, n, n)?;
+        check("M^-1", minv, n, n)?;
+        check("C", cmat, n, n)?;
+        check("J_phi", t.j_phi, c, n)?;
+        check("J_phi_dot", t.j_phi_dot, c, n)?;
+        check("J_x", t.j_x, mf, n)?;
+        check("J_x_dot", t.j_x_dot, mf, n)?;
+        check("J2", t.j2, p, n)?;
+        check("J2_dot", t.j2_dot, p, n)?;
+
+        // task J = [J_Φ; J_x], its projector, and J_v = J₂ N (footnote 5)
+        self.j_task.rows_mut(0, c).copy_from(t.j_phi);
+        self.j_task.rows_mut(c, mf).copy_from(t.j_x);
+        self.j_task_dot.rows_mut(0, c).copy_from(t.j_phi_dot);
+        self.j_task_dot.rows_mut(c, mf).copy_from(t.j_x_dot);
+        self.proj.update(&self.j_task, minv).map_err(|e| match e {
+            NullspaceError::NotPositiveDefinite { .. } => NullspaceError::Singular {
+                which: "J M^-1 J^T (task rank)",
+                sigma_min: 0.0,
+                threshold: self.threshold,
+            },
+            e => e,
+        })?;
+        gemm(&mut self.j_v, 0.0, t.j2, false, self.proj.null_space_velocity(), false, 1.0);
+
+        // J̄ (eq. 9), its SVD, conditioning, A = J̄⁻¹ = V Σ⁻¹ Uᵀ
+        let mm = c + mf;
+        self.j_bar.rows_mut(0, mm).copy_from(&self.j_task);
+        self.j_bar.rows_mut(mm, p).copy_from(&self.j_v);
+        self.dense.svd(&self.j_bar, &mut self.sigma, &mut self.u, &mut self.v)?;
+        let sigma_min = self.sigma[n - 1];
+        if sigma_min.is_nan() || sigma_min < self.threshold {
+            return Err(NullspaceError::Singular { which: "J_bar", sigma_min, threshold: self.threshold });
+        }
+        self.t_nn.copy_from(&self.v);
+        for k in 0..n {
+            let inv = 1.0 / self.sigma[k];
+            self.t_nn.column_mut(k).scale_mut(inv);
+        }
+        gemm(&mut self.a, 0.0, &self.t_nn, false, &self.u, true, 1.0);
+
+        // d/dt M⁻¹ = −M⁻¹ (C + Cᵀ) M⁻¹
+        self.mdot.tr_copy_from(cmat);
+        self.mdot += cmat;
+        gemm(&mut self.t_nn, 0.0, minv, false, &self.mdot, false, 1.0);
+        gemm(&mut self.dminv, 0.0, &self.t_nn, false, minv, false, -1.0);
+        // Λ̇ = −Λ (J̇M⁻¹Jᵀ + J d(M⁻¹) Jᵀ + J M⁻¹ J̇ᵀ) Λ
+        let lambda = self.proj.lambda();
+        gemm(&mut self.t_mn, 0.0, &self.j_task_dot, false, minv, false, 1.0);
+        gemm(&mut self.x_dot, 0.0, &self.t_mn, false, &self.j_task, true, 1.0);
+        gemm(&mut self.t_mn, 0.0, &self.j_task, false, &self.dminv, false, 1.0);
+        gemm(&mut self.x_dot, 1.0, &self.t_mn, false, &self.j_task, true, 1.0);
+        gemm(&mut self.x_dot, 1.0, self.proj.j_minv(), false, &self.j_task_dot, true, 1.0);
+        gemm(&mut self.t_mm, 0.0, lambda, false, &self.x_dot, false, 1.0);
+        gemm(&mut self.lambda_dot, 0.0, &self.t_mm, false, lambda, false, -1.0);
+        // d/dt J^{M+} = d(M⁻¹) Jᵀ Λ + M⁻¹ J̇ᵀ Λ + M⁻¹ Jᵀ Λ̇
+        gemm(&mut self.t_nm, 0.0, &self.dminv, false, &self.j_task, true, 1.0);
+        gemm(&mut self.d_jmplus, 0.0, &self.t_nm, false, lambda, false, 1.0);
+        gemm(&mut self.t_nm, 0.0, minv, false, &self.j_task_dot, true, 1.0);
+        gemm(&mut self.d_jmplus, 1.0, &self.t_nm, false, lambda, false, 1.0);
+        gemm(&mut self.t_nm, 0.0, minv, false, &self.j_task, true, 1.0);
+        gemm(&mut self.d_jmplus, 1.0, &self.t_nm, false, &self.lambda_dot, false, 1.0);
+        // Ṅ = −(d/dt J^{M+}) J − J^{M+} J̇ ; J̇_v = J̇₂ N + J₂ Ṅ
+        gemm(&mut self.n_dot, 0.0, &self.d_jmplus, false, &self.j_task, false, -1.0);
+        gemm(&mut self.n_dot, 1.0, self.proj.dyn_consistent_inverse(), false, &self.j_task_dot, false, -1.0);
+        gemm(&mut self.j_v_dot, 0.0, t.j2_dot, false, self.proj.null_space_velocity(), false, 1.0);
+        gemm(&mut self.j_v_dot, 1.0, t.j2, false, &self.n_dot, false, 1.0);
+        // J̄̇ and Ȧ = −A J̄̇ A
+        self.j_bar_dot.rows_mut(0, mm).copy_from(&self.j_task_dot);
+        self.j_bar_dot.rows_mut(mm, p).copy_from(&self.j_v_dot);
+        gemm(&mut self.t_nn, 0.0, &self.a, false, &self.j_bar_dot, false, 1.0);
+        gemm(&mut self.a_dot, 0.0, &self.t_nn, false, &self.a, false, -1.0);
+
+        // M̄ = AᵀMA, C̄ = AᵀMȦ + AᵀCA (eq. 11)
+        gemm(&mut self.t_nn, 0.0, m, false, &self.a, false, 1.0);
+        gemm(&mut self.m_bar, 0.0, &self.a, true, &self.t_nn, false, 1.0);
+        gemm(&mut self.t_nn, 0.0, m, false, &self.a_dot, false, 1.0);
+        gemm(&mut self.c_bar, 0.0, &self.a, true, &self.t_nn, false, 1.0);
+        gemm(&mut self.t_nn, 0.0, cmat, false, &self.a, false, 1.0);
+        gemm(&mut self.c_bar, 1.0, &self.a, true, &self.t_nn, false, 1.0);
+
+        // Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (eq. 14)
+        gemm(&mut self.t_cn, 0.0, t.j_phi, false, minv, false, 1.0);
+        gemm(&mut self.t_cc, 0.0, &self.t_cn, false, t.j_phi, true, 1.0);
+        self.dense.spd_inverse("J_phi M^-1 J_phi^T", &self.t_cc, &mut self.lambda_phi)?;
+        Ok(())
+    }
+
+    /// (n, c, m − c, p).
+    pub fn dims(&self) -> (usize, usize, usize, usize) {
+        (self.n, self.c, self.mf, self.p)
+    }
+    /// J̄ = [J_Φ; J_x; J_v] (n × n), eq. 9.
+    pub fn j_bar(&self) -> &DMatrix<f64> {
+        &self.j_bar
+    }
+    /// J̄̇ (n × n).
+    pub fn j_bar_dot(&self) -> &DMatrix<f64> {
+        &self.j_bar_dot
+    }
+    /// J_v = J₂ N (p × n), footnote 5.
+    pub fn j_v(&self) -> &DMatrix<f64> {
+        &self.j_v
+    }
+    /// J̇_v (p × n).
+    pub fn j_v_dot(&self) -> &DMatrix<f64> {
+        &self.j_v_dot
+    }
+    /// A = J̄⁻¹ (n × n), eq. 10.
+    pub fn a_mat(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// The free columns A S (n × (n − c)) of eq. 10: q̇ = A S (ẋ, v) on the constraint.
+    pub fn a_free(&self) -> DMatrixView<'_, f64> {
+        self.a.columns(self.c, self.n - self.c)
+    }
+    /// Ȧ (n × n).
+    pub fn a_dot(&self) -> &DMatrix<f64> {
+        &self.a_dot
+    }
+    /// M̄ = AᵀMA over all n coordinates (Φ, x, v); eq. 11's M̄ is [`ExtendedJacobian::m_bar_free`].
+    pub fn m_bar(&self) -> &DMatrix<f64> {
+        &self.m_bar
+    }
+    /// C̄ = AᵀMȦ + AᵀCA over all n coordinates.
+    pub fn c_bar(&self) -> &DMatrix<f64> {
+        &self.c_bar
+    }
+    /// M̄ of eq. 11: the (n − c) × (n − c) block of the free coordinates (x, v).
+    pub fn m_bar_free(&self) -> DMatrixView<'_, f64> {
+        self.m_bar.view((self.c, self.c), (self.n - self.c, self.n - self.c))
+    }
+    /// C̄ of eq. 11 (free block).
+    pub fn c_bar_free(&self) -> DMatrixView<'_, f64> {
+        self.c_bar.view((self.c, self.c), (self.n - self.c, self.n - self.c))
+    }
+    /// M_x, the task-space inertia of the free directions (eq. 16).
+    pub fn m_x(&self) -> DMatrixView<'_, f64> {
+        self.m_bar.view((self.c, self.c), (self.mf, self.mf))
+    }
+    /// C_x (eq. 16).
+    pub fn c_x(&self) -> DMatrixView<'_, f64> {
+        self.c_bar.view((self.c, self.c), (self.mf, self.mf))
+    }
+    /// M_v, the null-space inertia.
+    pub fn m_v(&self) -> DMatrixView<'_, f64> {
+        let m = self.c + self.mf;
+        self.m_bar.view((m, m), (self.p, self.p))
+    }
+    /// C_v.
+    pub fn c_v(&self) -> DMatrixView<'_, f64> {
+        let m = self.c + self.mf;
+        self.c_bar.view((m, m), (self.p, self.p))
+    }
+    /// C_xv, the Coriolis coupling from null-space velocities into the free directions.
+    pub fn c_xv(&self) -> DMatrixView<'_, f64> {
+        let m = self.c + self.mf;
+        self.c_bar.view((self.c, m), (self.mf, self.p))
+    }
+    /// C_vx.
+    pub fn c_vx(&self) -> DMatrixView<'_, f64> {
+        let m = self.c + self.mf;
+        self.c_bar.view((m, self.c), (self.p, self.mf))
+    }
+    /// Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (c × c), eq. 14.
+    pub fn lambda_phi(&self) -> &DMatrix<f64> {
+        &self.lambda_phi
+    }
+    /// The projector of the task J = [J_Φ; J_x]: Λ, J^{M+}, N.
+    pub fn task_projector(&self) -> &TaskProjector {
+        &self.proj
+    }
+    /// Singular values of J̄, descending.
+    pub fn singular_values(&self) -> &DVector<f64> {
+        &self.sigma
+    }
+    /// σ_min(J̄).
+    pub fn sigma_min(&self) -> f64 {
+        self.sigma[self.n - 1]
+    }
+    /// Condition number σ_max/σ_min of J̄.
+    pub fn condition_number(&self) -> f64 {
+        self.sigma[0] / self.sigma[self.n - 1]
+    }
+}
