@@ -8,9 +8,11 @@
 //! - [`rbd`]: URDF model, kinematics, Jacobians, RNEA, CRBA, Coriolis matrix, ABA.
 //! - [`constraints`]: surface contact constraints Φ, J_Φ, J̇_Φq̇ and free surface coordinates.
 //! - [`nullspace`]: dynamically consistent projectors and the extended Jacobian (eq. 9–12).
+//! - [`control`]: impedance (eq. 3–4), conventional force law (eq. 5–6), proposed law (eq. 14–20).
 //! - [`conformance`]: evaluation in the JSON format of the Pinocchio oracle, for cross-checks.
 
 pub use constraints;
+pub use control;
 pub use nullspace;
 pub use rbd;
 

@@ -234,3 +234,63 @@ fn projectors_and_extended_jacobian_do_not_allocate() {
     assert!(sum.is_finite());
     assert_eq!(count, 0, "{count} heap allocations in 10 projector + extended-Jacobian updates");
 }
+
+#[test]
+fn control_steps_do_not_allocate() {
+    use hfic::control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
+    use hfic::control::{
+        Activated, ActivationConfig, ContactTask, ControlInput, Controller, ConventionalController,
+        ForceGains, HybridController, HybridOptions, ImpedanceController, ImpedanceGains,
+    };
+    let m = Model::from_urdf_file(root("models/lwr4plus.urdf")).unwrap();
+    let q0 = DVector::from_vec(vec![0.1, 0.7, 0.1, -1.3, 0.1, 1.0, 0.2]);
+    let mut rws = Workspace::new(&m);
+    let x = rbd::frame_placement(&m, &mut rws, &q0, m.frame_id("lwr_tool_tip").unwrap()).unwrap();
+    let n = -x.rotation.column(2).into_owned();
+    let surface = || -> Box<dyn Surface> { Box::new(Plane::from_point_normal(x.translation, n).unwrap()) };
+    let task = || ContactTask::new(&m, "lwr_tool_tip", surface(), &[2]).unwrap();
+    let traj = SurfaceTrajectory {
+        path: Path::Circle { center: [0.0, 0.0], radius: 0.03, phase: 0.0 },
+        timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.3, rate: 4.0 },
+    };
+    let g = ImpedanceGains::paper_simulation();
+    let f = ForceProfile::constant(10.0);
+    let pi = HybridOptions { force_feedback: ForceGains::pi(0.5, 5.0), ..Default::default() };
+    let mut laws: Vec<Box<dyn Controller>> = vec![
+        Box::new(HybridController::new(task(), g, traj, f.clone(), HybridOptions::default()).unwrap()),
+        Box::new(HybridController::new(task(), g, traj, f.clone(), pi).unwrap()),
+        Box::new(ConventionalController::new(task(), g, traj, f.clone(), ForceGains::pi(0.5, 5.0)).unwrap()),
+        Box::new(ImpedanceController::new(task(), g, traj, -0.002).unwrap()),
+        Box::new(
+            Activated::new(
+                ImpedanceController::new(task(), g, traj, -0.002).unwrap(),
+                HybridController::new(task(), g, traj, f.clone(), HybridOptions::default()).unwrap(),
+                ActivationConfig::default(),
+            )
+            .unwrap(),
+        ),
+    ];
+    let qd = DVector::from_element(7, 0.2);
+    let fx = DVector::from_element(5, 0.5);
+    let mut tau = DVector::zeros(7);
+    for law in &mut laws {
+        let mut sum = 0.0;
+        let inp = |t: f64| ControlInput {
+            t,
+            q: &q0,
+            qd: &qd,
+            f_phi_ext: Some(8.0),
+            f_x_ext: Some(&fx),
+            f_v_ext: None,
+        };
+        law.step(&inp(0.0), &mut tau).unwrap();
+        let count = allocations(|| {
+            for k in 1..=10 {
+                law.step(&inp(k as f64 * 1e-3), &mut tau).unwrap();
+                sum += tau[0];
+            }
+        });
+        assert!(sum.is_finite());
+        assert_eq!(count, 0, "{}: {count} heap allocations in 10 control steps", law.name());
+    }
+}

@@ -129,4 +129,8 @@ impl Surface for Cylinder {
     fn kind(&self) -> &'static str {
         "cylinder"
     }
+
+    fn point_at(&self, uv: &Vector2<f64>) -> Result<Vector3<f64>> {
+        Ok(self.point_at(uv.x, uv.y).0)
+    }
 }

@@ -57,6 +57,14 @@ pub enum ConstraintError {
         /// What is wrong (degenerate triangle, non-manifold edge, inconsistent orientation, …).
         what: String,
     },
+    /// An operation this surface does not provide.
+    #[error("{surface}: {what} is not available")]
+    Unsupported {
+        /// Surface kind.
+        surface: &'static str,
+        /// The operation.
+        what: &'static str,
+    },
     /// A NaN or infinite entry in an input.
     #[error("{what}[{index}] is not finite ({value})")]
     NonFinite {

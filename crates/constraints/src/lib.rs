@@ -57,4 +57,7 @@ impl<S: Surface + ?Sized> Surface for Box<S> {
     fn kind(&self) -> &'static str {
         (**self).kind()
     }
+    fn point_at(&self, uv: &nalgebra::Vector2<f64>) -> Result<nalgebra::Vector3<f64>> {
+        (**self).point_at(uv)
+    }
 }

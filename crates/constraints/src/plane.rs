@@ -78,4 +78,8 @@ impl Surface for Plane {
     fn kind(&self) -> &'static str {
         "plane"
     }
+
+    fn point_at(&self, uv: &Vector2<f64>) -> Result<Vector3<f64>> {
+        Ok(self.pose.transform_point(&Vector3::new(uv.x, uv.y, 0.0)))
+    }
 }

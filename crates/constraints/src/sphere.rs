@@ -115,4 +115,10 @@ impl Surface for Sphere {
     fn kind(&self) -> &'static str {
         "sphere"
     }
+
+    fn point_at(&self, uv: &Vector2<f64>) -> Result<Vector3<f64>> {
+        let (lam, th) = (uv.x, uv.y);
+        let n = Vector3::new(th.cos() * lam.cos(), th.cos() * lam.sin(), th.sin());
+        Ok(self.pose.transform_point(&(n * self.shape.radius)))
+    }
 }

@@ -67,6 +67,14 @@ pub trait Surface: std::fmt::Debug + Send + Sync {
 
     /// A short name for messages ("plane", "cylinder", …).
     fn kind(&self) -> &'static str;
+
+    /// The world point on the surface at natural coordinates `uv` (the inverse of the chart),
+    /// used to place desired positions. Surfaces without an explicit inverse return
+    /// [`crate::ConstraintError::Unsupported`].
+    fn point_at(&self, uv: &nalgebra::Vector2<f64>) -> Result<Vector3<f64>> {
+        let _ = uv;
+        Err(crate::ConstraintError::Unsupported { surface: self.kind(), what: "point_at (inverse chart)" })
+    }
 }
 
 /// Express a local-frame [`SurfacePoint`] in world axes: `r` rotates local to world, `t` is the

@@ -290,3 +290,20 @@ fn pressing_pose_has_zero_orientation_error() {
     assert!((ws.phi()[0] - 0.01).abs() < 1e-12, "Φ = {}", ws.phi()[0]);
     assert!(ws.orientation_error().amax() < 1e-12, "{}", ws.orientation_error());
 }
+
+#[test]
+fn point_at_inverts_the_chart() {
+    let pose = Se3::from_xyz_rpy([0.3, -0.1, 0.5], [0.2, -0.5, 1.0]);
+    let surfaces: Vec<Box<dyn Surface>> = vec![
+        Box::new(Plane::new(pose)),
+        Box::new(Cylinder::new(0.25, 0.5, pose).unwrap()),
+        Box::new(Sphere::new(0.3, pose).unwrap()),
+    ];
+    let mut sp = SurfacePoint::default();
+    for s in &surfaces {
+        let uv = nalgebra::Vector2::new(0.4, 0.2);
+        let p = s.point_at(&uv).unwrap();
+        s.query(&p, &mut sp).unwrap();
+        assert!(sp.phi.abs() < 1e-12 && (sp.uv - uv).amax() < 1e-12, "{}: {:?}", s.kind(), sp.uv);
+    }
+}

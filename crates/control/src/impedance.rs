@@ -1,0 +1,173 @@
+//! Cartesian impedance (Iskandar et al., RA-L 2023, eq. 3–4; Caccavale et al. 1999 for the
+//! orientation): τ = Jᵀ F_imp + g + Nᵀ J₂ᵀ F_v with
+//! F_imp = −K (p − p_des, e_o) − D (ṗ − ṗ_des, ω − ω_des), K = diag(k_t I₃, k_r I₃), D from the
+//! modal design with the operational-space inertia Λ = (J M⁻¹ Jᵀ)⁻¹ of the 6-D tool task
+//! (footnote 6), and the null-space joint impedance through the dynamically consistent torque
+//! projector N ᵀ of that task.
+//!
+//! The desired pose follows a surface trajectory: p_des is the surface point at x_des(t) moved
+//! by `offset` along the outward normal (negative: a set point inside the surface, which makes
+//! the impedance press with ≈ k_t·|offset| — the classical indirect force control), and the
+//! desired orientation points the tool against the normal. Used alone, and for the approach
+//! phase before the force law takes over ([`crate::activation`]).
+
+use constraints::desired_tool_rotation;
+use nalgebra::{DVector, Matrix6, Vector3, Vector6};
+
+use crate::controller::{ControlInput, Controller, Diagnostics};
+use crate::damping::modal_damping6;
+use crate::error::{ControlError, Result};
+use crate::gains::ImpedanceGains;
+use crate::reference::{ForceProfile, SurfaceTrajectory};
+use crate::task::{ContactTask, add_jt_f};
+
+/// The Cartesian impedance as a [`Controller`].
+#[derive(Debug)]
+pub struct ImpedanceController {
+    task: ContactTask,
+    gains: ImpedanceGains,
+    traj: SurfaceTrajectory,
+    offset: f64,
+    force: Option<ForceProfile>,
+    k: Matrix6<f64>,
+    diag: Diagnostics,
+    t_null: DVector<f64>,
+    f_v: DVector<f64>,
+    proj: nullspace::TaskProjector,
+    j6: nalgebra::DMatrix<f64>,
+}
+
+impl ImpedanceController {
+    /// Impedance towards the surface trajectory, with the set point `offset` \[m\] along the
+    /// outward normal (0: on the surface).
+    pub fn new(
+        task: ContactTask,
+        gains: ImpedanceGains,
+        traj: SurfaceTrajectory,
+        offset: f64,
+    ) -> Result<Self> {
+        gains.validate()?;
+        if !offset.is_finite() {
+            return Err(ControlError::InvalidParameter {
+                what: "offset",
+                why: format!("{offset} is not finite"),
+            });
+        }
+        let n = task.model.nv();
+        let p = task.j2.nrows();
+        let (kt, kr) = (gains.k_trans, gains.k_rot);
+        Ok(Self {
+            k: Matrix6::from_diagonal(&Vector6::new(kt, kt, kt, kr, kr, kr)),
+            task,
+            gains,
+            traj,
+            offset,
+            force: None,
+            diag: Diagnostics::default(),
+            t_null: DVector::zeros(n),
+            f_v: DVector::zeros(p),
+            proj: nullspace::TaskProjector::new(n, 6),
+            j6: nalgebra::DMatrix::zeros(6, n),
+        })
+    }
+
+    /// Report this profile as F_des in the diagnostics (the impedance itself does not use it).
+    pub fn with_reported_force(mut self, force: ForceProfile) -> Self {
+        self.force = Some(force);
+        self
+    }
+}
+
+impl Controller for ImpedanceController {
+    fn nv(&self) -> usize {
+        self.task.model.nv()
+    }
+
+    fn name(&self) -> &str {
+        "impedance"
+    }
+
+    fn diagnostics(&self) -> Diagnostics {
+        self.diag
+    }
+
+    fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
+        let n = self.task.model.nv();
+        if tau.len() != n {
+            return Err(ControlError::DimensionMismatch { what: "tau", expected: n, got: tau.len() });
+        }
+        self.task.update(inp, false, false)?;
+        let xr = self.traj.eval(inp.t);
+        let des = self.task.desired(&xr)?;
+        let task = &self.task;
+        let cws = &task.cws;
+        let sp = &task.sp_des;
+        // desired pose: surface point moved along the normal, tool against the normal
+        let p_des = des.p + sp.normal * self.offset;
+        let r_des = desired_tool_rotation(&sp.normal, &sp.tangent_u, &sp.tangent_v, 0.0);
+        let x = cws.tool_pose();
+        let e_o = constraints::orientation_error(&x.rotation, &r_des);
+        let e = Vector6::new(
+            x.translation.x - p_des.x,
+            x.translation.y - p_des.y,
+            x.translation.z - p_des.z,
+            e_o.x,
+            e_o.y,
+            e_o.z,
+        );
+        let (pd, w) = (cws.tool_velocity(), cws.tool_angular_velocity());
+        let ed: Vector6<f64> = Vector6::new(
+            pd.x - des.pd.x,
+            pd.y - des.pd.y,
+            pd.z - des.pd.z,
+            w.x - des.w.x,
+            w.y - des.w.y,
+            w.z - des.w.z,
+        );
+        // Λ of the 6-D tool Jacobian, modal damping, F_imp (eq. 4)
+        let j = task.rws.jacobian();
+        for r in 0..6 {
+            for k in 0..n {
+                self.j6[(r, k)] = j[(r, k)];
+            }
+        }
+        self.proj.update(&self.j6, &task.minv)?;
+        let lam: Matrix6<f64> = self.proj.lambda().fixed_view::<6, 6>(0, 0).into_owned();
+        let d = modal_damping6(&lam, &self.k, self.gains.zeta)?;
+        let f: Vector6<f64> = -(self.k * e) - d * ed;
+        // null space: Nᵀ J₂ᵀ F_v
+        for i in 0..self.f_v.len() {
+            let mut qdv = 0.0;
+            for k in 0..n {
+                qdv += task.j2[(i, k)] * inp.qd[k];
+            }
+            self.f_v[i] = -self.gains.k_null * task.null_error(inp.q, i) - self.gains.d_null * qdv;
+        }
+        self.t_null.fill(0.0);
+        add_jt_f(&mut self.t_null, &task.j2, self.f_v.as_slice());
+        let nt = self.proj.null_space_torque();
+        // τ = Jᵀ F_imp + g + Nᵀ J₂ᵀ F_v (eq. 3)
+        for k in 0..n {
+            let mut s = 0.0;
+            for i in 0..n {
+                s += nt[(k, i)] * self.t_null[i];
+            }
+            tau[k] = task.g[k] + s;
+        }
+        add_jt_f(tau, &self.j6, f.as_slice());
+        if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(ControlError::NonFiniteTorque { index });
+        }
+        // the force the impedance presses with along −n
+        let press = -cws.surface_point().normal.dot(&Vector3::new(f.x, f.y, f.z));
+        self.diag = Diagnostics {
+            f_des: self.force.as_ref().map_or(0.0, |fp| fp.eval(inp.t).x),
+            f_phi_ctrl: press,
+            p_des,
+            phi: cws.phi()[0],
+            activation: 0.0,
+            sigma_min: 0.0,
+        };
+        Ok(())
+    }
+}

@@ -1,0 +1,325 @@
+//! The laws without a simulator: the contact force that eq. 14 predicts under each law's τ, with
+//! an ideal rigid constraint and the exact model, against F_des; activation smoothness; errors.
+
+use constraints::{ConstraintWorkspace, ContactConstraint, Cylinder, Plane, Surface};
+use control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
+use control::{
+    Activated, ActivationConfig, ContactTask, ControlError, ControlInput, Controller, ConventionalController,
+    ForceGains, HybridController, HybridOptions, ImpedanceController, ImpedanceGains,
+};
+use nalgebra::{DVector, Matrix3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rbd::{LoadOptions, Model, Se3, Workspace};
+
+fn repo(p: &str) -> String {
+    format!("{}/../../{p}", env!("CARGO_MANIFEST_DIR"))
+}
+
+struct Robot {
+    model: Model,
+    tool: &'static str,
+    null: Vec<usize>,
+    q0: DVector<f64>,
+}
+
+fn robots() -> Vec<Robot> {
+    let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
+    vec![
+        Robot {
+            model: Model::from_urdf_file(repo("models/lwr4plus.urdf")).unwrap(),
+            tool: "lwr_tool_tip",
+            null: vec![2],
+            q0: DVector::from_vec(vec![0.1, 0.7, 0.1, -1.3, 0.1, 1.0, 0.2]),
+        },
+        Robot {
+            model: Model::from_urdf_file_with(repo("tests/data/panda.urdf"), opts).unwrap(),
+            tool: "panda_hand_tcp",
+            null: vec![2, 7, 8],
+            q0: DVector::from_vec(vec![0.1, 0.3, 0.1, -2.0, 0.1, 2.2, 0.5, 0.02, 0.02]),
+        },
+    ]
+}
+
+fn surfaces_at(r: &Robot) -> Vec<Box<dyn Surface>> {
+    let mut ws = Workspace::new(&r.model);
+    let x = rbd::frame_placement(&r.model, &mut ws, &r.q0, r.model.frame_id(r.tool).unwrap()).unwrap();
+    let p = x.translation;
+    // surfaces whose outward normal at the tool point is −z_tool (the tool presses along its axis)
+    let n = -x.rotation.column(2).into_owned();
+    let xt = x.rotation.column(0).into_owned();
+    let plane = Plane::new(Se3::new(Matrix3::from_columns(&[xt, n.cross(&xt), n]), p));
+    // a cylinder through the tool point with its axis (local +Y) along −y_tool and the tool on
+    // the local +X side: e_ρ = n and e_β = a × n = x_tool there (zero orientation error)
+    let ya = -x.rotation.column(1).into_owned();
+    let rot = Matrix3::from_columns(&[n, ya, n.cross(&ya)]);
+    let cyl = Cylinder::new(0.2, 0.6, Se3::new(rot, p - n * 0.2)).unwrap();
+    vec![Box::new(plane), Box::new(cyl)]
+}
+
+/// A circle through the tool point's surface coordinates at q0 (x̃ = 0 at t = 0).
+fn trajectory(s: &dyn Surface, r: &Robot) -> SurfaceTrajectory {
+    let mut ws = Workspace::new(&r.model);
+    let p = rbd::frame_placement(&r.model, &mut ws, &r.q0, r.model.frame_id(r.tool).unwrap())
+        .unwrap()
+        .translation;
+    let mut sp = constraints::SurfacePoint::default();
+    s.query(&p, &mut sp).unwrap();
+    let sc = s.coordinate_scale();
+    let (u, v) = (sp.uv.x * sc[0], sp.uv.y * sc[1]);
+    let radius = 0.03;
+    SurfaceTrajectory {
+        path: Path::Circle { center: [u - radius, v], radius, phase: 0.0 },
+        timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.3, rate: 4.0 },
+    }
+}
+
+/// Eq. 14: the force along the constraint predicted for torque τ at (q, q̇), with an ideal rigid
+/// constraint and the exact model: F̂ = Λ_Φ (J_Φ M⁻¹ (τ − g − C q̇) + J̇_Φ q̇) − Λ_Φ J_Φ M⁻¹ J_ẋᵀ F_ẋ^ext.
+fn predicted_force(
+    r: &Robot,
+    s: &dyn Surface,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    tau: &DVector<f64>,
+    f_x_ext: Option<&DVector<f64>>,
+) -> f64 {
+    let m = &r.model;
+    let mut ws = Workspace::new(m);
+    let minv = rbd::cholesky::mass_matrix_inverse(m, &mut ws, q).unwrap().clone();
+    let c = rbd::coriolis_matrix(m, &mut ws, q, qd).unwrap().clone();
+    let g = rbd::generalized_gravity(m, &mut ws, q).unwrap().clone();
+    // the constraint of the same surface (a fresh copy through the public API)
+    let contact = ContactConstraint::new(m, r.tool, BoxRef(s)).unwrap();
+    let mut cws = ConstraintWorkspace::new(m);
+    contact.update(m, &mut ws, &mut cws, q, qd).unwrap();
+    let jphi = cws.j_phi().row(0).transpose();
+    let w = &minv * &jphi;
+    let lam = 1.0 / jphi.dot(&w);
+    let mut rhs = tau - &g - &c * qd;
+    if let Some(fx) = f_x_ext {
+        rhs -= cws.j_x().transpose() * fx;
+    }
+    lam * (w.dot(&rhs) + cws.j_phi_dot_qd()[0])
+}
+
+/// A borrowed surface as a Surface (for the reference computation).
+#[derive(Debug)]
+struct BoxRef<'a>(&'a dyn Surface);
+impl Surface for BoxRef<'_> {
+    fn query(&self, p: &Vector3<f64>, out: &mut constraints::SurfacePoint) -> constraints::Result<()> {
+        self.0.query(p, out)
+    }
+    fn coordinate_scale(&self) -> [f64; 2] {
+        self.0.coordinate_scale()
+    }
+    fn kind(&self) -> &'static str {
+        self.0.kind()
+    }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Law {
+    Hybrid,
+    Ablated,
+    Conventional,
+}
+
+fn make(law: Law, r: &Robot, s: Box<dyn Surface>) -> Box<dyn Controller> {
+    let traj = trajectory(s.as_ref(), r);
+    let task = ContactTask::new(&r.model, r.tool, s, &r.null).unwrap();
+    let gains = ImpedanceGains::paper_simulation();
+    let f = ForceProfile::constant(10.0);
+    match law {
+        Law::Hybrid => {
+            Box::new(HybridController::new(task, gains, traj, f, HybridOptions::default()).unwrap())
+        }
+        Law::Ablated => {
+            let o = HybridOptions { ablate_velocity_term: true, ..Default::default() };
+            Box::new(HybridController::new(task, gains, traj, f, o).unwrap())
+        }
+        Law::Conventional => {
+            Box::new(ConventionalController::new(task, gains, traj, f, ForceGains::none()).unwrap())
+        }
+    }
+}
+
+fn random_near(r: &Robot, rng: &mut ChaCha8Rng) -> DVector<f64> {
+    DVector::from_fn(r.model.nv(), |i, _| r.q0[i] + rng.random_range(-0.05..0.05))
+}
+
+#[test]
+fn proposed_law_tracks_the_desired_force_exactly() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for r in robots() {
+        for s in surfaces_at(&r) {
+            let kind = s.kind();
+            let s2: Vec<Box<dyn Surface>> =
+                surfaces_at(&r).into_iter().filter(|x| x.kind() == kind).collect();
+            let mut law = make(Law::Hybrid, &r, s);
+            let n = r.model.nv();
+            let mut tau = DVector::zeros(n);
+            for k in 0..20 {
+                let q = random_near(&r, &mut rng);
+                let qd = DVector::from_fn(n, |_, _| rng.random_range(-1.5..1.5));
+                let fx = DVector::from_fn(5, |_, _| rng.random_range(-3.0..3.0));
+                let with_ext = k % 2 == 1;
+                let inp = ControlInput {
+                    t: 0.01 * k as f64,
+                    q: &q,
+                    qd: &qd,
+                    f_phi_ext: None,
+                    f_x_ext: with_ext.then_some(&fx),
+                    f_v_ext: None,
+                };
+                law.step(&inp, &mut tau).unwrap();
+                let f_hat = predicted_force(&r, s2[0].as_ref(), &q, &qd, &tau, with_ext.then_some(&fx));
+                assert!((f_hat - 10.0).abs() < 1e-9, "{kind} n={n}: eq. 14 predicts {f_hat} N, F_des = 10 N");
+            }
+        }
+    }
+}
+
+#[test]
+fn ablation_and_conventional_errors_grow_with_speed() {
+    for r in robots() {
+        let n = r.model.nv();
+        for law in [Law::Ablated, Law::Conventional] {
+            let mut means = Vec::new();
+            for scale in [0.25, 0.5, 1.0, 2.0] {
+                let mut rng = ChaCha8Rng::seed_from_u64(5);
+                let mut sum = 0.0;
+                for k in 0..20 {
+                    let s = surfaces_at(&r).remove(1);
+                    let s_ref = surfaces_at(&r).remove(1);
+                    let mut ctrl = make(law, &r, s);
+                    // at q0 and t = 0 the tool is on its reference (x̃ = 0): what remains is velocity-dependent
+                    let q = r.q0.clone();
+                    let qd = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)) * scale;
+                    let mut tau = DVector::zeros(n);
+                    let _ = k;
+                    let inp = ControlInput {
+                        t: 0.0,
+                        q: &q,
+                        qd: &qd,
+                        f_phi_ext: None,
+                        f_x_ext: None,
+                        f_v_ext: None,
+                    };
+                    ctrl.step(&inp, &mut tau).unwrap();
+                    sum += (predicted_force(&r, s_ref.as_ref(), &q, &qd, &tau, None) - 10.0).abs();
+                }
+                means.push(sum / 20.0);
+            }
+            assert!(means[0] > 1e-6, "the law must not be exact: {means:?}");
+            assert!(means.windows(2).all(|w| w[1] > w[0]), "force error must grow with |q̇|: {means:?}");
+        }
+    }
+}
+
+#[test]
+fn activation_keeps_the_torque_continuous() {
+    let r = robots().remove(0);
+    let n = r.model.nv();
+    let traj = trajectory(surfaces_at(&r).remove(0).as_ref(), &r);
+    let imp_task = ContactTask::new(&r.model, r.tool, surfaces_at(&r).remove(0), &r.null).unwrap();
+    let imp = ImpedanceController::new(imp_task, ImpedanceGains::paper_simulation(), traj, -0.002).unwrap();
+    let hyb_task = ContactTask::new(&r.model, r.tool, surfaces_at(&r).remove(0), &r.null).unwrap();
+    let hyb = HybridController::new(
+        hyb_task,
+        ImpedanceGains::paper_simulation(),
+        traj,
+        ForceProfile::constant(10.0),
+        HybridOptions::default(),
+    )
+    .unwrap();
+    let cfg = ActivationConfig { phi_on: -1.0, phi_off: -1.0, ..Default::default() }; // force-triggered only
+    let mut ctrl = Activated::new(imp, hyb, cfg).unwrap();
+    let (mut tau, mut last) = (DVector::zeros(n), DVector::zeros(n));
+    let mut max_jump: f64 = 0.0;
+    let mut saw_full = false;
+    let dt = 1e-3;
+    for k in 0..700 {
+        let t = k as f64 * dt;
+        // a slow joint motion and a measured force that rises at t = 0.1 s and drops at t = 0.4 s
+        let q = DVector::from_fn(n, |i, _| r.q0[i] + 0.01 * (t * (1.0 + i as f64)).sin());
+        let qd = DVector::from_fn(n, |i, _| 0.01 * (1.0 + i as f64) * (t * (1.0 + i as f64)).cos());
+        let f = if (0.1..0.4).contains(&t) { 10.0 } else { 0.0 };
+        ctrl.step(
+            &ControlInput { t, q: &q, qd: &qd, f_phi_ext: Some(f), f_x_ext: None, f_v_ext: None },
+            &mut tau,
+        )
+        .unwrap();
+        if k > 0 {
+            max_jump = max_jump.max((&tau - &last).amax());
+        }
+        saw_full |= ctrl.diagnostics().activation == 1.0;
+        last.copy_from(&tau);
+    }
+    assert!(saw_full, "the activation must reach 1");
+    assert!(ctrl.activation() == 0.0, "and return to 0 after release");
+    // the two laws differ by O(10 Nm) here; over 200 ticks the blend moves by ≤ 1.875/200 per tick
+    assert!(max_jump < 0.5, "per-tick torque change {max_jump} Nm");
+}
+
+#[test]
+fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
+    let r = robots().remove(0);
+    let n = r.model.nv();
+    // A3 (joint 4) never moves in the LWR's self-motion: J̄ with J₂ = e₄ᵀ is singular
+    let traj = trajectory(surfaces_at(&r).remove(0).as_ref(), &r);
+    let task = ContactTask::new(&r.model, r.tool, surfaces_at(&r).remove(0), &[3]).unwrap();
+    let mut law = HybridController::new(
+        task,
+        ImpedanceGains::paper_simulation(),
+        traj,
+        ForceProfile::constant(10.0),
+        HybridOptions::default(),
+    )
+    .unwrap();
+    let (q, qd, mut tau) = (r.q0.clone(), DVector::zeros(n), DVector::zeros(n));
+    let e = law
+        .step(
+            &ControlInput { t: 0.0, q: &q, qd: &qd, f_phi_ext: None, f_x_ext: None, f_v_ext: None },
+            &mut tau,
+        )
+        .unwrap_err();
+    assert!(
+        matches!(e, ControlError::Nullspace(nullspace::NullspaceError::Singular { which: "J_bar", .. })),
+        "{e}"
+    );
+    let mut law = make(Law::Hybrid, &r, surfaces_at(&r).remove(0));
+    let mut bad = q.clone();
+    bad[1] = f64::NAN;
+    let e = law
+        .step(
+            &ControlInput { t: 0.0, q: &bad, qd: &qd, f_phi_ext: None, f_x_ext: None, f_v_ext: None },
+            &mut tau,
+        )
+        .unwrap_err();
+    assert!(matches!(e, ControlError::NonFinite { what: "q", index: 1, .. }), "{e}");
+    let e = law
+        .step(
+            &ControlInput {
+                t: 0.0,
+                q: &q,
+                qd: &qd,
+                f_phi_ext: Some(f64::INFINITY),
+                f_x_ext: None,
+                f_v_ext: None,
+            },
+            &mut tau,
+        )
+        .unwrap_err();
+    assert!(matches!(e, ControlError::NonFinite { what: "f_phi_ext", .. }), "{e}");
+    let short = DVector::zeros(3);
+    let e = law
+        .step(
+            &ControlInput { t: 0.0, q: &q, qd: &short, f_phi_ext: None, f_x_ext: None, f_v_ext: None },
+            &mut tau,
+        )
+        .unwrap_err();
+    assert!(matches!(e, ControlError::DimensionMismatch { what: "qd", .. }), "{e}");
+    assert!(ContactTask::new(&r.model, r.tool, surfaces_at(&r).remove(0), &[2, 3]).is_err());
+    assert!(ImpedanceGains { k_trans: -1.0, ..ImpedanceGains::paper_simulation() }.validate().is_err());
+}
