@@ -1,0 +1,275 @@
+//! Criterion benchmarks of the 1 kHz pipeline, one id per algorithm (named after its module),
+//! on the LWR IV+ and the Panda (fingers locked, 7 DoF), like Pinocchio's `benchmark/timings.cpp`:
+//! a fixture holds model, workspace and 64 seeded states prepared outside the timed closure;
+//! each iteration takes the next state.
+//!
+//! ```text
+//! cargo bench --bench dynamics            # all
+//! cargo bench --bench dynamics -- lwr4plus/rnea
+//! python3 scripts/bench_compare.py        # side by side with Pinocchio's C++ benchmark
+//! ```
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hfic::constraints::{ConstraintWorkspace, ContactConstraint, Plane, Surface};
+use hfic::control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
+use hfic::control::{
+    ContactTask, ControlInput, Controller, ConventionalController, ForceGains, HybridController,
+    HybridOptions, ImpedanceGains,
+};
+use hfic::nullspace::{ExtendedJacobian, TaskJacobians, joint_selection};
+use hfic::rbd::{self, LoadOptions, Model, Workspace};
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const POOL: usize = 64;
+
+struct Fixture {
+    name: &'static str,
+    model: Model,
+    tool: &'static str,
+    null: Vec<usize>,
+    q0: DVector<f64>,
+    q: Vec<DVector<f64>>,
+    qd: Vec<DVector<f64>>,
+    qdd: Vec<DVector<f64>>,
+}
+
+fn root(p: &str) -> String {
+    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fixtures() -> Vec<Fixture> {
+    let lwr = Model::from_urdf_file(root("models/lwr4plus.urdf")).expect("LWR model");
+    let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
+    let panda = Model::from_urdf_file_with(root("tests/data/panda.urdf"), opts)
+        .and_then(|m| m.reduced(&["panda_finger_joint1", "panda_finger_joint2"], &[0.0, 0.0]))
+        .expect("Panda model");
+    let mk = |name, model: Model, tool, null: Vec<usize>, q0: Vec<f64>| {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let n = model.nv();
+        let q0 = DVector::from_vec(q0);
+        // states near a pressing pose (the control steps need a well-conditioned J̄)
+        let q = (0..POOL).map(|_| DVector::from_fn(n, |i, _| q0[i] + rng.random_range(-0.1..0.1))).collect();
+        let qd = (0..POOL).map(|_| DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0))).collect();
+        let qdd = (0..POOL).map(|_| DVector::from_fn(n, |_, _| rng.random_range(-5.0..5.0))).collect();
+        Fixture { name, model, tool, null, q0, q, qd, qdd }
+    };
+    vec![
+        mk("lwr4plus", lwr, "lwr_tool_tip", vec![2], vec![0.1, 0.7, 0.1, -1.3, 0.1, 1.0, 0.2]),
+        mk("panda", panda, "panda_hand_tcp", vec![2], vec![0.1, 0.3, 0.1, -2.0, 0.1, 2.2, 0.5]),
+    ]
+}
+
+/// A plane under the tool at q0, its normal against the tool axis.
+fn plane_under(f: &Fixture) -> Plane {
+    let mut ws = Workspace::new(&f.model);
+    let x =
+        rbd::frame_placement(&f.model, &mut ws, &f.q0, f.model.frame_id(f.tool).expect("tool")).expect("fk");
+    Plane::from_point_normal(x.translation, -x.rotation.column(2).into_owned()).expect("plane")
+}
+
+fn bench_rbd(c: &mut Criterion, f: &Fixture) {
+    let m = &f.model;
+    let mut ws = Workspace::new(m);
+    let tip = m.frame_id(f.tool).expect("tool");
+    let mut g = c.benchmark_group(f.name);
+    let mut i = 0;
+    let mut next = || {
+        i = (i + 1) % POOL;
+        i
+    };
+    g.bench_function("floor", |b| {
+        b.iter(|| {
+            let k = next();
+            let mut s = 0usize;
+            for body in m.bodies() {
+                s += body.parent.unwrap_or(0);
+            }
+            black_box((s, k))
+        })
+    });
+    g.bench_function("fk", |b| b.iter(|| rbd::forward_kinematics(m, &mut ws, &f.q[next()]).map(|_| ())));
+    g.bench_function("frame_jacobian", |b| {
+        b.iter(|| rbd::frame_jacobian(m, &mut ws, &f.q[next()], tip).map(|j| j[(0, 0)]))
+    });
+    g.bench_function("jdot_qd", |b| {
+        b.iter(|| {
+            let k = next();
+            rbd::frame_jdot_qd(m, &mut ws, &f.q[k], &f.qd[k], tip).map(|v| v[0])
+        })
+    });
+    g.bench_function("rnea", |b| {
+        b.iter(|| {
+            let k = next();
+            rbd::rnea(m, &mut ws, &f.q[k], &f.qd[k], &f.qdd[k]).map(|t| t[0])
+        })
+    });
+    g.bench_function("crba", |b| b.iter(|| rbd::crba(m, &mut ws, &f.q[next()]).map(|x| x[(0, 0)])));
+    g.bench_function("coriolis_matrix", |b| {
+        b.iter(|| {
+            let k = next();
+            rbd::coriolis_matrix(m, &mut ws, &f.q[k], &f.qd[k]).map(|x| x[(0, 0)])
+        })
+    });
+    g.bench_function("gravity", |b| {
+        b.iter(|| rbd::generalized_gravity(m, &mut ws, &f.q[next()]).map(|x| x[0]))
+    });
+    g.bench_function("aba", |b| {
+        b.iter(|| {
+            let k = next();
+            rbd::aba(m, &mut ws, &f.q[k], &f.qd[k], &f.qdd[k]).map(|x| x[0])
+        })
+    });
+    g.bench_function("mass_matrix_inverse", |b| {
+        b.iter(|| rbd::cholesky::mass_matrix_inverse(m, &mut ws, &f.q[next()]).map(|x| x[(0, 0)]))
+    });
+    // factor a fixed M and solve once (Pinocchio: cholesky::decompose on a filled data.M)
+    rbd::crba(m, &mut ws, &f.q[0]).expect("crba");
+    let mut x = DVector::zeros(m.nv());
+    g.bench_function("cholesky", |b| {
+        b.iter(|| {
+            let k = next();
+            x.copy_from(&f.qdd[k]);
+            rbd::cholesky::factor(m, &mut ws).and_then(|_| rbd::cholesky::solve(m, &ws, &mut x)).map(|_| x[0])
+        })
+    });
+    // nalgebra and faer Cholesky of the same M (dense), for the size choice
+    let mm = ws.mass_matrix().clone();
+    g.bench_function("cholesky_nalgebra_dense", |b| {
+        b.iter(|| black_box(mm.clone()).cholesky().map(|c| c.solve(&f.qdd[next()])[0]))
+    });
+    let mut fixed = nalgebra::SMatrix::<f64, 7, 7>::zeros();
+    if m.nv() == 7 {
+        fixed.copy_from(&mm);
+        g.bench_function("cholesky_nalgebra_fixed", |b| {
+            b.iter(|| {
+                let k = next();
+                let rhs = nalgebra::SVector::<f64, 7>::from_iterator(f.qdd[k].iter().copied());
+                black_box(fixed).cholesky().map(|c| c.solve(&rhs)[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
+    let m = &f.model;
+    let n = m.nv();
+    let tip = f.tool;
+    let mut g = c.benchmark_group(f.name);
+    let contact = ContactConstraint::new(m, tip, plane_under(f)).expect("contact");
+    let (mut rws, mut cws) = (Workspace::new(m), ConstraintWorkspace::new(m));
+    let mut i = 0;
+    let mut next = || {
+        i = (i + 1) % POOL;
+        i
+    };
+    // Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ with the tree Cholesky
+    let mut w = DVector::zeros(n);
+    g.bench_function("lambda_phi", |b| {
+        b.iter(|| {
+            let k = next();
+            contact.update(m, &mut rws, &mut cws, &f.q[k], &f.qd[k]).expect("contact");
+            rbd::crba(m, &mut rws, &f.q[k]).expect("crba");
+            rbd::cholesky::factor(m, &mut rws).expect("factor");
+            w.copy_from(&cws.j_phi().row(0).transpose());
+            rbd::cholesky::solve(m, &rws, &mut w).expect("solve");
+            1.0 / cws.j_phi().row(0).dot(&w.transpose())
+        })
+    });
+    // J̄, A, Ȧ, M̄, C̄, Λ_Φ from M, M⁻¹, C and the contact rows
+    let mut ext = ExtendedJacobian::new(n, 1, 5).expect("dims");
+    let j2 = joint_selection(n, &f.null);
+    let j2d = DMatrix::zeros(j2.nrows(), n);
+    let k = 3;
+    let mm = rbd::crba(m, &mut rws, &f.q[k]).expect("crba").clone();
+    let minv = rbd::cholesky::mass_matrix_inverse(m, &mut rws, &f.q[k]).expect("minv").clone();
+    let cc = rbd::coriolis_matrix(m, &mut rws, &f.q[k], &f.qd[k]).expect("C").clone();
+    contact.update(m, &mut rws, &mut cws, &f.q[k], &f.qd[k]).expect("contact");
+    g.bench_function("extended_jacobian", |b| {
+        b.iter(|| {
+            let t = TaskJacobians {
+                j_phi: cws.j_phi(),
+                j_phi_dot: cws.j_phi_dot(),
+                j_x: cws.j_x(),
+                j_x_dot: cws.j_x_dot(),
+                j2: &j2,
+                j2_dot: &j2d,
+            };
+            ext.update(&mm, &minv, &cc, &t).map(|_| ext.sigma_min())
+        })
+    });
+    // complete control ticks
+    let traj = SurfaceTrajectory {
+        path: Path::Circle { center: [0.0, 0.0], radius: 0.03, phase: 0.0 },
+        timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.3, rate: 4.0 },
+    };
+    let task =
+        || ContactTask::new(m, tip, Box::new(plane_under(f)) as Box<dyn Surface>, &f.null).expect("task");
+    let gains = ImpedanceGains::paper_simulation();
+    let mut laws: Vec<(&str, Box<dyn Controller>)> = vec![
+        (
+            "control_step_hybrid",
+            Box::new(
+                HybridController::new(
+                    task(),
+                    gains,
+                    traj,
+                    ForceProfile::constant(10.0),
+                    HybridOptions::default(),
+                )
+                .expect("law"),
+            ),
+        ),
+        (
+            "control_step_conventional",
+            Box::new(
+                ConventionalController::new(
+                    task(),
+                    gains,
+                    traj,
+                    ForceProfile::constant(10.0),
+                    ForceGains::pi(0.5, 5.0),
+                )
+                .expect("law"),
+            ),
+        ),
+    ];
+    let mut tau = DVector::zeros(n);
+    for (id, law) in &mut laws {
+        let mut t = 0.0;
+        g.bench_function(*id, |b| {
+            b.iter(|| {
+                let k = next();
+                t += 1e-3;
+                let inp = ControlInput {
+                    t,
+                    q: &f.q[k],
+                    qd: &f.qd[k],
+                    f_phi_ext: Some(9.0),
+                    f_x_ext: None,
+                    f_v_ext: None,
+                };
+                law.step(&inp, &mut tau).map(|_| tau[0])
+            })
+        });
+    }
+    g.finish();
+}
+
+fn all(c: &mut Criterion) {
+    for f in fixtures() {
+        bench_rbd(c, &f);
+        bench_pipeline(c, &f);
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(300)).measurement_time(std::time::Duration::from_secs(1)).sample_size(30);
+    targets = all
+}
+criterion_main!(benches);
