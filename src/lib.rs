@@ -22,3 +22,4 @@ pub use rbd;
 pub struct ReadmeDoctests;
 
 pub mod conformance;
+pub mod plot;
