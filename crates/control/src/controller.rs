@@ -29,8 +29,8 @@ pub struct ControlInput<'a> {
 pub struct Diagnostics {
     /// Desired contact force F_des(t) \[N\].
     pub f_des: f64,
-    /// The constraint-direction control force F_Φ^ctrl of eq. 19 (or the force command of the
-    /// conventional law) \[N\].
+    /// The constraint-direction control force F_Φ^ctrl of eq. 19 along +∇Φ (outward; pressing
+    /// is negative), or the pressing command of the conventional law (pressing positive) \[N\].
     pub f_phi_ctrl: f64,
     /// Desired tool position (world) \[m\].
     pub p_des: Vector3<f64>,

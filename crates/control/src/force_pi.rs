@@ -126,7 +126,8 @@ impl Controller for ConventionalController {
             for j in 0..n {
                 s += nt[(k, j)] * self.t_null[j];
             }
-            tau[k] = task.g[k] + jphi[(0, k)] * f_f + s;
+            // J_Φ points outward: pressing with f_f is −f_f along J_Φ
+            tau[k] = task.g[k] - jphi[(0, k)] * f_f + s;
         }
         add_jt_f(tau, cws.j_x(), f_imp.as_slice());
         if let Some(index) = tau.iter().position(|x| !x.is_finite()) {

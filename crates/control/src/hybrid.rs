@@ -8,8 +8,11 @@
 //!   Λ_Φ J_Φ M⁻¹ (J_ẋᵀ F_ẋ^ext + J_vᵀ F_v^ext) plus Λ_Φ (J_Φ M⁻¹ C − J̇_Φ) q̇ (eq. 19),
 //!   and the optional F_PI = −k_P F̃ − k_I ∫F̃ (eq. 20), F̃ = F_Φ^ext − F_des.
 //!
-//! With an ideal rigid constraint and the exact model, the contact force predicted by eq. 14
-//! under this τ equals F_des (eq. 18): `tests/laws.rs` checks it to 1e-9 N. The ablation switch
+//! Sign convention: J_Φ = nᵀJ_p points along the outward normal (Φ > 0 outside), so the
+//! paper's constraint-direction forces are expressed along +∇Φ here, and pressing into the
+//! surface with the force P (the API's pressing-positive F_des and measured force) is
+//! F_Φ = −P. With an ideal rigid constraint and the exact model, the pressing force predicted by
+//! eq. 14 under this τ equals F_des (eq. 18): `tests/laws.rs` checks it to 1e-9 N. The ablation switch
 //! [`HybridOptions::ablate_velocity_term`] drops the last term of eq. 19 (q̇ = 0 there), the
 //! comparison of Simulation #1.
 
@@ -161,8 +164,8 @@ impl Controller for HybridController {
         }
         let lam = ext.lambda_phi()[(0, 0)];
 
-        // F_Φ^ctrl (eq. 19)
-        let mut f_phi = fdes - lam * self.w.dot(&self.t_xv);
+        // F_Φ^ctrl (eq. 19), along +∇Φ (outward): pressing with F_des is F_Φ = −F_des
+        let mut f_phi = -fdes - lam * self.w.dot(&self.t_xv);
         if !self.opts.ignore_free_forces && (inp.f_x_ext.is_some() || inp.f_v_ext.is_some()) {
             self.t_ext.fill(0.0);
             if let Some(fx) = inp.f_x_ext {
@@ -181,7 +184,7 @@ impl Controller for HybridController {
         if self.opts.force_feedback.active()
             && let Some(f_meas) = inp.f_phi_ext
         {
-            f_phi += self.pi.update(&self.opts.force_feedback, inp.t, f_meas - fdes);
+            f_phi -= self.pi.update(&self.opts.force_feedback, inp.t, f_meas - fdes);
         }
 
         // τ = g + J_Φᵀ F_Φ + J_ẋᵀ F_ẋ + J_vᵀ F_v (eq. 15)

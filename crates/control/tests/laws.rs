@@ -74,8 +74,9 @@ fn trajectory(s: &dyn Surface, r: &Robot) -> SurfaceTrajectory {
     }
 }
 
-/// Eq. 14: the force along the constraint predicted for torque τ at (q, q̇), with an ideal rigid
-/// constraint and the exact model: F̂ = Λ_Φ (J_Φ M⁻¹ (τ − g − C q̇) + J̇_Φ q̇) − Λ_Φ J_Φ M⁻¹ J_ẋᵀ F_ẋ^ext.
+/// Eq. 14: the pressing force predicted for torque τ at (q, q̇), with an ideal rigid constraint
+/// and the exact model: F̂_Φ = Λ_Φ (J_Φ M⁻¹ (τ − g − C q̇) + J̇_Φ q̇) − Λ_Φ J_Φ M⁻¹ J_ẋᵀ F_ẋ^ext is
+/// the force along J_Φ = nᵀJ_p (outward), so the pressing force is −F̂_Φ.
 fn predicted_force(
     r: &Robot,
     s: &dyn Surface,
@@ -100,7 +101,7 @@ fn predicted_force(
     if let Some(fx) = f_x_ext {
         rhs -= cws.j_x().transpose() * fx;
     }
-    lam * (w.dot(&rhs) + cws.j_phi_dot_qd()[0])
+    -lam * (w.dot(&rhs) + cws.j_phi_dot_qd()[0])
 }
 
 /// A borrowed surface as a Surface (for the reference computation).
