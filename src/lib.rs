@@ -9,10 +9,13 @@
 //! - [`constraints`]: surface contact constraints Φ, J_Φ, J̇_Φq̇ and free surface coordinates.
 //! - [`nullspace`]: dynamically consistent projectors and the extended Jacobian (eq. 9–12).
 //! - [`control`]: impedance (eq. 3–4), conventional force law (eq. 5–6), proposed law (eq. 14–20).
+//! - [`lwr_sim`]: flexible-joint LWR IV+ plant, torque loop, contact, sensors.
+//! - [`scenario`], [`reproduce`], [`metrics`], [`plot`]: the paper's reproduction.
 //! - [`conformance`]: evaluation in the JSON format of the Pinocchio oracle, for cross-checks.
 
 pub use constraints;
 pub use control;
+pub use lwr_sim;
 pub use nullspace;
 pub use rbd;
 
@@ -22,4 +25,7 @@ pub use rbd;
 pub struct ReadmeDoctests;
 
 pub mod conformance;
+pub mod metrics;
 pub mod plot;
+pub mod reproduce;
+pub mod scenario;

@@ -294,3 +294,64 @@ fn control_steps_do_not_allocate() {
         assert_eq!(count, 0, "{}: {count} heap allocations in 10 control steps", law.name());
     }
 }
+
+/// A trivial controller for the sim-step test: gravity compensation from its own workspace.
+struct GravityCompensation {
+    model: Model,
+    ws: Workspace,
+}
+
+impl hfic::lwr_sim::Controller for GravityCompensation {
+    fn nv(&self) -> usize {
+        self.model.nv()
+    }
+    fn step(
+        &mut self,
+        input: &hfic::lwr_sim::ControlInput<'_>,
+        tau: &mut DVector<f64>,
+    ) -> hfic::lwr_sim::control::Result<()> {
+        tau.copy_from(rbd::generalized_gravity(&self.model, &mut self.ws, input.q)?);
+        Ok(())
+    }
+    fn name(&self) -> &str {
+        "gravity_compensation"
+    }
+}
+
+#[test]
+fn sim_steps_do_not_allocate() {
+    use hfic::lwr_sim::{ForceTorqueSensor, Log, ObserverConfig, PlantConfig, SensorConfig, Simulator};
+    let m = Model::from_urdf_file(root("models/lwr4plus.urdf")).unwrap();
+    let q0 = DVector::from_vec(vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]);
+    let mut rws = Workspace::new(&m);
+    let p = rbd::frame_placement(&m, &mut rws, &q0, m.frame_id("lwr_tool_tip").unwrap()).unwrap().translation;
+    // the pad starts 3 mm compressed: contact forces from the first step on
+    let plane =
+        Plane::new(Se3::new(nalgebra::Matrix3::identity(), p + nalgebra::Vector3::new(0.0, 0.0, 0.003)));
+    let sensors = [
+        SensorConfig::True {},
+        SensorConfig::ForceTorque(ForceTorqueSensor::default()),
+        SensorConfig::Observer(ObserverConfig::default()),
+    ];
+    for sensor in sensors {
+        // default plant: flexible joints, 3 kHz torque loop, friction, compliant pad
+        let cfg = PlantConfig { sensor: sensor.clone(), ..PlantConfig::default() };
+        let mut sim = Simulator::new(m.clone(), "lwr_tool_tip", plane.clone(), cfg).unwrap();
+        let mut ctrl = GravityCompensation { model: m.clone(), ws: Workspace::new(&m) };
+        let state = sim.equilibrium_state(&q0).unwrap();
+        let (warm, n) = (5, 100);
+        let mut log = Log::with_capacity(m.nv(), warm + n);
+        sim.start(&mut ctrl, &state).unwrap();
+        for _ in 0..warm {
+            sim.tick(&mut ctrl, &mut log).unwrap();
+        }
+        let count = allocations(|| {
+            for _ in 0..n {
+                sim.tick(&mut ctrl, &mut log).unwrap();
+            }
+        });
+        assert!(log.in_contact[warm..].iter().filter(|&&c| c).count() > 10, "{sensor:?}: no contact");
+        assert!(log.f_true.iter().all(|f| f.is_finite()));
+        assert_eq!(count, 0, "{sensor:?}: {count} heap allocations in {n} sim ticks ({} steps)", n * 6);
+    }
+}

@@ -363,6 +363,28 @@ impl Model {
         Ok(FrameId(self.frames.len() - 1))
     }
 
+    /// A copy with every link's mass, first moment and rotational inertia multiplied by
+    /// `factor` (kinematics unchanged): the model a controller believes in when studying model
+    /// errors (e.g. ±10 % mass).
+    pub fn with_inertia_scale(&self, factor: f64) -> Result<Model> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(RbdError::InvalidValue {
+                element: "model",
+                name: self.name.clone(),
+                what: format!("inertia scale {factor} must be positive"),
+            });
+        }
+        let mut m = self.clone();
+        let scale = |i: &mut Inertia| {
+            i.mass *= factor;
+            i.h *= factor;
+            i.i_o *= factor;
+        };
+        m.bodies.iter_mut().for_each(|b| scale(&mut b.inertia));
+        m.tree.links.iter_mut().for_each(|l| scale(&mut l.inertia));
+        Ok(m)
+    }
+
     /// A model with the named joints locked at the given positions and turned into fixed joints
     /// (their bodies merged into the parents), as Pinocchio's `buildReducedModel`. Gravity and
     /// user frames carry over; every link and joint keeps its frame.

@@ -346,3 +346,17 @@ fn lwr_model_facts() {
     assert!((m.velocity_limits()[0] - 110f64.to_radians()).abs() < 1e-12);
     assert!((m.effort_limits()[0] - 176.0).abs() < 1e-12);
 }
+
+#[test]
+fn inertia_scale_scales_the_dynamics() {
+    let m = Model::from_urdf_file(common::repo("models/lwr4plus.urdf")).unwrap();
+    let s = m.with_inertia_scale(1.1).unwrap();
+    let (mut wa, mut wb) = (Workspace::new(&m), Workspace::new(&s));
+    let mut st = States::new(21);
+    let (q, qd, qdd) = (st.q(&m), st.v(7, 1.0), st.v(7, 2.0));
+    let ta = rbd::rnea(&m, &mut wa, &q, &qd, &qdd).unwrap().clone();
+    let tb = rbd::rnea(&s, &mut wb, &q, &qd, &qdd).unwrap();
+    assert!(rel(tb.as_slice(), (&ta * 1.1).as_slice()) < 1e-14);
+    assert!((s.total_mass() / m.total_mass() - 1.1).abs() < 1e-14);
+    assert!(m.with_inertia_scale(0.0).is_err() && m.with_inertia_scale(f64::NAN).is_err());
+}

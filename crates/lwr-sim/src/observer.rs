@@ -1,0 +1,179 @@
+//! Generalized-momentum observer of the external joint torque (sheet §6; De Luca et al., IROS
+//! 2006 (P12)), discrete form as on a real LWR 4+ (P4):
+//!
+//! r(t) = K_O [p(t) − p(0) − ∫₀ᵗ (τ_J + Cᵀ(q, q̇) q̇ − g(q) + r) ds],   p = M(q) q̇.
+//!
+//! Since Ṁ = C + Cᵀ, ṗ = τ_J + Cᵀq̇ − g + τ^ext, hence ṙ = K_O(τ^ext − r): each r_i is a
+//! first-order low-pass of τ^ext_i with time constant 1/k_i; no acceleration is needed. On the
+//! elastic-joint robot τ_J is the torque-sensor signal, so motor friction (before the sensor)
+//! does not enter r.
+//!
+//! Discrete update at the sample period Δt (the control period here), r implicit as in P4:
+//! S_k = S_{k−1} + ∫τ_J + ½Δt (f_k + f_{k−1}) with f = Cᵀq̇ − g (the torque integral comes from
+//! the plant, exact for a held τ), r_k = (I + K_O Δt)⁻¹ K_O (p_k − p_0 − S_k − R_{k−1}),
+//! R_k = R_{k−1} + r_k Δt. For a constant τ^ext this is the backward-Euler filter
+//! r_k = (r_{k−1} + K_OΔt τ^ext)/(1 + K_OΔt), i.e. r_k = τ^ext (1 − (1 + K_OΔt)^−k).
+//!
+//! The estimate in the constraint direction (c = 1) is either dynamically consistent,
+//! F̂_Φ = Λ_Φ J_Φ M⁻¹ r (the structure of eq. 14: the normal force that produces the same Φ̈),
+//! or least squares, F̂_Φ = (J_Φᵀ)⁺ r = J_Φ r / (J_Φ J_Φᵀ). With τ^ext = J_Φᵀ λ alone both give
+//! λ; with tangential friction the first ignores the part of r that does not accelerate Φ. The
+//! sign follows τ^ext = J_Φᵀ F_Φ for the outward J_Φ = nᵀJ_p (F_Φ > 0 pressing).
+
+use nalgebra::{DMatrix, DVector};
+use rbd::Model;
+
+use crate::config::ObserverMapping;
+use crate::error::{Result, SimError};
+
+/// The momentum observer's state.
+#[derive(Clone, Debug)]
+pub struct MomentumObserver {
+    gain: DVector<f64>,
+    dt: f64,
+    p0: DVector<f64>,
+    s: DVector<f64>,
+    r_sum: DVector<f64>,
+    r: DVector<f64>,
+    f_prev: DVector<f64>,
+    p: DVector<f64>,
+    f: DVector<f64>,
+    started: bool,
+}
+
+impl MomentumObserver {
+    /// An observer for `n` joints with gain K_O = `gain`·I \[1/s\], sampled every `dt` \[s\].
+    pub fn new(n: usize, gain: f64, dt: f64) -> Result<Self> {
+        if !(gain.is_finite() && gain > 0.0) {
+            return Err(SimError::config("sensor.gain", format!("value {gain} must be positive and finite")));
+        }
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SimError::config(
+                "rates.control_hz",
+                format!("sample period {dt} s must be positive"),
+            ));
+        }
+        let z = || DVector::zeros(n);
+        Ok(Self {
+            gain: DVector::from_element(n, gain),
+            dt,
+            p0: z(),
+            s: z(),
+            r_sum: z(),
+            r: z(),
+            f_prev: z(),
+            p: z(),
+            f: z(),
+            started: false,
+        })
+    }
+
+    /// The residual r ≈ τ^ext (low-passed) of the last update \[Nm\].
+    pub fn residual(&self) -> &DVector<f64> {
+        &self.r
+    }
+
+    /// p = M q̇ and f = Cᵀq̇ − g at (q, q̇), into `self.p`, `self.f`.
+    fn model_terms(
+        &mut self,
+        model: &Model,
+        ws: &mut rbd::Workspace,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+    ) -> Result<()> {
+        let n = q.len();
+        // p = M q̇
+        let m = rbd::crba(model, ws, q)?;
+        for i in 0..n {
+            self.p[i] = (0..n).map(|j| m[(i, j)] * qd[j]).sum();
+        }
+        // f = Cᵀ q̇ − g
+        let c = rbd::coriolis_matrix(model, ws, q, qd)?;
+        for i in 0..n {
+            self.f[i] = (0..n).map(|j| c[(j, i)] * qd[j]).sum();
+        }
+        let g = rbd::generalized_gravity(model, ws, q)?;
+        for i in 0..n {
+            self.f[i] -= g[i];
+        }
+        Ok(())
+    }
+
+    /// Start at (q, q̇): p(0) = M q̇, sums and r zero.
+    pub fn reset(
+        &mut self,
+        model: &Model,
+        ws: &mut rbd::Workspace,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+    ) -> Result<()> {
+        self.model_terms(model, ws, q, qd)?;
+        self.p0.copy_from(&self.p);
+        self.f_prev.copy_from(&self.f);
+        self.s.fill(0.0);
+        self.r_sum.fill(0.0);
+        self.r.fill(0.0);
+        self.started = true;
+        Ok(())
+    }
+
+    /// One sample at (q, q̇) with `tau_integral` = ∫τ_J dt over the last period; returns r.
+    pub fn update(
+        &mut self,
+        model: &Model,
+        ws: &mut rbd::Workspace,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau_integral: &DVector<f64>,
+    ) -> Result<&DVector<f64>> {
+        if !self.started {
+            self.reset(model, ws, q, qd)?;
+            return Ok(&self.r);
+        }
+        self.model_terms(model, ws, q, qd)?;
+        for i in 0..q.len() {
+            // S_k = S_{k−1} + ∫τ + ½Δt (f_k + f_{k−1})
+            self.s[i] += tau_integral[i] + 0.5 * self.dt * (self.f[i] + self.f_prev[i]);
+            // r_k = K/(1 + KΔt) (p − p0 − S − R_{k−1}),  R_k = R_{k−1} + r_k Δt
+            let k = self.gain[i];
+            self.r[i] = k / (1.0 + k * self.dt) * (self.p[i] - self.p0[i] - self.s[i] - self.r_sum[i]);
+            self.r_sum[i] += self.r[i] * self.dt;
+            self.f_prev[i] = self.f[i];
+        }
+        Ok(&self.r)
+    }
+}
+
+/// Map an external joint torque `r` to the constraint direction (c = 1), F̂_Φ (positive
+/// pressing), with J_Φ at `q`. The dynamically consistent mapping computes M(q) and its factor
+/// in `rbd_ws`; `y` is scratch of length n.
+pub fn constraint_force(
+    mapping: ObserverMapping,
+    model: &Model,
+    rbd_ws: &mut rbd::Workspace,
+    q: &DVector<f64>,
+    j_phi: &DMatrix<f64>,
+    r: &DVector<f64>,
+    y: &mut DVector<f64>,
+) -> Result<f64> {
+    let n = r.len();
+    match mapping {
+        ObserverMapping::PseudoInverse => {
+            // (J_Φᵀ)⁺ r = J_Φ r / (J_Φ J_Φᵀ)
+            let (mut jr, mut jj) = (0.0, 0.0);
+            for k in 0..n {
+                jr += j_phi[(0, k)] * r[k];
+                jj += j_phi[(0, k)] * j_phi[(0, k)];
+            }
+            Ok(if jj > 0.0 { jr / jj } else { 0.0 })
+        }
+        ObserverMapping::DynamicallyConsistent => {
+            // Λ_Φ J_Φ M⁻¹ r = (yᵀ r) / (J_Φ y), y = M⁻¹J_Φᵀ
+            rbd::crba(model, rbd_ws, q)?;
+            rbd::cholesky::factor(model, rbd_ws)?;
+            let inv_lambda = crate::contact::mobility(model, rbd_ws, j_phi, y)?;
+            let yr: f64 = (0..n).map(|k| y[k] * r[k]).sum();
+            Ok(if inv_lambda > 0.0 { yr / inv_lambda } else { 0.0 })
+        }
+    }
+}

@@ -1,0 +1,703 @@
+//! The simulator: a controller at the control rate with zero-order hold, the joint torque loop
+//! at the torque-loop rate, RK4 at the integrator rate, rigid-contact events located inside the
+//! step, sensors and the per-tick log.
+//!
+//! One control tick k (t_k = k / control_hz):
+//! 1. sense at x(t_k): contact force (true), tool pose and velocity, Φ, τ_J, the selected
+//!    force measurement (F/T model or observer);
+//! 2. controller → τ, clamped to the URDF effort (counted) → τ_d, held for the period;
+//!    velocity-limit violations counted;
+//! 3. log the row;
+//! 4. for each torque-loop tick: τ_m = torque loop(τ_d, x) (flexible joints; rigid: τ_J = τ_d),
+//!    held; for each integrator step: RK4, with touch-down / lift-off of the rigid contact
+//!    located by regula falsi on Φ or λ along the step and an inelastic impact at touch-down.
+//!
+//! Everything is allocated in [`Simulator::new`] and [`Log::with_capacity`]; a tick allocates
+//! nothing (impact events, which store their states, are the exception). The run is
+//! deterministic: the same inputs and seed give a bit-identical [`Log`].
+
+use constraints::{ContactConstraint, Surface};
+use control::{ControlInput, Controller};
+use nalgebra::{DVector, Vector3};
+use rbd::Model;
+
+use crate::config::{PlantConfig, SensorConfig};
+use crate::error::{Result, SimError, finite_input};
+use crate::integrator::{OdeSystem, Rk4};
+use crate::log::{ImpactEvent, Log};
+use crate::observer::{self, MomentumObserver};
+use crate::plant::{ContactParams, ContactSample, Energy, Mode, Plant, PlantParams, PlantState};
+use crate::sensors::ForceTorqueModel;
+use crate::torque_loop::TorqueLoop;
+
+/// Most contact events handled inside one integration step.
+const MAX_EVENTS_PER_STEP: usize = 8;
+/// Iterations of the regula falsi that locates an event.
+const ROOT_ITERATIONS: usize = 60;
+
+/// A non-finite value met inside a step (rbd refuses it) is the simulation blowing up.
+fn blew_up(e: SimError, t: f64) -> SimError {
+    match e {
+        SimError::Rbd(rbd::RbdError::NonFinite { what, index, value })
+        | SimError::Constraint(constraints::ConstraintError::Rbd(rbd::RbdError::NonFinite {
+            what,
+            index,
+            value,
+        })) => SimError::BlewUp { t, joint: index, what, value },
+        e => e,
+    }
+}
+
+/// The force measurement with its state.
+#[derive(Clone, Debug)]
+enum ForceSensor {
+    True,
+    ForceTorque(ForceTorqueModel),
+    Observer(MomentumObserver, crate::config::ObserverMapping),
+    None,
+}
+
+/// Which function the event locator finds the zero of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Event {
+    /// Φ (touch-down, free dynamics).
+    TouchDown,
+    /// λ (lift-off, constrained dynamics).
+    LiftOff,
+}
+
+/// The plant as an ODE for one step: input held, contact mode fixed.
+struct Step<'a, S: Surface> {
+    plant: &'a mut Plant<S>,
+    tau: &'a DVector<f64>,
+    tau_dist: &'a DVector<f64>,
+    mode: Mode,
+}
+
+impl<S: Surface> OdeSystem for Step<'_, S> {
+    fn derivative(&mut self, x: &DVector<f64>, xdot: &mut DVector<f64>) -> Result<()> {
+        self.plant.derivative(x, self.tau, self.tau_dist, self.mode, xdot)
+    }
+}
+
+/// The LWR simulator: a model with a tool frame in contact with a surface, a plant
+/// configuration, and the loop that runs a [`Controller`] on it.
+///
+/// ```no_run
+/// # use lwr_sim::{PlantConfig, Simulator};
+/// # fn demo(ctrl: &mut dyn control::Controller) -> lwr_sim::Result<()> {
+/// let model = rbd::Model::from_urdf_file("models/lwr4plus.urdf")?;
+/// let plane = constraints::Plane::from_point_normal(
+///     nalgebra::Vector3::new(0.0, 0.0, 0.3), nalgebra::Vector3::z())?;
+/// let mut sim = Simulator::new(model, "lwr_tool_tip", plane, PlantConfig::default())?;
+/// let q0 = nalgebra::DVector::from_vec(vec![0.0, 0.5, 0.0, -1.5, 0.0, 1.0, 0.0]);
+/// let log = sim.run(ctrl, &q0, 2.0)?;
+/// log.write_csv_file("run.csv")?;
+/// # Ok(()) }
+/// ```
+#[derive(Debug)]
+pub struct Simulator<S: Surface> {
+    plant: Plant<S>,
+    cfg: PlantConfig,
+    torque_loop: TorqueLoop,
+    sensor: ForceSensor,
+    rk4: Rk4,
+    // integration state and scratch
+    x: DVector<f64>,
+    x1: DVector<f64>,
+    x_try: DVector<f64>,
+    xdot: DVector<f64>,
+    mode: Mode,
+    // held input to the plant (rigid: τ_J; flexible: τ_m), command, disturbance
+    input: DVector<f64>,
+    tau_d: DVector<f64>,
+    tau_cmd: DVector<f64>,
+    tau_dist: DVector<f64>,
+    // ∫τ_J dt over the current control period, and τ_J at the last step boundary
+    tau_int: DVector<f64>,
+    tau_j_prev: DVector<f64>,
+    y: DVector<f64>,
+    state: PlantState,
+    last_normal: Vector3<f64>,
+    started: bool,
+    ticks: u64,
+}
+
+impl<S: Surface> Simulator<S> {
+    /// A simulator of `model` with the contact point at frame `tool_frame` on `surface`.
+    /// Validates `config` (errors name the key) and allocates every buffer.
+    pub fn new(model: Model, tool_frame: &str, surface: S, config: PlantConfig) -> Result<Self> {
+        let params = PlantParams::new(&model, &config)?;
+        let contact = ContactConstraint::new(&model, tool_frame, surface)?;
+        let torque_loop = TorqueLoop::new(&config, &params)?;
+        let dt_ctrl = config.rates.control_period();
+        let sensor = match &config.sensor {
+            SensorConfig::True {} => ForceSensor::True,
+            SensorConfig::None {} => ForceSensor::None,
+            SensorConfig::ForceTorque(f) => ForceSensor::ForceTorque(ForceTorqueModel::new(f, dt_ctrl)?),
+            SensorConfig::Observer(o) => {
+                ForceSensor::Observer(MomentumObserver::new(params.n, o.gain, dt_ctrl)?, o.mapping)
+            }
+        };
+        let n = params.n;
+        let dim = params.state_dim();
+        let z = || DVector::zeros(n);
+        let zx = || DVector::zeros(dim);
+        let state = PlantState::at_rest(&z());
+        let plant = Plant::new(model, contact, params);
+        Ok(Self {
+            plant,
+            cfg: config,
+            torque_loop,
+            sensor,
+            rk4: Rk4::new(dim),
+            x: zx(),
+            x1: zx(),
+            x_try: zx(),
+            xdot: zx(),
+            mode: Mode::Free,
+            input: z(),
+            tau_d: z(),
+            tau_cmd: z(),
+            tau_dist: z(),
+            tau_int: z(),
+            tau_j_prev: z(),
+            y: z(),
+            state,
+            last_normal: Vector3::z(),
+            started: false,
+            ticks: 0,
+        })
+    }
+
+    // ---- accessors ----
+
+    /// The robot model.
+    pub fn model(&self) -> &Model {
+        &self.plant.model
+    }
+
+    /// The contact constraint (tool frame and surface).
+    pub fn contact(&self) -> &ContactConstraint<S> {
+        &self.plant.contact
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PlantConfig {
+        &self.cfg
+    }
+
+    /// The resolved plant parameters.
+    pub fn params(&self) -> &PlantParams {
+        &self.plant.params
+    }
+
+    /// The torque loop (gains, held τ_m).
+    pub fn torque_loop(&self) -> &TorqueLoop {
+        &self.torque_loop
+    }
+
+    /// Time of the next control tick \[s\].
+    pub fn time(&self) -> f64 {
+        self.ticks as f64 / f64::from(self.cfg.rates.control_hz)
+    }
+
+    /// The plant state at [`Simulator::time`].
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    /// The rigid contact is closed.
+    pub fn rigid_contact_active(&self) -> bool {
+        self.mode == Mode::Constrained
+    }
+
+    /// Contact quantities of the last plant evaluation.
+    pub fn contact_sample(&self) -> &ContactSample {
+        &self.plant.ws.out
+    }
+
+    /// The momentum observer's residual r ≈ τ^ext, if the observer is the selected sensor.
+    pub fn observer_residual(&self) -> Option<&DVector<f64>> {
+        match &self.sensor {
+            ForceSensor::Observer(o, _) => Some(o.residual()),
+            _ => None,
+        }
+    }
+
+    /// Energy of the plant at the current state.
+    pub fn energy(&mut self) -> Result<Energy> {
+        self.plant.energy(&self.x)
+    }
+
+    /// A constant external joint torque τ_dist added to the link side (a known disturbance,
+    /// e.g. to test the observer). Zero by default; kept across runs.
+    pub fn set_disturbance(&mut self, tau: &DVector<f64>) -> Result<()> {
+        self.check_len("tau_dist", tau)?;
+        finite_input("tau_dist", tau)?;
+        self.tau_dist.copy_from(tau);
+        Ok(())
+    }
+
+    fn check_len(&self, what: &'static str, v: &DVector<f64>) -> Result<()> {
+        let n = self.plant.params.n;
+        if v.len() != n {
+            return Err(SimError::DimensionMismatch { what, expected: n, got: v.len() });
+        }
+        Ok(())
+    }
+
+    /// The state at rest at `q0` in static equilibrium under gravity: q̇ = θ̇ = 0 and, for
+    /// flexible joints, θ = q0 + K⁻¹ g(q0) (the springs carry the gravity torque).
+    pub fn equilibrium_state(&mut self, q0: &DVector<f64>) -> Result<PlantState> {
+        self.check_len("q0", q0)?;
+        finite_input("q0", q0)?;
+        let mut s = PlantState::at_rest(q0);
+        if self.plant.params.flexible {
+            let g = rbd::generalized_gravity(&self.plant.model, &mut self.plant.ws.rbd, q0)?;
+            for i in 0..q0.len() {
+                s.theta[i] += g[i] / self.plant.params.k[i];
+            }
+        }
+        Ok(s)
+    }
+
+    // ---- runs ----
+
+    /// Run `controller` for `duration` seconds from rest at `q0` in gravity equilibrium
+    /// ([`Simulator::equilibrium_state`]); one log row per control tick.
+    pub fn run(&mut self, controller: &mut dyn Controller, q0: &DVector<f64>, duration: f64) -> Result<Log> {
+        let s = self.equilibrium_state(q0)?;
+        self.run_from(controller, &s, duration)
+    }
+
+    /// Run `controller` for `duration` seconds from `initial`.
+    pub fn run_from(
+        &mut self,
+        controller: &mut dyn Controller,
+        initial: &PlantState,
+        duration: f64,
+    ) -> Result<Log> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(SimError::BadDuration { duration });
+        }
+        let ticks = (duration * f64::from(self.cfg.rates.control_hz)).round().max(1.0) as usize;
+        let mut log = Log::with_capacity(self.plant.params.n, ticks);
+        log.joint_names = self.plant.model.joint_names().map(str::to_string).collect();
+        log.controller = controller.name().to_string();
+        self.start(controller, initial)?;
+        for _ in 0..ticks {
+            self.tick(controller, &mut log)?;
+        }
+        self.finish(&mut log);
+        Ok(log)
+    }
+
+    /// Copy the run counters into `log.summary`.
+    pub fn finish(&self, log: &mut Log) {
+        log.summary.motor_saturations.clear();
+        log.summary.motor_saturations.extend_from_slice(self.torque_loop.saturations());
+    }
+
+    /// Prepare a run from `initial`: reset the controller, the torque loop, the sensors and the
+    /// counters; close the rigid contact when |Φ| ≤ tolerance (projecting an approaching
+    /// velocity as an impact). Errors if the state penetrates a rigid surface.
+    pub fn start(&mut self, controller: &mut dyn Controller, initial: &PlantState) -> Result<()> {
+        let n = self.plant.params.n;
+        if controller.nv() != n {
+            return Err(SimError::DimensionMismatch {
+                what: "controller nv",
+                expected: n,
+                got: controller.nv(),
+            });
+        }
+        for (what, v) in [
+            ("q", &initial.q),
+            ("qd", &initial.qd),
+            ("theta", &initial.theta),
+            ("theta_dot", &initial.theta_dot),
+        ] {
+            self.check_len(what, v)?;
+            finite_input(what, v)?;
+        }
+        controller.reset();
+        initial.pack(self.plant.params.flexible, &mut self.x);
+        self.torque_loop.reset();
+        self.input.fill(0.0);
+        self.tau_d.fill(0.0);
+        self.tau_int.fill(0.0);
+        self.ticks = 0;
+        // contact mode at the start
+        self.mode = Mode::Free;
+        if let ContactParams::Rigid { tolerance, .. } = self.plant.params.contact
+            && let Some(phi) = self.plant.phi(&self.x)?
+        {
+            if phi < -tolerance {
+                return Err(SimError::InitialPenetration { phi, tolerance });
+            }
+            if phi <= tolerance {
+                self.plant.impact(&mut self.x)?;
+                self.mode = Mode::Constrained;
+            }
+        }
+        // sensors
+        self.state.unpack(self.plant.params.flexible, &self.x);
+        match &mut self.sensor {
+            ForceSensor::ForceTorque(f) => f.reset(),
+            ForceSensor::Observer(o, _) => {
+                o.reset(&self.plant.model, &mut self.plant.ws.rbd, &self.state.q, &self.state.qd)?
+            }
+            ForceSensor::True | ForceSensor::None => {}
+        }
+        let tj = self.plant.joint_torque_at(&self.x, &self.input);
+        self.tau_j_prev.copy_from(tj);
+        self.last_normal = Vector3::z();
+        self.started = true;
+        Ok(())
+    }
+
+    /// One control tick: sense, control, log a row into `log`, integrate one control period.
+    pub fn tick(&mut self, controller: &mut dyn Controller, log: &mut Log) -> Result<()> {
+        if !self.started {
+            return Err(SimError::NotStarted);
+        }
+        let n = self.plant.params.n;
+        let t = self.time();
+        let flexible = self.plant.params.flexible;
+        self.state.unpack(flexible, &self.x);
+
+        // sense: contact force with the held input, tool kinematics, Φ and J_Φ
+        self.plant.derivative(&self.x, &self.input, &self.tau_dist, self.mode, &mut self.xdot)?;
+        let out = self.plant.ws.out;
+        let fm = rbd::frame_motion(
+            &self.plant.model,
+            &mut self.plant.ws.rbd,
+            &self.state.q,
+            &self.state.qd,
+            self.plant.contact.tool_frame(),
+        )?;
+        let valid = self.plant.update_constraint()?;
+        let phi = if valid { self.plant.ws.cws.phi()[0] } else { f64::INFINITY };
+        if valid {
+            self.last_normal = self.plant.ws.cws.surface_point().normal;
+        }
+        let in_contact = match self.plant.params.contact {
+            ContactParams::None => false,
+            ContactParams::Rigid { .. } => self.mode == Mode::Constrained,
+            ContactParams::Compliant(_) => out.f_normal > 0.0,
+        };
+
+        // measured force fed to the controller
+        let f_meas = match &mut self.sensor {
+            ForceSensor::True => Some(out.f_normal),
+            ForceSensor::None => None,
+            ForceSensor::ForceTorque(ft) => {
+                let y = ft.sample(&out.force, &fm.placement.rotation);
+                Some(self.last_normal.dot(&(fm.placement.rotation * y)))
+            }
+            ForceSensor::Observer(obs, mapping) => {
+                let model = &self.plant.model;
+                let rbd_ws = &mut self.plant.ws.rbd;
+                if self.ticks > 0 {
+                    obs.update(model, rbd_ws, &self.state.q, &self.state.qd, &self.tau_int)?;
+                }
+                if valid {
+                    Some(observer::constraint_force(
+                        *mapping,
+                        model,
+                        rbd_ws,
+                        &self.state.q,
+                        self.plant.ws.cws.j_phi(),
+                        obs.residual(),
+                        &mut self.y,
+                    )?)
+                } else {
+                    Some(0.0)
+                }
+            }
+        };
+        self.tau_int.fill(0.0);
+
+        // control: τ from the controller, then the URDF effort clamp
+        let input = ControlInput {
+            t,
+            q: &self.state.q,
+            qd: &self.state.qd,
+            f_phi_ext: f_meas,
+            f_x_ext: None,
+            f_v_ext: None,
+        };
+        controller.step(&input, &mut self.tau_cmd).map_err(|source| SimError::Control { t, source })?;
+        if self.tau_cmd.len() != n {
+            return Err(SimError::DimensionMismatch {
+                what: "controller tau",
+                expected: n,
+                got: self.tau_cmd.len(),
+            });
+        }
+        let mut saturated = false;
+        for i in 0..n {
+            let v = self.tau_cmd[i];
+            if !v.is_finite() {
+                return Err(SimError::NonFiniteCommand {
+                    controller: controller.name().to_string(),
+                    t,
+                    joint: i,
+                    value: v,
+                });
+            }
+            let lim = self.plant.params.effort[i];
+            self.tau_d[i] = if v.abs() > lim {
+                saturated = true;
+                log.summary.torque_saturations[i] += 1;
+                if self.cfg.limits.clamp_torque { v.clamp(-lim, lim) } else { v }
+            } else {
+                v
+            };
+        }
+        let mut vel_exceeded = false;
+        for i in 0..n {
+            if self.state.qd[i].abs() > self.plant.params.velocity[i] {
+                vel_exceeded = true;
+                log.summary.velocity_violations[i] += 1;
+            }
+        }
+
+        // log the row
+        let diag = controller.diagnostics();
+        log.t.push(t);
+        log.q.extend(self.state.q.iter());
+        log.qd.extend(self.state.qd.iter());
+        log.tau_d.extend(self.tau_d.iter());
+        if flexible {
+            let tj = self.plant.joint_torque_at(&self.x, &self.input);
+            log.tau_j.extend(tj.iter());
+        } else {
+            log.tau_j.extend(self.tau_d.iter());
+        }
+        log.f_true.push(out.f_normal);
+        log.f_tangential.push(out.f_tangential.norm());
+        log.f_meas.push(f_meas.unwrap_or(f64::NAN));
+        log.f_des.push(diag.f_des);
+        log.f_phi_ctrl.push(diag.f_phi_ctrl);
+        log.activation.push(diag.activation);
+        log.p_des.push([diag.p_des.x, diag.p_des.y, diag.p_des.z]);
+        log.phi.push(phi);
+        let (p, v) = (fm.placement.translation, fm.velocity.lin);
+        log.tool_p.push([p.x, p.y, p.z]);
+        log.tool_v.push([v.x, v.y, v.z]);
+        log.in_contact.push(in_contact);
+        log.torque_saturated.push(saturated);
+        log.velocity_exceeded.push(vel_exceeded);
+
+        // integrate one control period: torque-loop ticks, each with integrator steps
+        let h = self.cfg.rates.dt();
+        let substeps = self.cfg.rates.steps_per_torque_tick();
+        let mut t_step = t;
+        for _ in 0..self.cfg.rates.torque_ticks_per_control() {
+            if flexible {
+                let tau_m = self.torque_loop.update(&self.plant.params, &self.tau_d, &self.x);
+                self.input.copy_from(tau_m);
+            } else {
+                self.input.copy_from(&self.tau_d);
+            }
+            for _ in 0..substeps {
+                self.step(h, t_step, log).map_err(|e| blew_up(e, t_step))?;
+                t_step += h;
+                log.summary.steps += 1;
+                // ∫τ_J dt for the observer: exact for a held τ, trapezoid for the springs
+                if flexible {
+                    let tj = self.plant.joint_torque_at(&self.x, &self.input);
+                    for i in 0..n {
+                        self.tau_int[i] += 0.5 * h * (tj[i] + self.tau_j_prev[i]);
+                        self.tau_j_prev[i] = tj[i];
+                    }
+                } else {
+                    for i in 0..n {
+                        self.tau_int[i] += h * self.input[i];
+                    }
+                }
+            }
+        }
+        self.ticks += 1;
+        self.state.unpack(flexible, &self.x);
+        Ok(())
+    }
+
+    // ---- integration with contact events ----
+
+    /// RK4 step of `h` from x in `mode`, into x_try (`into_try`) or x1.
+    fn rk4(&mut self, h: f64, mode: Mode, into_try: bool) -> Result<()> {
+        let mut sys = Step { plant: &mut self.plant, tau: &self.input, tau_dist: &self.tau_dist, mode };
+        let out = if into_try { &mut self.x_try } else { &mut self.x1 };
+        self.rk4.step(&mut sys, h, &self.x, out)
+    }
+
+    /// The event function at `x_try`: Φ (touch-down) or λ (lift-off).
+    fn event_value(&mut self, event: Event) -> Result<f64> {
+        match event {
+            Event::TouchDown => Ok(self.plant.phi(&self.x_try)?.unwrap_or(f64::INFINITY)),
+            Event::LiftOff => {
+                self.plant.derivative(
+                    &self.x_try,
+                    &self.input,
+                    &self.tau_dist,
+                    Mode::Constrained,
+                    &mut self.xdot,
+                )?;
+                let o = self.plant.ws.out;
+                Ok(if o.valid { o.f_normal } else { -1.0 })
+            }
+        }
+    }
+
+    /// Regula falsi (Illinois) for the step length s ∈ (0, h] at which the event function
+    /// changes sign, given g(0) = g0 ≥ 0 > g(h) = g1; leaves x_try = RK4(x, s).
+    fn locate(&mut self, event: Event, h: f64, g0: f64, g1: f64) -> Result<f64> {
+        let mode = if event == Event::TouchDown { Mode::Free } else { Mode::Constrained };
+        let (mut a, mut ga, mut b, mut gb) = (0.0, g0, h, g1);
+        let mut side = 0;
+        let mut s = h;
+        for _ in 0..ROOT_ITERATIONS {
+            s = if ga.is_finite() && gb.is_finite() && ga != gb {
+                (a * gb - b * ga) / (gb - ga)
+            } else {
+                0.5 * (a + b)
+            };
+            if !(s > a && s < b) {
+                s = 0.5 * (a + b);
+            }
+            self.rk4(s, mode, true)?;
+            let gs = self.event_value(event)?;
+            if gs.abs() < 1e-12 || (b - a) < 1e-12 * h {
+                return Ok(s);
+            }
+            if gs >= 0.0 {
+                a = s;
+                ga = gs;
+                if side == 1 {
+                    gb *= 0.5;
+                }
+                side = 1;
+            } else {
+                b = s;
+                gb = gs;
+                if side == -1 {
+                    ga *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        // not converged to tolerance: x_try holds the last iterate
+        Ok(s)
+    }
+
+    /// One integration step of length h from time `t` (rigid-contact events inside the step).
+    fn step(&mut self, h: f64, t: f64, log: &mut Log) -> Result<()> {
+        if !matches!(self.plant.params.contact, ContactParams::Rigid { .. }) {
+            self.rk4(h, Mode::Free, false)?;
+            std::mem::swap(&mut self.x, &mut self.x1);
+            return self.plant.check_finite(&self.x, t + h);
+        }
+        let mut remaining = h;
+        let mut t_now = t;
+        for _ in 0..MAX_EVENTS_PER_STEP {
+            if remaining <= 1e-15 * h {
+                break;
+            }
+            match self.mode {
+                Mode::Constrained => {
+                    // λ with the held input at the start: open when it would pull
+                    self.plant.derivative(
+                        &self.x,
+                        &self.input,
+                        &self.tau_dist,
+                        Mode::Constrained,
+                        &mut self.xdot,
+                    )?;
+                    let o = self.plant.ws.out;
+                    if !o.valid || o.f_normal < 0.0 {
+                        self.mode = Mode::Free;
+                        log.summary.liftoffs.push(t_now);
+                        continue;
+                    }
+                    let lambda0 = o.f_normal;
+                    self.rk4(remaining, Mode::Constrained, false)?;
+                    self.plant.derivative(
+                        &self.x1,
+                        &self.input,
+                        &self.tau_dist,
+                        Mode::Constrained,
+                        &mut self.xdot,
+                    )?;
+                    let o1 = self.plant.ws.out;
+                    let lambda1 = if o1.valid { o1.f_normal } else { -1.0 };
+                    if lambda1 >= 0.0 {
+                        std::mem::swap(&mut self.x, &mut self.x1);
+                        remaining = 0.0;
+                        continue;
+                    }
+                    // lift-off inside the step
+                    let s = self.locate(Event::LiftOff, remaining, lambda0, lambda1)?;
+                    std::mem::swap(&mut self.x, &mut self.x_try);
+                    self.mode = Mode::Free;
+                    remaining -= s;
+                    t_now += s;
+                    log.summary.liftoffs.push(t_now);
+                }
+                Mode::Free => {
+                    self.rk4(remaining, Mode::Free, false)?;
+                    let phi1 = self.plant.phi(&self.x1)?;
+                    let phi0 = self.plant.phi(&self.x)?;
+                    let (Some(p1), p0) = (phi1, phi0.unwrap_or(f64::INFINITY)) else {
+                        std::mem::swap(&mut self.x, &mut self.x1);
+                        remaining = 0.0;
+                        continue;
+                    };
+                    if p1 >= 0.0 || (p0 <= 0.0 && p1 >= p0) {
+                        std::mem::swap(&mut self.x, &mut self.x1);
+                        remaining = 0.0;
+                        continue;
+                    }
+                    // touch-down inside the step (or at its start when already at the surface)
+                    let s = if p0 > 0.0 {
+                        let s = self.locate(Event::TouchDown, remaining, p0, p1)?;
+                        std::mem::swap(&mut self.x, &mut self.x_try);
+                        s
+                    } else {
+                        0.0
+                    };
+                    remaining -= s;
+                    t_now += s;
+                    self.impact_at(t_now, log)?;
+                    self.mode = Mode::Constrained;
+                }
+            }
+        }
+        // events exhausted: finish the step in the current mode
+        if remaining > 1e-15 * h {
+            self.rk4(remaining, self.mode, false)?;
+            std::mem::swap(&mut self.x, &mut self.x1);
+        }
+        self.plant.check_finite(&self.x, t + h)
+    }
+
+    /// Apply the inelastic impact at x and record it.
+    fn impact_at(&mut self, t: f64, log: &mut Log) -> Result<()> {
+        let n = self.plant.params.n;
+        let before: Vec<f64> = self.x.rows(n, n).iter().copied().collect();
+        if let Some((impulse, phi_dot)) = self.plant.impact(&mut self.x)?
+            && impulse > 0.0
+        {
+            log.impacts.push(ImpactEvent {
+                t,
+                impulse,
+                phi_dot_before: phi_dot,
+                q: self.x.rows(0, n).iter().copied().collect(),
+                qd_before: before,
+                qd_after: self.x.rows(n, n).iter().copied().collect(),
+            });
+        }
+        Ok(())
+    }
+}

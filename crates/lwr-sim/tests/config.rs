@@ -1,0 +1,130 @@
+//! Configuration: TOML round trip of the defaults, and errors that name the key (unknown key,
+//! missing field, wrong type, out-of-range value, inconsistent combination, wrong list length).
+
+mod common;
+use common::*;
+use lwr_sim::*;
+
+fn parse(s: &str) -> std::result::Result<PlantConfig, String> {
+    toml::from_str::<PlantConfig>(s).map_err(|e| e.to_string())
+}
+
+fn build(cfg: PlantConfig) -> SimError {
+    Simulator::new(lwr(), TOOL, plane_at(0.0), cfg).expect_err("configuration accepted")
+}
+
+#[test]
+fn defaults_round_trip_through_toml() {
+    let d = PlantConfig::default();
+    let s = toml::to_string(&d).unwrap();
+    eprintln!("{s}");
+    assert_eq!(parse(&s).unwrap(), d);
+    assert_eq!(parse("").unwrap(), d);
+    let s1 = PlantConfig::simulation1();
+    assert_eq!(parse(&toml::to_string(&s1).unwrap()).unwrap(), s1);
+}
+
+#[test]
+fn partial_tables_keep_the_other_defaults() {
+    let c = parse(
+        r#"
+        [joints]
+        model = "flexible"
+        k = 15000.0
+        [contact]
+        model = "compliant"
+        stiffness = 2000.0
+        law = "kelvin_voigt"
+        [sensor]
+        kind = "force_torque"
+        seed = 7
+        bias = [0.1, -0.2, 0.3]
+        "#,
+    )
+    .unwrap();
+    let JointsConfig::Flexible(f) = &c.joints else { panic!("not flexible") };
+    assert_eq!(f.k, PerJoint::All(15000.0));
+    assert_eq!(f.b, FlexibleJoints::default().b);
+    let ContactConfig::Compliant(cc) = &c.contact else { panic!("not compliant") };
+    assert_eq!((cc.stiffness, cc.law, cc.mu), (2000.0, ContactLaw::KelvinVoigt, 0.3));
+    let SensorConfig::ForceTorque(s) = &c.sensor else { panic!("not F/T") };
+    assert_eq!((s.seed, s.noise), (7, 0.05));
+    assert_eq!(parse("[joints]\nmodel = \"rigid\"\n").unwrap().joints, JointsConfig::Rigid {});
+}
+
+#[test]
+fn unknown_keys_are_errors_that_name_the_key() {
+    for (toml, key) in [
+        ("stiffnes = 1.0", "stiffnes"),
+        ("[contact]\nmodel = \"compliant\"\nstifness = 10.0", "stifness"),
+        ("[joints]\nmodel = \"flexible\"\nkk = 1.0", "kk"),
+        ("[joints]\nmodel = \"rigid\"\nk = 1.0", "k"),
+        ("[sensor]\nkind = \"observer\"\ngian = 3.0", "gian"),
+        ("[rates]\ncontrol = 1000", "control"),
+        ("[torque_loop]\nk_T = 2.0", "k_T"),
+    ] {
+        let e = parse(toml).unwrap_err();
+        eprintln!("{toml:?} -> {e}");
+        assert!(e.contains(&format!("`{key}`")), "{e}");
+    }
+}
+
+#[test]
+fn missing_fields_and_bad_types_are_errors_that_name_the_key() {
+    // the tag of an enum table is required
+    let e = parse("[contact]\nstiffness = 10.0").unwrap_err();
+    eprintln!("{e}");
+    assert!(e.contains("`model`"), "{e}");
+    let e = parse("[sensor]\ngain = 10.0").unwrap_err();
+    assert!(e.contains("`kind`"), "{e}");
+    // unknown variant and wrong type name the key's table or the value
+    let e = parse("[contact]\nmodel = \"soft\"").unwrap_err();
+    eprintln!("{e}");
+    assert!(e.contains("soft") && e.contains("model"), "{e}");
+    let e = parse("[rates]\ncontrol_hz = \"fast\"").unwrap_err();
+    eprintln!("{e}");
+    assert!(e.contains("control_hz"), "{e}");
+}
+
+#[test]
+fn out_of_range_values_are_errors_that_name_the_key() {
+    let cases: Vec<(&str, &str)> = vec![
+        ("[contact]\nmodel = \"compliant\"\nstiffness = -5.0", "contact.stiffness"),
+        ("[contact]\nmodel = \"compliant\"\nexponent = 0.5", "contact.exponent"),
+        ("[contact]\nmodel = \"compliant\"\nmu = -0.1", "contact.mu"),
+        ("[joints]\nmodel = \"flexible\"\nk = [1, 2, 3, 0, 5, 6, 7]", "joints.k"),
+        ("[joints]\nmodel = \"flexible\"\nb = -1.0", "joints.b"),
+        ("[friction]\nv_s = 0.0", "friction.v_s"),
+        ("[sensor]\nkind = \"observer\"\ngain = 0.0", "sensor.gain"),
+        ("[sensor]\nkind = \"force_torque\"\ncutoff = -1.0", "sensor.cutoff"),
+        ("[rates]\nintegrator_hz = 5000", "rates.integrator_hz"),
+        ("[rates]\ntorque_loop_hz = 2500", "rates.torque_loop_hz"),
+        ("[contact]\nmodel = \"rigid\"", "contact.model"),
+        ("[joints]\nmodel = \"rigid\"\n[contact]\nmodel = \"rigid\"\nbaumgarte = -1.0", "contact.baumgarte"),
+        ("[torque_loop]\nk_t = -1.0", "torque_loop.k_t"),
+    ];
+    for (toml, key) in cases {
+        let cfg = parse(toml).unwrap();
+        let e = cfg.validate().unwrap_err();
+        eprintln!("{toml:?} -> {e}");
+        assert_eq!(e.key(), Some(key), "{e}");
+        assert!(e.to_string().contains(key));
+        // the simulator refuses it too
+        assert_eq!(build(cfg).key(), Some(key));
+    }
+}
+
+#[test]
+fn per_joint_lists_must_match_the_model() {
+    let cfg = parse("[joints]\nmodel = \"flexible\"\nd = [1.0, 2.0, 3.0]").unwrap();
+    cfg.validate().unwrap();
+    let e = build(cfg);
+    eprintln!("{e}");
+    assert_eq!(e.key(), Some("joints.d"));
+    assert!(e.to_string().contains("3 entries"));
+    // selecting joints keeps the matching entries
+    let sel = PlantConfig::default().select_joints(&[0, 1, 3]).unwrap();
+    let JointsConfig::Flexible(f) = sel.joints else { panic!() };
+    assert_eq!(f.b, PerJoint::Each(vec![3.0, 3.0, 1.92]));
+    assert_eq!(PlantConfig::default().select_joints(&[9]).unwrap_err().key(), Some("joints.k"));
+}

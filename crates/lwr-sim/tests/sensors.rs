@@ -1,0 +1,105 @@
+//! Sensors: the F/T model's bias, seeded noise and low-pass; the joint torque sensor in the
+//! torque loop (its feedback scales the motor inertia by 1/(1 + K_T)).
+
+mod common;
+use common::*;
+use lwr_sim::*;
+use nalgebra::DVector;
+
+fn ft_run(seed: u64) -> (Log, Vec<f64>) {
+    let m = lwr();
+    let p = tool_point(&m, &q_work());
+    let ft = ForceTorqueSensor { noise: 0.5, bias: [0.2, -0.1, 0.3], cutoff: 50.0, seed };
+    let cfg = PlantConfig { sensor: SensorConfig::ForceTorque(ft), ..PlantConfig::simulation1() };
+    let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z), cfg).unwrap();
+    let mut ctrl = Push::new(&m, 0.0, |_| 10.0);
+    let log = sim.run(&mut ctrl, &q_work(), 3.0).unwrap();
+    // bias along the pressing direction: nᵀ R b with the (static) tool rotation
+    let mut ws = rbd::Workspace::new(&m);
+    let r = rbd::frame_placement(&m, &mut ws, &q_work(), m.frame_id(TOOL).unwrap()).unwrap().rotation;
+    let b_n = (r * nalgebra::Vector3::new(0.2, -0.1, 0.3)).z;
+    (log, vec![b_n])
+}
+
+#[test]
+fn force_torque_model_has_bias_filtered_seeded_noise() {
+    let (log, b) = ft_run(3);
+    let x: Vec<f64> = log.f_meas[100..].to_vec();
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let std = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
+    // first-order lag of white noise: var = a σ² / (2 − a), a = 1 − exp(−2π f_c Δt)
+    let a = 1.0 - (-2.0 * std::f64::consts::PI * 50.0 * 1e-3f64).exp();
+    let expected_std = 0.5 * (a / (2.0 - a)).sqrt();
+    eprintln!("mean {mean} (F + bias {}), std {std} (expected {expected_std})", 10.0 + b[0]);
+    assert!((mean - (10.0 + b[0])).abs() < 0.03, "mean {mean}");
+    assert!((std / expected_std - 1.0).abs() < 0.1, "std {std} vs {expected_std}");
+    // the true force is noise-free
+    assert!(log.f_true[1..].iter().all(|f| (f - 10.0).abs() < 1e-9));
+    // same seed, same noise; another seed, other noise
+    let (again, _) = ft_run(3);
+    assert_eq!(again.bits(), log.bits());
+    let (other, _) = ft_run(4);
+    assert_ne!(other.f_meas, log.f_meas);
+}
+
+/// One vertical joint with a huge link inertia (the link barely moves): the motor rings
+/// against the spring at ω = √((1 + K_T) K / B) after a torque step.
+const LOCKED_LINK: &str = r#"<robot name="locked">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0 0 0"/><mass value="1"/>
+    <inertia ixx="1" iyy="1" izz="10000" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tip"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="100" velocity="5"/></joint>
+  <joint name="t" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="0.5 0 0"/></joint>
+</robot>"#;
+
+struct Step(f64);
+impl Controller for Step {
+    fn nv(&self) -> usize {
+        1
+    }
+    fn step(&mut self, _: &ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
+        tau[0] = self.0;
+        Ok(())
+    }
+    fn name(&self) -> &str {
+        "step"
+    }
+}
+
+/// Ringing frequency of τ_J − τ_d after a 10 Nm step, from zero crossings of the 1 kHz log.
+fn ringing(k_t: f64) -> f64 {
+    let m = rbd::Model::from_urdf_str(LOCKED_LINK).unwrap();
+    let mut cfg = PlantConfig { contact: ContactConfig::None {}, ..PlantConfig::default() };
+    cfg.joints = JointsConfig::Flexible(FlexibleJoints {
+        k: PerJoint::All(1e4),
+        d: PerJoint::All(0.0),
+        b: PerJoint::All(1.0),
+    });
+    cfg.friction.enabled = false;
+    cfg.torque_loop.k_t = PerJoint::All(k_t);
+    cfg.torque_loop.k_s = Some(PerJoint::All(0.0));
+    let plane =
+        constraints::Plane::from_point_normal(nalgebra::Vector3::new(0.0, 0.0, -1.0), nalgebra::Vector3::z())
+            .unwrap();
+    let mut sim = Simulator::new(m, "tip", plane, cfg).unwrap();
+    let log = sim.run(&mut Step(10.0), &DVector::zeros(1), 0.5).unwrap();
+    let e: Vec<f64> = (0..log.len()).map(|k| log.tau_j[k] - log.tau_d[k]).collect();
+    let crossings: Vec<f64> = (1..e.len())
+        .filter(|&k| e[k - 1].signum() != e[k].signum() && e[k - 1] != 0.0)
+        .map(|k| log.t[k - 1] + 1e-3 * e[k - 1].abs() / (e[k - 1].abs() + e[k].abs()))
+        .collect();
+    let half_periods = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    std::f64::consts::PI / half_periods
+}
+
+#[test]
+fn torque_feedback_scales_the_motor_inertia() {
+    let w0 = ringing(0.0);
+    let w3 = ringing(3.0);
+    eprintln!("ringing ω: K_T = 0: {w0} rad/s (√(K/B) = 100), K_T = 3: {w3} rad/s (√(4K/B) = 200)");
+    assert!((w0 / 100.0 - 1.0).abs() < 0.01, "{w0}");
+    // the 3 kHz sampling of τ_J adds a small phase lag
+    assert!((w3 / 200.0 - 1.0).abs() < 0.02, "{w3}");
+}

@@ -1,0 +1,566 @@
+//! Scenarios: one TOML file describes a case of the reproduction — robot model, start
+//! configuration, surface and its placement, reference path and force profile, the laws to
+//! compare with their gains, and the plant (`lwr_sim::PlantConfig`). `scenarios/*.toml` holds
+//! the paper's cases; `scenarios/README.md` documents every key with a commented example.
+//!
+//! Unknown keys, missing fields and out-of-range values are errors that name the key.
+
+use std::path::{Path, PathBuf};
+
+use constraints::{Cylinder, Plane, Sphere, Surface};
+use control::reference::{ForceProfile, SurfaceTrajectory};
+use control::{
+    Activated, ActivationConfig, ContactTask, Controller, ConventionalController, ForceGains,
+    HybridController, HybridOptions, ImpedanceController, ImpedanceGains,
+};
+use nalgebra::{DVector, Matrix3, Vector3};
+use rbd::{LoadOptions, Model, Se3};
+use serde::{Deserialize, Serialize};
+
+/// Errors of loading or building a scenario.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: String,
+        /// Cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax, an unknown key, a missing field or a wrong type (the parser names the key).
+    #[error("{path}: {message}")]
+    Parse {
+        /// File.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value out of range.
+    #[error("{path}: key `{key}`: {why}")]
+    Invalid {
+        /// File.
+        path: String,
+        /// The key.
+        key: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// The robot model failed to load or to accept the set-up.
+    #[error("{path}: model: {source}")]
+    Model {
+        /// File.
+        path: String,
+        /// Cause.
+        #[source]
+        source: rbd::RbdError,
+    },
+    /// The surface or a controller could not be built.
+    #[error("{path}: {what}: {message}")]
+    Build {
+        /// File.
+        path: String,
+        /// What was being built.
+        what: String,
+        /// Cause.
+        message: String,
+    },
+}
+
+/// A joint locked at a value (`Model::reduced`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LockedJoint {
+    /// Joint name.
+    pub name: String,
+    /// Position \[rad or m\].
+    pub value: f64,
+}
+
+/// The robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// URDF path, relative to the workspace root or absolute.
+    pub urdf: String,
+    /// Frame of the tool point.
+    pub tool_frame: String,
+    /// Offset of the contact point from `tool_frame`, in its axes \[m\] (a user frame is added).
+    #[serde(default)]
+    pub tool_offset: [f64; 3],
+    /// Joints locked (e.g. gripper fingers).
+    #[serde(default)]
+    pub locked: Vec<LockedJoint>,
+    /// Null-space joints of the subordinate task (p = n − 6 names; footnote 5).
+    pub null_joints: Vec<String>,
+    /// Load `<mimic>` joints as independent joints (as Pinocchio does).
+    #[serde(default)]
+    pub mimic_as_independent: bool,
+    /// Scale of every inertia in the controller's model (1 = exact; 1.1 = +10 % mass error).
+    #[serde(default = "one")]
+    pub controller_inertia_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Where a surface is placed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// Relative to the tool at the start configuration: the surface passes through the tool
+    /// point with its outward normal against the tool z axis and its first coordinate along the
+    /// tool x axis, so that the tool starts on the surface at (u, v) = (0, 0) with zero
+    /// orientation error; `origin`/`rpy` then move it in that frame (x = tool x, z = normal).
+    #[default]
+    ToolStart,
+    /// `origin`/`rpy` are the surface frame's world placement (plane: normal = local z;
+    /// cylinder and sphere: centre, cylinder axis = local y).
+    World,
+}
+
+/// The surface.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SurfaceSpec {
+    /// An infinite plane.
+    Plane {
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+    /// A cylinder (axis local +Y); with `tool_start` the tool starts on its top line, the axis
+    /// along the tool's −y axis, so that β grows along the tool's x axis.
+    Cylinder {
+        /// Radius \[m\].
+        radius: f64,
+        /// Half length along the axis \[m\].
+        half_height: f64,
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+    /// A sphere (polar axis local +Z); with `tool_start` the tool starts on its equator.
+    Sphere {
+        /// Radius \[m\].
+        radius: f64,
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+}
+
+/// Gains: a Table I preset or explicit values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum GainsSpec {
+    /// `"paper_simulation"` or `"paper_experiments"`.
+    Preset(String),
+    /// Explicit values.
+    Explicit(ImpedanceGains),
+}
+
+impl Default for GainsSpec {
+    fn default() -> Self {
+        GainsSpec::Preset("paper_experiments".into())
+    }
+}
+
+/// Which law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// The proposed law (eq. 14–19).
+    Hybrid,
+    /// The proposed law with q̇ = 0 in the last term of eq. 19.
+    HybridAblated,
+    /// The conventional law (eq. 5–6).
+    Conventional,
+    /// Cartesian impedance only (eq. 3–4), set point `impedance_offset` along the normal.
+    Impedance,
+}
+
+/// One law to run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LawSpec {
+    /// Label in plots and tables.
+    pub name: String,
+    /// Which law.
+    pub kind: LawKind,
+    /// Impedance gains.
+    #[serde(default)]
+    pub gains: GainsSpec,
+    /// Force feedback (eq. 6 for the conventional law, eq. 20 for the proposed one).
+    #[serde(default)]
+    pub force_feedback: ForceGains,
+    /// Blend in from free-space impedance when contact is detected.
+    #[serde(default)]
+    pub activation: Option<ActivationConfig>,
+    /// Impedance set point along the outward normal \[m\] (impedance law and approach phase).
+    #[serde(default)]
+    pub impedance_offset: f64,
+}
+
+/// The desired motion and force.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// Tangential path and timing in surface coordinates \[m\] (see `control::reference`).
+    pub trajectory: SurfaceTrajectory,
+    /// Desired contact force F_des(t).
+    pub force: ForceProfile,
+    /// Desired tool yaw about the normal \[rad\].
+    #[serde(default)]
+    pub yaw: f64,
+}
+
+/// How the metrics are taken.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSpec {
+    /// Start of the intended contact phase evaluated by the metrics \[s\].
+    #[serde(default)]
+    pub from: f64,
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self { from: 0.0 }
+    }
+}
+
+/// Speed factors of a sweep.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Path-speed factors (1 = the scenario's speed).
+    #[serde(default)]
+    pub speeds: Vec<f64>,
+}
+
+/// A complete case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (file names, figures).
+    pub name: String,
+    /// What the case reproduces.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time \[s\].
+    pub duration: f64,
+    /// The robot.
+    pub model: ModelSpec,
+    /// Start configuration q₀ \[rad\] (q̇₀ = 0), in the (reduced) model's joint order.
+    pub q0: Vec<f64>,
+    /// The surface.
+    pub surface: SurfaceSpec,
+    /// Desired motion and force.
+    pub reference: ReferenceSpec,
+    /// Laws to compare.
+    pub laws: Vec<LawSpec>,
+    /// The simulated plant.
+    #[serde(default)]
+    pub plant: lwr_sim::PlantConfig,
+    /// Metrics.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+    /// Speed sweep (`reproduce`, `speed_sweep`): path-speed factors to run.
+    #[serde(default)]
+    pub sweep: SweepSpec,
+    /// Where the file was read from (set by [`Scenario::load`]).
+    #[serde(skip)]
+    pub source: PathBuf,
+}
+
+/// Everything built from a scenario for one run.
+#[derive(Debug)]
+pub struct Built {
+    /// The plant's model (exact).
+    pub plant_model: Model,
+    /// The controller's model (possibly with scaled inertias).
+    pub controller_model: Model,
+    /// Tool frame name in both models.
+    pub tool: String,
+    /// q₀.
+    pub q0: DVector<f64>,
+    /// World placement of the surface frame.
+    pub surface_pose: Se3,
+}
+
+impl Scenario {
+    /// Read and validate a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let p = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: p.clone(), source })?;
+        let mut s = Self::from_toml(&text, &p)?;
+        s.source = path.to_path_buf();
+        Ok(s)
+    }
+
+    /// Parse and validate TOML text (`origin` names it in messages).
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse { path: origin.into(), message: e.to_string() })?;
+        s.validate(origin)?;
+        Ok(s)
+    }
+
+    fn validate(&self, path: &str) -> Result<(), ScenarioError> {
+        let bad =
+            |key: &str, why: String| Err(ScenarioError::Invalid { path: path.into(), key: key.into(), why });
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return bad("duration", format!("{} must be positive", self.duration));
+        }
+        if let Some(i) = self.sweep.speeds.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+            return bad(&format!("sweep.speeds[{i}]"), "speed factors must be positive".into());
+        }
+        if self.laws.is_empty() {
+            return bad("laws", "at least one law".into());
+        }
+        if !(self.model.controller_inertia_scale.is_finite() && self.model.controller_inertia_scale > 0.0) {
+            return bad("model.controller_inertia_scale", "must be positive".into());
+        }
+        if let Some(i) = self.q0.iter().position(|v| !v.is_finite()) {
+            return bad(&format!("q0[{i}]"), "not finite".into());
+        }
+        for (i, l) in self.laws.iter().enumerate() {
+            if let GainsSpec::Preset(p) = &l.gains
+                && p != "paper_simulation"
+                && p != "paper_experiments"
+            {
+                return bad(
+                    &format!("laws[{i}].gains"),
+                    format!("unknown preset '{p}' (paper_simulation, paper_experiments)"),
+                );
+            }
+            let g = self.gains(l);
+            if let Err(e) = g.validate() {
+                return bad(&format!("laws[{i}].gains"), e.to_string());
+            }
+            if let Err(e) = l.force_feedback.validate() {
+                return bad(&format!("laws[{i}].force_feedback"), e.to_string());
+            }
+        }
+        if let Err(e) = self.reference.force.validate() {
+            return bad("reference.force", e.to_string());
+        }
+        if let Err(e) = self.plant.validate() {
+            return bad("plant", e.to_string());
+        }
+        match &self.surface {
+            SurfaceSpec::Cylinder { radius, half_height, .. } if !(*radius > 0.0 && *half_height > 0.0) => {
+                bad("surface.radius", "radius and half_height must be positive".into())
+            }
+            SurfaceSpec::Sphere { radius, .. } if *radius <= 0.0 => {
+                bad("surface.radius", "must be positive".into())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// The impedance gains of a law.
+    pub fn gains(&self, l: &LawSpec) -> ImpedanceGains {
+        match &l.gains {
+            GainsSpec::Preset(p) if p == "paper_simulation" => ImpedanceGains::paper_simulation(),
+            GainsSpec::Preset(_) => ImpedanceGains::paper_experiments(),
+            GainsSpec::Explicit(g) => *g,
+        }
+    }
+
+    fn path(&self) -> String {
+        self.source.display().to_string()
+    }
+
+    /// Resolve a path of the scenario against the workspace root.
+    pub fn resolve(&self, p: &str) -> PathBuf {
+        let pb = PathBuf::from(p);
+        if pb.is_absolute() { pb } else { Path::new(env!("CARGO_MANIFEST_DIR")).join(pb) }
+    }
+
+    /// Load the models, check q₀, place the surface.
+    pub fn build(&self) -> Result<Built, ScenarioError> {
+        let path = self.path();
+        let me = |source| ScenarioError::Model { path: path.clone(), source };
+        let opts =
+            LoadOptions { mimic_as_independent: self.model.mimic_as_independent, ..Default::default() };
+        let mut model = Model::from_urdf_file_with(self.resolve(&self.model.urdf), opts).map_err(me)?;
+        if !self.model.locked.is_empty() {
+            let names: Vec<&str> = self.model.locked.iter().map(|l| l.name.as_str()).collect();
+            let vals: Vec<f64> = self.model.locked.iter().map(|l| l.value).collect();
+            model = model.reduced(&names, &vals).map_err(me)?;
+        }
+        let tool = if self.model.tool_offset == [0.0; 3] {
+            self.model.tool_frame.clone()
+        } else {
+            let name = format!("{}_contact", self.model.tool_frame);
+            model
+                .add_frame(&name, &self.model.tool_frame, Se3::from_xyz_rpy(self.model.tool_offset, [0.0; 3]))
+                .map_err(me)?;
+            name
+        };
+        if self.q0.len() != model.nv() {
+            return Err(ScenarioError::Invalid {
+                path,
+                key: "q0".into(),
+                why: format!("{} values for a {}-joint model", self.q0.len(), model.nv()),
+            });
+        }
+        let q0 = DVector::from_column_slice(&self.q0);
+        let controller_model = model.with_inertia_scale(self.model.controller_inertia_scale).map_err(me)?;
+        let mut ws = rbd::Workspace::new(&model);
+        let x0 =
+            rbd::frame_placement(&model, &mut ws, &q0, model.frame_id(&tool).map_err(me)?).map_err(me)?;
+        // the tool-start frame: x = tool x, z = −tool z (the outward normal), origin at the tool point
+        let xt = x0.rotation.column(0).into_owned();
+        let n = -x0.rotation.column(2).into_owned();
+        let f0 = Se3::new(Matrix3::from_columns(&[xt, n.cross(&xt), n]), x0.translation);
+        let offset = |origin: &[f64; 3], rpy: &[f64; 3]| Se3::from_xyz_rpy(*origin, *rpy);
+        let surface_pose = match &self.surface {
+            SurfaceSpec::Plane { placement, origin, rpy } => match placement {
+                Placement::ToolStart => f0.compose(&offset(origin, rpy)),
+                Placement::World => offset(origin, rpy),
+            },
+            SurfaceSpec::Cylinder { radius, placement, origin, rpy, .. }
+            | SurfaceSpec::Sphere { radius, placement, origin, rpy } => {
+                match placement {
+                    // local X = normal at the tool, local Y = tool-start y, local Z = −tool x; centre r below
+                    Placement::ToolStart => {
+                        let r = f0.rotation;
+                        let (x, y) = (r.column(2).into_owned(), r.column(1).into_owned());
+                        let frame = Se3::new(
+                            Matrix3::from_columns(&[x, y, x.cross(&y)]),
+                            x0.translation - n * *radius,
+                        );
+                        // for the sphere, put the tool on the equator: polar axis = local Z
+                        frame.compose(&offset(origin, rpy))
+                    }
+                    Placement::World => offset(origin, rpy),
+                }
+            }
+        };
+        let _ = Vector3::<f64>::zeros();
+        Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose })
+    }
+
+    /// The surface (a fresh instance: one for the plant, one per controller).
+    pub fn make_surface(&self, b: &Built) -> Result<Box<dyn Surface>, ScenarioError> {
+        let err = |e: constraints::ConstraintError| ScenarioError::Build {
+            path: self.path(),
+            what: "surface".into(),
+            message: e.to_string(),
+        };
+        Ok(match &self.surface {
+            SurfaceSpec::Plane { .. } => Box::new(Plane::new(b.surface_pose)),
+            SurfaceSpec::Cylinder { radius, half_height, .. } => {
+                Box::new(Cylinder::new(*radius, *half_height, b.surface_pose).map_err(err)?)
+            }
+            SurfaceSpec::Sphere { radius, .. } => {
+                Box::new(Sphere::new(*radius, b.surface_pose).map_err(err)?)
+            }
+        })
+    }
+
+    /// The controller of law `l` with the path speed scaled by `speed` (1 = as written).
+    pub fn make_controller(
+        &self,
+        b: &Built,
+        l: &LawSpec,
+        speed: f64,
+    ) -> Result<Box<dyn Controller>, ScenarioError> {
+        let err = |what: &str| {
+            let path = self.path();
+            let what = what.to_owned();
+            move |e: control::ControlError| ScenarioError::Build { path, what, message: e.to_string() }
+        };
+        let m = &b.controller_model;
+        let null: Vec<usize> = self
+            .model
+            .null_joints
+            .iter()
+            .map(|n| m.joint_index(n))
+            .collect::<Result<_, _>>()
+            .map_err(|source| ScenarioError::Model { path: self.path(), source })?;
+        let task = || -> Result<ContactTask, ScenarioError> {
+            Ok(ContactTask::new(m, &b.tool, self.make_surface(b)?, &null)
+                .map_err(err("task"))?
+                .with_yaw(self.reference.yaw))
+        };
+        let traj = scale_speed(&self.reference.trajectory, speed);
+        let gains = self.gains(l);
+        let force = self.reference.force.clone();
+        let imp = |t: ContactTask| {
+            ImpedanceController::new(t, gains, traj, l.impedance_offset)
+                .map(|c| c.with_reported_force(force.clone()))
+        };
+        let ctrl: Box<dyn Controller> = match l.kind {
+            LawKind::Impedance => Box::new(imp(task()?).map_err(err("impedance"))?),
+            LawKind::Hybrid | LawKind::HybridAblated => {
+                let opts = HybridOptions {
+                    force_feedback: l.force_feedback,
+                    ablate_velocity_term: l.kind == LawKind::HybridAblated,
+                    ignore_free_forces: false,
+                };
+                let h = HybridController::new(task()?, gains, traj, force.clone(), opts)
+                    .map_err(err("hybrid law"))?;
+                match l.activation {
+                    Some(cfg) => Box::new(
+                        Activated::new(imp(task()?).map_err(err("impedance"))?, h, cfg)
+                            .map_err(err("activation"))?,
+                    ),
+                    None => Box::new(h),
+                }
+            }
+            LawKind::Conventional => {
+                let c = ConventionalController::new(task()?, gains, traj, force.clone(), l.force_feedback)
+                    .map_err(err("conventional law"))?;
+                match l.activation {
+                    Some(cfg) => Box::new(
+                        Activated::new(imp(task()?).map_err(err("impedance"))?, c, cfg)
+                            .map_err(err("activation"))?,
+                    ),
+                    None => Box::new(c),
+                }
+            }
+        };
+        Ok(ctrl)
+    }
+}
+
+/// The trajectory with its timing `speed` times faster (path unchanged).
+pub fn scale_speed(t: &SurfaceTrajectory, speed: f64) -> SurfaceTrajectory {
+    use control::reference::TimeScaling;
+    let timing = match t.timing {
+        TimeScaling::Quintic { t0, duration, s0, s1 } => {
+            TimeScaling::Quintic { t0, duration: duration / speed, s0, s1 }
+        }
+        TimeScaling::Cruise { t0, ramp, rate } => TimeScaling::Cruise { t0, ramp, rate: rate * speed },
+        TimeScaling::Oscillate { t0, ramp, amplitude, period } => {
+            TimeScaling::Oscillate { t0, ramp, amplitude, period: period / speed }
+        }
+    };
+    SurfaceTrajectory { path: t.path, timing }
+}
