@@ -252,6 +252,7 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
                     f_phi_ext: Some(9.0),
                     f_x_ext: None,
                     f_v_ext: None,
+                    f_tool_ext: None,
                 };
                 law.step(&inp, &mut tau).map(|_| tau[0])
             })

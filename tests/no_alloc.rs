@@ -282,6 +282,7 @@ fn control_steps_do_not_allocate() {
             f_phi_ext: Some(8.0),
             f_x_ext: Some(&fx),
             f_v_ext: None,
+            f_tool_ext: None,
         };
         law.step(&inp(0.0), &mut tau).unwrap();
         let count = allocations(|| {

@@ -22,6 +22,10 @@ pub struct ControlInput<'a> {
     pub f_x_ext: Option<&'a DVector<f64>>,
     /// Measured generalized external forces in the null-space directions F_v^ext (p), if measured.
     pub f_v_ext: Option<&'a DVector<f64>>,
+    /// Measured force the tool exerts on the environment at the tool point, world axes \[N\]
+    /// (e.g. a 3-axis F/T sensor), if measured. When `f_x_ext`/`f_v_ext` are not given, the
+    /// proposed law maps it to them (F̄^ext = Aᵀ J_pᵀ f, from τ^ext = −J_pᵀ f and eq. 12).
+    pub f_tool_ext: Option<Vector3<f64>>,
 }
 
 /// What a controller reports about its last tick, for logs and plots.

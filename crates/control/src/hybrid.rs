@@ -175,6 +175,28 @@ impl Controller for HybridController {
                 add_jt_f(&mut self.t_ext, jv, fv.as_slice());
             }
             f_phi += lam * self.w.dot(&self.t_ext);
+        } else if !self.opts.ignore_free_forces
+            && let Some(f) = inp.f_tool_ext
+        {
+            // F̄^ext = Aᵀ J_pᵀ f (τ^ext = −J_pᵀ f = −J̄ᵀ F̄^ext, eq. 12); keep its x and v parts
+            let j = task.rws.jacobian();
+            for k in 0..n {
+                self.cqd[k] = j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z;
+            }
+            let a = ext.a_mat();
+            self.t_ext.fill(0.0);
+            for r in constraints::C_POINT..n {
+                // generalized external force of coordinate r, then J̄_rᵀ of it
+                let mut fr = 0.0;
+                for k in 0..n {
+                    fr += a[(k, r)] * self.cqd[k];
+                }
+                // J̄ row r is the matching row of J_ẋ or J_v
+                for k in 0..n {
+                    self.t_ext[k] += ext.j_bar()[(r, k)] * fr;
+                }
+            }
+            f_phi += lam * self.w.dot(&self.t_ext);
         }
         if !self.opts.ablate_velocity_term {
             task.c.mul_to(inp.qd, &mut self.cqd);

@@ -172,6 +172,7 @@ fn proposed_law_tracks_the_desired_force_exactly() {
                     f_phi_ext: None,
                     f_x_ext: with_ext.then_some(&fx),
                     f_v_ext: None,
+                    f_tool_ext: None,
                 };
                 law.step(&inp, &mut tau).unwrap();
                 let f_hat = predicted_force(&r, s2[0].as_ref(), &q, &qd, &tau, with_ext.then_some(&fx));
@@ -206,6 +207,7 @@ fn ablation_and_conventional_errors_grow_with_speed() {
                         f_phi_ext: None,
                         f_x_ext: None,
                         f_v_ext: None,
+                        f_tool_ext: None,
                     };
                     ctrl.step(&inp, &mut tau).unwrap();
                     sum += (predicted_force(&r, s_ref.as_ref(), &q, &qd, &tau, None) - 10.0).abs();
@@ -247,7 +249,15 @@ fn activation_keeps_the_torque_continuous() {
         let qd = DVector::from_fn(n, |i, _| 0.01 * (1.0 + i as f64) * (t * (1.0 + i as f64)).cos());
         let f = if (0.1..0.4).contains(&t) { 10.0 } else { 0.0 };
         ctrl.step(
-            &ControlInput { t, q: &q, qd: &qd, f_phi_ext: Some(f), f_x_ext: None, f_v_ext: None },
+            &ControlInput {
+                t,
+                q: &q,
+                qd: &qd,
+                f_phi_ext: Some(f),
+                f_x_ext: None,
+                f_v_ext: None,
+                f_tool_ext: None,
+            },
             &mut tau,
         )
         .unwrap();
@@ -281,7 +291,15 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
     let (q, qd, mut tau) = (r.q0.clone(), DVector::zeros(n), DVector::zeros(n));
     let e = law
         .step(
-            &ControlInput { t: 0.0, q: &q, qd: &qd, f_phi_ext: None, f_x_ext: None, f_v_ext: None },
+            &ControlInput {
+                t: 0.0,
+                q: &q,
+                qd: &qd,
+                f_phi_ext: None,
+                f_x_ext: None,
+                f_v_ext: None,
+                f_tool_ext: None,
+            },
             &mut tau,
         )
         .unwrap_err();
@@ -294,7 +312,15 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
     bad[1] = f64::NAN;
     let e = law
         .step(
-            &ControlInput { t: 0.0, q: &bad, qd: &qd, f_phi_ext: None, f_x_ext: None, f_v_ext: None },
+            &ControlInput {
+                t: 0.0,
+                q: &bad,
+                qd: &qd,
+                f_phi_ext: None,
+                f_x_ext: None,
+                f_v_ext: None,
+                f_tool_ext: None,
+            },
             &mut tau,
         )
         .unwrap_err();
@@ -308,6 +334,7 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
                 f_phi_ext: Some(f64::INFINITY),
                 f_x_ext: None,
                 f_v_ext: None,
+                f_tool_ext: None,
             },
             &mut tau,
         )
@@ -316,11 +343,97 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
     let short = DVector::zeros(3);
     let e = law
         .step(
-            &ControlInput { t: 0.0, q: &q, qd: &short, f_phi_ext: None, f_x_ext: None, f_v_ext: None },
+            &ControlInput {
+                t: 0.0,
+                q: &q,
+                qd: &short,
+                f_phi_ext: None,
+                f_x_ext: None,
+                f_v_ext: None,
+                f_tool_ext: None,
+            },
             &mut tau,
         )
         .unwrap_err();
     assert!(matches!(e, ControlError::DimensionMismatch { what: "qd", .. }), "{e}");
     assert!(ContactTask::new(&r.model, r.tool, surfaces_at(&r).remove(0), &[2, 3]).is_err());
     assert!(ImpedanceGains { k_trans: -1.0, ..ImpedanceGains::paper_simulation() }.validate().is_err());
+}
+
+#[test]
+fn a_measured_tool_force_enters_eq_19_like_its_generalized_forces() {
+    // f_tool_ext is mapped to F̄ = Aᵀ J_pᵀ f; giving its x and v parts explicitly must give the same τ
+    let r = robots().remove(0);
+    let n = r.model.nv();
+    let mk = || {
+        let s = surfaces_at(&r).remove(1);
+        let traj = trajectory(s.as_ref(), &r);
+        let task = ContactTask::new(&r.model, r.tool, s, &r.null).unwrap();
+        HybridController::new(
+            task,
+            ImpedanceGains::paper_simulation(),
+            traj,
+            ForceProfile::constant(10.0),
+            HybridOptions::default(),
+        )
+        .unwrap()
+    };
+    let (mut a, mut b) = (mk(), mk());
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let q = random_near(&r, &mut rng);
+    let qd = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+    let f = Vector3::new(2.0, -1.5, -9.0);
+    let (mut ta, mut tb) = (DVector::zeros(n), DVector::zeros(n));
+    a.step(
+        &ControlInput {
+            t: 0.1,
+            q: &q,
+            qd: &qd,
+            f_phi_ext: None,
+            f_x_ext: None,
+            f_v_ext: None,
+            f_tool_ext: Some(f),
+        },
+        &mut ta,
+    )
+    .unwrap();
+    // the same quantities from the task of the first law
+    let ext = a.task().extended();
+    let mut ws = Workspace::new(&r.model);
+    let j = rbd::frame_jacobian(&r.model, &mut ws, &q, r.model.frame_id(r.tool).unwrap()).unwrap().clone();
+    let jpt_f = DVector::from_fn(n, |k, _| j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z);
+    let fbar = ext.a_mat().transpose() * jpt_f;
+    let fx = DVector::from_fn(5, |i, _| fbar[1 + i]);
+    let fv = DVector::from_fn(n - 6, |i, _| fbar[6 + i]);
+    b.step(
+        &ControlInput {
+            t: 0.1,
+            q: &q,
+            qd: &qd,
+            f_phi_ext: None,
+            f_x_ext: Some(&fx),
+            f_v_ext: Some(&fv),
+            f_tool_ext: None,
+        },
+        &mut tb,
+    )
+    .unwrap();
+    assert!((&ta - &tb).amax() < 1e-9 * (1.0 + ta.amax()), "{ta} vs {tb}");
+    // and it matters: without it the torque differs
+    let mut c = mk();
+    let mut tc = DVector::zeros(n);
+    c.step(
+        &ControlInput {
+            t: 0.1,
+            q: &q,
+            qd: &qd,
+            f_phi_ext: None,
+            f_x_ext: None,
+            f_v_ext: None,
+            f_tool_ext: None,
+        },
+        &mut tc,
+    )
+    .unwrap();
+    assert!((&ta - &tc).amax() > 1e-3);
 }

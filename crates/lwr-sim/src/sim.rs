@@ -387,13 +387,20 @@ impl<S: Surface> Simulator<S> {
             ContactParams::Compliant(_) => out.f_normal > 0.0,
         };
 
-        // measured force fed to the controller
+        // measured force fed to the controller: the pressing force and, where the sensor gives
+        // it, the 3-D force the tool exerts on the surface (−force of the surface on the tool)
+        let mut f_tool = None;
         let f_meas = match &mut self.sensor {
-            ForceSensor::True => Some(out.f_normal),
+            ForceSensor::True => {
+                f_tool = Some(-out.force);
+                Some(out.f_normal)
+            }
             ForceSensor::None => None,
             ForceSensor::ForceTorque(ft) => {
                 let y = ft.sample(&out.force, &fm.placement.rotation);
-                Some(self.last_normal.dot(&(fm.placement.rotation * y)))
+                let w = fm.placement.rotation * y;
+                f_tool = Some(-w);
+                Some(self.last_normal.dot(&w))
             }
             ForceSensor::Observer(obs, mapping) => {
                 let model = &self.plant.model;
@@ -426,6 +433,7 @@ impl<S: Surface> Simulator<S> {
             f_phi_ext: f_meas,
             f_x_ext: None,
             f_v_ext: None,
+            f_tool_ext: f_tool,
         };
         controller.step(&input, &mut self.tau_cmd).map_err(|source| SimError::Control { t, source })?;
         if self.tau_cmd.len() != n {
