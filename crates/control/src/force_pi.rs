@@ -85,12 +85,7 @@ impl Controller for ConventionalController {
 
     fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
         let n = self.task.model.nv();
-        if tau.len() != n {
-            return Err(ControlError::DimensionMismatch { what: "tau", expected: n, got: tau.len() });
-        }
-        self.task.update(inp, false, true)?;
-        let xr = self.traj.eval(inp.t);
-        let des = self.task.desired(&xr)?;
+        let des = self.task.begin(inp, tau, &self.traj, false, true)?;
         let fe = self.task.free_errors(&des, inp.qd);
         let fdes = self.force.eval(inp.t).x;
         let task = &self.task;
@@ -109,27 +104,15 @@ impl Controller for ConventionalController {
             f_f += self.pid.update(&self.fgains, inp.t, f_meas - fdes);
         }
 
-        // null space: Nᵀ J₂ᵀ F_v, F_v = −k (q_v − q_v,d) − d q̇_v
-        for i in 0..self.f_v.len() {
-            let mut qdv = 0.0;
-            for k in 0..n {
-                qdv += task.j2[(i, k)] * inp.qd[k];
-            }
-            self.f_v[i] = -self.gains.k_null * task.null_error(inp.q, i) - self.gains.d_null * qdv;
-        }
-        self.t_null.fill(0.0);
-        add_jt_f(&mut self.t_null, &task.j2, self.f_v.as_slice());
-        let nt = task.proj6.null_space_torque();
+        // τ = g − J_Φᵀ f_f (J_Φ points outward: pressing is −f_f along it) + J_ẋᵀ F_imp
         let jphi = cws.j_phi();
         for k in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += nt[(k, j)] * self.t_null[j];
-            }
-            // J_Φ points outward: pressing with f_f is −f_f along J_Φ
-            tau[k] = task.g[k] - jphi[(0, k)] * f_f + s;
+            tau[k] = task.g[k] - jphi[(0, k)] * f_f;
         }
         add_jt_f(tau, cws.j_x(), f_imp.as_slice());
+        // null space: + Nᵀ J₂ᵀ F_v, F_v = −k (q_v − q_v,d) − d q̇_v
+        task.null_force(inp, &task.j2, &self.gains, &mut self.f_v);
+        task.add_projected_null_torque(task.proj6.null_space_torque(), &self.f_v, &mut self.t_null, tau);
         if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
             return Err(ControlError::NonFiniteTorque { index });
         }

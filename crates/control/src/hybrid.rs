@@ -123,12 +123,7 @@ impl Controller for HybridController {
 
     fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
         let n = self.task.model.nv();
-        if tau.len() != n {
-            return Err(ControlError::DimensionMismatch { what: "tau", expected: n, got: tau.len() });
-        }
-        self.task.update(inp, true, false)?;
-        let xr = self.traj.eval(inp.t);
-        let des = self.task.desired(&xr)?;
+        let des = self.task.begin(inp, tau, &self.traj, true, false)?;
         let fe = self.task.free_errors(&des, inp.qd);
         let fdes = self.force.eval(inp.t).x;
         let task = &self.task;
@@ -142,13 +137,7 @@ impl Controller for HybridController {
 
         // F_v^ctrl = −k (q_v − q_v,d) − d v, v = J_v q̇ (footnote 5)
         let jv = ext.j_v();
-        for i in 0..self.f_v.len() {
-            let mut v = 0.0;
-            for k in 0..n {
-                v += jv[(i, k)] * inp.qd[k];
-            }
-            self.f_v[i] = -self.gains.k_null * task.null_error(inp.q, i) - self.gains.d_null * v;
-        }
+        task.null_force(inp, jv, &self.gains, &mut self.f_v);
 
         // J_ẋᵀ F_ẋ + J_vᵀ F_v, and w = M⁻¹ J_Φᵀ (c = 1)
         self.t_xv.fill(0.0);

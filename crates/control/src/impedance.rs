@@ -93,12 +93,7 @@ impl Controller for ImpedanceController {
 
     fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
         let n = self.task.model.nv();
-        if tau.len() != n {
-            return Err(ControlError::DimensionMismatch { what: "tau", expected: n, got: tau.len() });
-        }
-        self.task.update(inp, false, false)?;
-        let xr = self.traj.eval(inp.t);
-        let des = self.task.desired(&xr)?;
+        let des = self.task.begin(inp, tau, &self.traj, false, false)?;
         let task = &self.task;
         let cws = &task.cws;
         let sp = &task.sp_des;
@@ -135,25 +130,10 @@ impl Controller for ImpedanceController {
         let lam: Matrix6<f64> = self.proj.lambda().fixed_view::<6, 6>(0, 0).into_owned();
         let d = modal_damping6(&lam, &self.k, self.gains.zeta)?;
         let f: Vector6<f64> = -(self.k * e) - d * ed;
-        // null space: Nᵀ J₂ᵀ F_v
-        for i in 0..self.f_v.len() {
-            let mut qdv = 0.0;
-            for k in 0..n {
-                qdv += task.j2[(i, k)] * inp.qd[k];
-            }
-            self.f_v[i] = -self.gains.k_null * task.null_error(inp.q, i) - self.gains.d_null * qdv;
-        }
-        self.t_null.fill(0.0);
-        add_jt_f(&mut self.t_null, &task.j2, self.f_v.as_slice());
-        let nt = self.proj.null_space_torque();
         // τ = Jᵀ F_imp + g + Nᵀ J₂ᵀ F_v (eq. 3)
-        for k in 0..n {
-            let mut s = 0.0;
-            for i in 0..n {
-                s += nt[(k, i)] * self.t_null[i];
-            }
-            tau[k] = task.g[k] + s;
-        }
+        tau.copy_from(&task.g);
+        task.null_force(inp, &task.j2, &self.gains, &mut self.f_v);
+        task.add_projected_null_torque(self.proj.null_space_torque(), &self.f_v, &mut self.t_null, tau);
         add_jt_f(tau, &self.j6, f.as_slice());
         if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
             return Err(ControlError::NonFiniteTorque { index });

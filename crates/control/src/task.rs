@@ -301,3 +301,60 @@ pub(crate) fn add_jt_f(out: &mut DVector<f64>, j: &DMatrix<f64>, f: &[f64]) {
         out[k] += s;
     }
 }
+
+impl ContactTask {
+    /// The common start of a law's tick: τ has length n, the task is evaluated at the input,
+    /// and the desired motion of the reference at `inp.t` is placed on the surface.
+    pub(crate) fn begin(
+        &mut self,
+        inp: &ControlInput<'_>,
+        tau: &DVector<f64>,
+        traj: &crate::reference::SurfaceTrajectory,
+        extended: bool,
+        projectors: bool,
+    ) -> Result<Desired> {
+        let n = self.model.nv();
+        if tau.len() != n {
+            return Err(ControlError::DimensionMismatch { what: "tau", expected: n, got: tau.len() });
+        }
+        self.update(inp, extended, projectors)?;
+        self.desired(&traj.eval(inp.t))
+    }
+
+    /// The null-space joint impedance of footnote 5, F_v = −k (q_v − q_v,d) − d v, with the
+    /// velocity v = `j_vel` q̇ (J_v = J₂N for the proposed law, J₂ otherwise), into `f_v`.
+    pub(crate) fn null_force(
+        &self,
+        inp: &ControlInput<'_>,
+        j_vel: &DMatrix<f64>,
+        gains: &crate::ImpedanceGains,
+        f_v: &mut DVector<f64>,
+    ) {
+        for i in 0..f_v.len() {
+            let mut v = 0.0;
+            for k in 0..inp.qd.len() {
+                v += j_vel[(i, k)] * inp.qd[k];
+            }
+            f_v[i] = -gains.k_null * self.null_error(inp.q, i) - gains.d_null * v;
+        }
+    }
+
+    /// `tau += Nᵀ J₂ᵀ f_v` with the torque projector `nt` (scratch `t_null`, n).
+    pub(crate) fn add_projected_null_torque(
+        &self,
+        nt: &DMatrix<f64>,
+        f_v: &DVector<f64>,
+        t_null: &mut DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) {
+        t_null.fill(0.0);
+        add_jt_f(t_null, &self.j2, f_v.as_slice());
+        for k in 0..tau.len() {
+            let mut s = 0.0;
+            for j in 0..tau.len() {
+                s += nt[(k, j)] * t_null[j];
+            }
+            tau[k] += s;
+        }
+    }
+}
