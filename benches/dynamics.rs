@@ -261,11 +261,38 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
     g.finish();
 }
 
+/// `sim_step`: one 1 ms control period of Experiment 1 (flexible joints, 3 kHz torque loop,
+/// compliant pad, F/T sensor, the proposed law): 6 RK4 steps and one control tick.
+fn bench_sim(c: &mut Criterion) {
+    let s = hfic::scenario::Scenario::load(std::path::Path::new(&root("scenarios/exp1_eight.toml")))
+        .expect("scenario");
+    let b = s.build().expect("build");
+    let mut g = c.benchmark_group("lwr4plus");
+    g.bench_function("sim_step", |bench| {
+        bench.iter_custom(|iters| {
+            let mut ctrl = s.make_controller(&b, &s.laws[0], 1.0).expect("controller");
+            let surface = s.make_surface(&b).expect("surface");
+            let mut sim = lwr_sim::Simulator::new(b.plant_model.clone(), &b.tool, surface, s.plant.clone())
+                .expect("sim");
+            let x0 = sim.equilibrium_state(&b.q0).expect("equilibrium");
+            let mut log = lwr_sim::Log::with_capacity(b.plant_model.nv(), iters as usize + 1);
+            sim.start(ctrl.as_mut(), &x0).expect("start");
+            let t0 = std::time::Instant::now();
+            for _ in 0..iters {
+                sim.tick(ctrl.as_mut(), &mut log).expect("tick");
+            }
+            t0.elapsed()
+        })
+    });
+    g.finish();
+}
+
 fn all(c: &mut Criterion) {
     for f in fixtures() {
         bench_rbd(c, &f);
         bench_pipeline(c, &f);
     }
+    bench_sim(c);
 }
 
 criterion_group! {

@@ -84,3 +84,60 @@ fn a_short_case_runs_end_to_end() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_same_scenario_gives_a_bit_identical_log() {
+    let text = std::fs::read_to_string(root().join("scenarios/exp1_eight.toml"))
+        .unwrap()
+        .replace("duration = 6.0", "duration = 0.3");
+    let s = Scenario::from_toml(&text, "exp1_short.toml").unwrap();
+    let a = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    let b = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    for (x, y) in a.runs.iter().zip(&b.runs) {
+        let (lx, ly) = (x.log.as_ref().unwrap(), y.log.as_ref().unwrap());
+        assert!(lx.len() == 300 && lx.bits() == ly.bits(), "{}: logs differ", x.law);
+    }
+}
+
+#[test]
+fn a_case_runs_on_another_arm() {
+    // the Panda (fingers locked) on a plane, proposed and conventional laws, rigid joints
+    let text = r#"
+name = "panda_plane"
+duration = 0.5
+q0 = [0.1, 0.3, 0.1, -2.0, 0.1, 2.2, 0.5]
+[model]
+urdf = "tests/data/panda.urdf"
+tool_frame = "panda_hand_tcp"
+mimic_as_independent = true
+locked = [{ name = "panda_finger_joint1", value = 0.0 }, { name = "panda_finger_joint2", value = 0.0 }]
+null_joints = ["panda_joint3"]
+[surface]
+kind = "plane"
+[reference]
+force = { kind = "constant", value = 5.0 }
+[reference.trajectory]
+path = { kind = "circle", center = [-0.05, 0.0], radius = 0.05 }
+timing = { kind = "cruise", t0 = 0.1, ramp = 0.3, rate = 3.0 }
+[[laws]]
+name = "proposed"
+kind = "hybrid"
+[[laws]]
+name = "conventional"
+kind = "conventional"
+[plant]
+joints = { model = "rigid" }
+contact = { model = "rigid" }
+[metrics]
+from = 0.1
+"#;
+    let s = Scenario::from_toml(text, "panda.toml").unwrap();
+    let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    let (p, c) = (&run.runs[0].metrics, &run.runs[1].metrics);
+    assert!(
+        run.runs.iter().all(|r| r.error.is_none()),
+        "{:?}",
+        run.runs.iter().map(|r| &r.error).collect::<Vec<_>>()
+    );
+    assert!(p.force_max < 0.05 && c.force_max > p.force_max, "{p:?} {c:?}");
+}
