@@ -54,7 +54,7 @@ impl Series {
 /// One panel of a stacked figure.
 #[derive(Clone, Debug, Default)]
 pub struct Panel {
-    /// y-axis label with unit, e.g. "F [N]".
+    /// y-axis label with unit, e.g. "F \[N\]".
     pub ylabel: String,
     /// Lines.
     pub series: Vec<Series>,
