@@ -13,7 +13,7 @@ use control::{
     Activated, ActivationConfig, ContactTask, Controller, ConventionalController, ForceGains,
     HybridController, HybridOptions, ImpedanceController, ImpedanceGains,
 };
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DVector, Matrix3};
 use rbd::{LoadOptions, Model, Se3};
 use serde::{Deserialize, Serialize};
 
@@ -462,7 +462,6 @@ impl Scenario {
                 }
             }
         };
-        let _ = Vector3::<f64>::zeros();
         Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose })
     }
 
