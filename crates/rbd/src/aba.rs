@@ -20,7 +20,7 @@ pub(crate) fn pass(
     let n = model.bodies.len();
     // pass 1 (outward): kinematics, velocity-product accelerations c_i, bias forces p_i
     for (i, b) in model.bodies.iter().enumerate() {
-        ws.li_m_i[i] = b.x_tree.compose(&b.joint.transform(q[i]));
+        ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q[i]);
         let vj = b.joint.motion_subspace().scale(qd[i]);
         ws.v[i] = match b.parent {
             Some(p) => ws.li_m_i[i].inv_act_motion(&ws.v[p]) + vj,

@@ -17,7 +17,8 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace) -> Result<()> {
     let n = model.bodies.len();
     ws.l.copy_from(&ws.m);
     let h = &mut ws.l;
-    let parent = |i: usize| model.bodies[i].parent;
+    let parents = &model.parents;
+    let parent = |i: usize| (parents[i] != usize::MAX).then_some(parents[i]);
     for k in (0..n).rev() {
         let hkk = h[(k, k)];
         if hkk.is_nan() || hkk <= 0.0 {

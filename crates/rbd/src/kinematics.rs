@@ -15,7 +15,7 @@ use crate::workspace::Workspace;
 pub(crate) fn placements(model: &Model, ws: &mut Workspace, q: &DVector<f64>) {
     for (i, b) in model.bodies.iter().enumerate() {
         // parent-relative placement, then world placement
-        ws.li_m_i[i] = b.x_tree.compose(&b.joint.transform(q[i]));
+        ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q[i]);
         ws.o_m_i[i] = match b.parent {
             Some(p) => ws.o_m_i[p].compose(&ws.li_m_i[i]),
             None => ws.li_m_i[i],

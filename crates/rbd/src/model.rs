@@ -69,6 +69,40 @@ impl Joint {
         }
     }
 
+    /// `x_tree X_J(q)`: the placement of the child body in the parent body, composed without
+    /// forming X_J (the hot path of every algorithm). Revolute joints about a coordinate axis
+    /// (the common case) rotate two columns of R_T by (cos q, sin q); other axes use the closed
+    /// form R_J = c I + s [a]× + (1 − c) a aᵀ.
+    #[inline]
+    pub fn placement_in_parent(&self, x_tree: &Se3, q: f64) -> Se3 {
+        let r = &x_tree.rotation;
+        match self.kind {
+            JointKind::Revolute | JointKind::Continuous => {
+                let (s, c) = q.sin_cos();
+                let a = &self.axis;
+                // a rotation about ±e_k mixes the two other columns of R_T
+                let aligned = |k: usize| a[k].abs() == 1.0 && a[(k + 1) % 3] == 0.0 && a[(k + 2) % 3] == 0.0;
+                for k in 0..3 {
+                    if aligned(k) {
+                        let s = s * a[k];
+                        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                        let (ci, cj) = (r.column(i).into_owned(), r.column(j).into_owned());
+                        let mut rot = *r;
+                        rot.set_column(i, &(ci * c + cj * s));
+                        rot.set_column(j, &(cj * c - ci * s));
+                        return Se3 { rotation: rot, translation: x_tree.translation };
+                    }
+                }
+                let k = crate::spatial::skew(a);
+                let rj = Matrix3::identity() * c + k * s + a * a.transpose() * (1.0 - c);
+                Se3 { rotation: r * rj, translation: x_tree.translation }
+            }
+            JointKind::Prismatic => {
+                Se3 { rotation: *r, translation: x_tree.translation + r * (self.axis * q) }
+            }
+        }
+    }
+
     /// The motion subspace `S` (a unit twist in the child body frame, RBDA Table 4.1).
     #[inline]
     pub fn motion_subspace(&self) -> Motion {
@@ -203,6 +237,8 @@ pub struct Model {
     pub(crate) name: String,
     pub(crate) root_link: String,
     pub(crate) bodies: Vec<Body>,
+    /// `parents[i]` = parent body of i, `usize::MAX` for the root (a flat copy for the loops).
+    pub(crate) parents: Vec<usize>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) warnings: Vec<ModelWarning>,
@@ -408,5 +444,43 @@ impl Model {
             model.add_frame(&uf.name, &uf.parent_frame, uf.offset)?;
         }
         Ok(model)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn placement_in_parent_equals_the_composition() {
+        let x_tree = Se3::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -0.7, 1.1]);
+        let axes = [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::y(),
+            -Vector3::y(),
+            Vector3::z(),
+            -Vector3::z(),
+            Vector3::new(0.0, 0.6, 0.8),
+        ];
+        for kind in [JointKind::Revolute, JointKind::Prismatic] {
+            for axis in axes {
+                let j = Joint {
+                    name: "j".into(),
+                    kind,
+                    axis,
+                    limits: JointLimits { lower: -1.0, upper: 1.0, velocity: 1.0, effort: 1.0 },
+                };
+                for q in [-2.0, 0.3, 1.7] {
+                    let a = j.placement_in_parent(&x_tree, q);
+                    let b = x_tree.compose(&j.transform(q));
+                    assert!(
+                        (a.rotation - b.rotation).amax() < 1e-15
+                            && (a.translation - b.translation).amax() < 1e-15,
+                        "{kind:?} {axis:?}"
+                    );
+                }
+            }
+        }
     }
 }

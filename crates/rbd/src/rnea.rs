@@ -25,7 +25,7 @@ pub(crate) fn pass(
     let a0 = if gravity { Motion::new(-model.gravity, nalgebra::Vector3::zeros()) } else { Motion::zero() };
     // forward pass: placements, velocities, accelerations, net body forces
     for (i, b) in model.bodies.iter().enumerate() {
-        ws.li_m_i[i] = b.x_tree.compose(&b.joint.transform(q[i]));
+        ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q[i]);
         ws.o_m_i[i] = match b.parent {
             Some(p) => ws.o_m_i[p].compose(&ws.li_m_i[i]),
             None => ws.li_m_i[i],

@@ -342,6 +342,7 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
     Ok(Model {
         name: tree.name.clone(),
         root_link: root.name.clone(),
+        parents: bodies.iter().map(|b| b.parent.unwrap_or(usize::MAX)).collect(),
         bodies,
         frames,
         gravity: Vector3::new(0.0, 0.0, -9.81),
