@@ -843,4 +843,20 @@ impl Surface for Mesh {
     fn kind(&self) -> &'static str {
         KIND
     }
+
+    /// The inverse of the projection chart: the first hit of a ray cast along the mesh frame's
+    /// −z from above the mesh at local (x, y) = (u, v) (parry `cast_local_ray`);
+    /// [`ConstraintError::OutsideSurface`] where the ray misses the mesh.
+    fn point_at(&self, uv: &nalgebra::Vector2<f64>) -> Result<Vector3<f64>> {
+        use parry3d_f64::query::{Ray, RayCast};
+        let top = self.vertices.iter().map(|v| v.z).fold(f64::NEG_INFINITY, f64::max) + 1.0;
+        let ray = Ray::new(geom::to_parry(&Vector3::new(uv.x, uv.y, top)), geom::to_parry(&-Vector3::z()));
+        match self.trimesh.cast_local_ray(&ray, f64::INFINITY, false) {
+            Some(toi) => Ok(self.pose.transform_point(&Vector3::new(uv.x, uv.y, top - toi))),
+            None => Err(ConstraintError::OutsideSurface {
+                surface: KIND,
+                what: format!("no mesh below (u, v) = ({:.4}, {:.4}) m", uv.x, uv.y),
+            }),
+        }
+    }
 }

@@ -454,3 +454,29 @@ fn irregular_meshes() {
         }
     }
 }
+
+#[test]
+fn point_at_inverts_the_projection_chart() {
+    use constraints::Surface;
+    let pose = rbd::Se3::from_xyz_rpy([0.2, 0.0, 0.4], [0.1, 0.0, 0.3]);
+    let m = constraints::Mesh::cylinder_patch(
+        0.1,
+        0.08,
+        (-std::f64::consts::FRAC_PI_2 - 0.6, -std::f64::consts::FRAC_PI_2 + 0.6),
+        32,
+        16,
+        pose,
+    )
+    .unwrap();
+    let mut sp = constraints::SurfacePoint::default();
+    for uv in [[0.0, 0.0], [0.03, -0.02], [-0.05, 0.06]] {
+        let uv = nalgebra::Vector2::new(uv[0], uv[1]);
+        let p = m.point_at(&uv).unwrap();
+        m.query(&p, &mut sp).unwrap();
+        assert!(sp.phi.abs() < 1e-9 && (sp.uv - uv).amax() < 1e-9, "{uv:?}: φ {} uv {:?}", sp.phi, sp.uv);
+    }
+    assert!(matches!(
+        m.point_at(&nalgebra::Vector2::new(1.0, 0.0)).unwrap_err(),
+        constraints::ConstraintError::OutsideSurface { .. }
+    ));
+}
