@@ -253,6 +253,7 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
                     f_x_ext: None,
                     f_v_ext: None,
                     f_tool_ext: None,
+                    tau_ext: None,
                 };
                 law.step(&inp, &mut tau).map(|_| tau[0])
             })

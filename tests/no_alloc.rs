@@ -283,6 +283,7 @@ fn control_steps_do_not_allocate() {
             f_x_ext: Some(&fx),
             f_v_ext: None,
             f_tool_ext: None,
+            tau_ext: None,
         };
         law.step(&inp(0.0), &mut tau).unwrap();
         let count = allocations(|| {

@@ -26,6 +26,10 @@ pub struct ControlInput<'a> {
     /// (e.g. a 3-axis F/T sensor), if measured. When `f_x_ext`/`f_v_ext` are not given, the
     /// proposed law maps it to them (F̄^ext = Aᵀ J_pᵀ f, from τ^ext = −J_pᵀ f and eq. 12).
     pub f_tool_ext: Option<Vector3<f64>>,
+    /// Estimated external joint torque τ^ext (n) of eq. 1, e.g. the momentum observer's
+    /// residual, if available. When neither `f_x_ext`/`f_v_ext` nor `f_tool_ext` is given, the
+    /// proposed law maps it by F̄^ext = −Aᵀ τ^ext (eq. 12).
+    pub tau_ext: Option<&'a DVector<f64>>,
 }
 
 /// What a controller reports about its last tick, for logs and plots.

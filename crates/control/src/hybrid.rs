@@ -164,21 +164,23 @@ impl Controller for HybridController {
                 add_jt_f(&mut self.t_ext, jv, fv.as_slice());
             }
             f_phi += lam * self.w.dot(&self.t_ext);
-        } else if !self.opts.ignore_free_forces
-            && let Some(f) = inp.f_tool_ext
-        {
-            // F̄^ext = Aᵀ J_pᵀ f (τ^ext = −J_pᵀ f = −J̄ᵀ F̄^ext, eq. 12); keep its x and v parts
-            let j = task.rws.jacobian();
-            for k in 0..n {
-                self.cqd[k] = j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z;
+        } else if !self.opts.ignore_free_forces && (inp.f_tool_ext.is_some() || inp.tau_ext.is_some()) {
+            // the generalized external torque: τ^ext = −J_pᵀ f for a tool force (eq. 2), or given
+            if let Some(f) = inp.f_tool_ext {
+                let j = task.rws.jacobian();
+                for k in 0..n {
+                    self.cqd[k] = -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z);
+                }
+            } else if let Some(te) = inp.tau_ext {
+                self.cqd.copy_from(te);
             }
+            // F̄^ext = −Aᵀ τ^ext (eq. 12); its x and v parts enter as J_ẋᵀF_ẋ^ext + J_vᵀF_v^ext
             let a = ext.a_mat();
             self.t_ext.fill(0.0);
             for r in constraints::C_POINT..n {
-                // generalized external force of coordinate r, then J̄_rᵀ of it
                 let mut fr = 0.0;
                 for k in 0..n {
-                    fr += a[(k, r)] * self.cqd[k];
+                    fr -= a[(k, r)] * self.cqd[k];
                 }
                 // J̄ row r is the matching row of J_ẋ or J_v
                 for k in 0..n {

@@ -165,6 +165,15 @@ impl ContactTask {
             }
             finite("f_x_ext", f.as_slice())?;
         }
+        if let Some(f) = inp.f_tool_ext {
+            finite("f_tool_ext", f.as_slice())?;
+        }
+        if let Some(f) = inp.tau_ext {
+            if f.len() != n {
+                return Err(ControlError::DimensionMismatch { what: "tau_ext", expected: n, got: f.len() });
+            }
+            finite("tau_ext", f.as_slice())?;
+        }
         if let Some(f) = inp.f_v_ext {
             if f.len() != self.j2.nrows() {
                 return Err(ControlError::DimensionMismatch {

@@ -173,6 +173,7 @@ fn proposed_law_tracks_the_desired_force_exactly() {
                     f_x_ext: with_ext.then_some(&fx),
                     f_v_ext: None,
                     f_tool_ext: None,
+                    tau_ext: None,
                 };
                 law.step(&inp, &mut tau).unwrap();
                 let f_hat = predicted_force(&r, s2[0].as_ref(), &q, &qd, &tau, with_ext.then_some(&fx));
@@ -208,6 +209,7 @@ fn ablation_and_conventional_errors_grow_with_speed() {
                         f_x_ext: None,
                         f_v_ext: None,
                         f_tool_ext: None,
+                        tau_ext: None,
                     };
                     ctrl.step(&inp, &mut tau).unwrap();
                     sum += (predicted_force(&r, s_ref.as_ref(), &q, &qd, &tau, None) - 10.0).abs();
@@ -257,6 +259,7 @@ fn activation_keeps_the_torque_continuous() {
                 f_x_ext: None,
                 f_v_ext: None,
                 f_tool_ext: None,
+                tau_ext: None,
             },
             &mut tau,
         )
@@ -299,6 +302,7 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
                 f_x_ext: None,
                 f_v_ext: None,
                 f_tool_ext: None,
+                tau_ext: None,
             },
             &mut tau,
         )
@@ -320,6 +324,7 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
                 f_x_ext: None,
                 f_v_ext: None,
                 f_tool_ext: None,
+                tau_ext: None,
             },
             &mut tau,
         )
@@ -335,6 +340,7 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
                 f_x_ext: None,
                 f_v_ext: None,
                 f_tool_ext: None,
+                tau_ext: None,
             },
             &mut tau,
         )
@@ -351,6 +357,7 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
                 f_x_ext: None,
                 f_v_ext: None,
                 f_tool_ext: None,
+                tau_ext: None,
             },
             &mut tau,
         )
@@ -393,6 +400,7 @@ fn a_measured_tool_force_enters_eq_19_like_its_generalized_forces() {
             f_x_ext: None,
             f_v_ext: None,
             f_tool_ext: Some(f),
+            tau_ext: None,
         },
         &mut ta,
     )
@@ -414,11 +422,31 @@ fn a_measured_tool_force_enters_eq_19_like_its_generalized_forces() {
             f_x_ext: Some(&fx),
             f_v_ext: Some(&fv),
             f_tool_ext: None,
+            tau_ext: None,
         },
         &mut tb,
     )
     .unwrap();
     assert!((&ta - &tb).amax() < 1e-9 * (1.0 + ta.amax()), "{ta} vs {tb}");
+    // an estimated external joint torque τ^ext = −J_pᵀ f (e.g. from the momentum observer) too
+    let tau_ext = DVector::from_fn(n, |k, _| -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z));
+    let mut d = mk();
+    let mut td = DVector::zeros(n);
+    d.step(
+        &ControlInput {
+            t: 0.1,
+            q: &q,
+            qd: &qd,
+            f_phi_ext: None,
+            f_x_ext: None,
+            f_v_ext: None,
+            f_tool_ext: None,
+            tau_ext: Some(&tau_ext),
+        },
+        &mut td,
+    )
+    .unwrap();
+    assert!((&ta - &td).amax() < 1e-9 * (1.0 + ta.amax()), "{ta} vs {td}");
     // and it matters: without it the torque differs
     let mut c = mk();
     let mut tc = DVector::zeros(n);
@@ -431,6 +459,7 @@ fn a_measured_tool_force_enters_eq_19_like_its_generalized_forces() {
             f_x_ext: None,
             f_v_ext: None,
             f_tool_ext: None,
+            tau_ext: None,
         },
         &mut tc,
     )

@@ -434,6 +434,11 @@ impl<S: Surface> Simulator<S> {
             f_x_ext: None,
             f_v_ext: None,
             f_tool_ext: f_tool,
+            // the observer's residual r ≈ τ^ext (generalized torque of all external forces)
+            tau_ext: match &self.sensor {
+                ForceSensor::Observer(o, _) => Some(o.residual()),
+                _ => None,
+            },
         };
         controller.step(&input, &mut self.tau_cmd).map_err(|source| SimError::Control { t, source })?;
         if self.tau_cmd.len() != n {
