@@ -111,6 +111,46 @@ fn range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((lo - pad, hi + pad))
 }
 
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draw the lines (dashed ones thinner) with their legend entries.
+fn draw_lines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    series: &[Series],
+) -> Result<(), String> {
+    for s in series {
+        let style = ShapeStyle {
+            color: color(s.color).to_rgba(),
+            filled: false,
+            stroke_width: if s.dashed { 1 } else { 2 },
+        };
+        let pts = s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| y.is_finite());
+        let anno = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)).map_err(|e| e.to_string())?
+        } else {
+            chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?
+        };
+        let c = color(s.color);
+        anno.label(s.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    if series.iter().any(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 fn draw_stack<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     fig: &Figure,
@@ -143,32 +183,7 @@ fn draw_stack<DB: DrawingBackend>(
                 .draw_series(std::iter::once(Rectangle::new([(a, yr.0), (b, yr.1)], col.filled())))
                 .map_err(|e| e.to_string())?;
         }
-        for s in &panel.series {
-            let style = ShapeStyle {
-                color: color(s.color).to_rgba(),
-                filled: false,
-                stroke_width: if s.dashed { 1 } else { 2 },
-            };
-            let pts = s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| y.is_finite());
-            let anno = if s.dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)).map_err(|e| e.to_string())?
-            } else {
-                chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?
-            };
-            let c = color(s.color);
-            anno.label(s.label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-        }
-        if panel.series.iter().any(|s| !s.label.is_empty()) {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.8))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 12))
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }
+        draw_lines(&mut chart, &panel.series)?;
     }
     root.present().map_err(|e| e.to_string())
 }
@@ -228,30 +243,7 @@ fn draw_xy<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| e.to_string())?;
-    for s in &fig.series {
-        let style = ShapeStyle {
-            color: color(s.color).to_rgba(),
-            filled: false,
-            stroke_width: if s.dashed { 1 } else { 2 },
-        };
-        let pts = s.x.iter().copied().zip(s.y.iter().copied());
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)).map_err(|e| e.to_string())?
-        } else {
-            chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?
-        };
-        let c = color(s.color);
-        anno.label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(RGBColor(200, 200, 200))
-        .label_font(("sans-serif", 12))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    draw_lines(&mut chart, &fig.series)?;
     root.present().map_err(|e| e.to_string())
 }
 

@@ -27,7 +27,7 @@ pub enum ReproduceError {
         law: String,
         /// Cause.
         #[source]
-        source: lwr_sim::SimError,
+        source: Box<lwr_sim::SimError>,
     },
     /// Output files.
     #[error("{path}: {message}")]
@@ -75,7 +75,11 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
         progress(&l.name);
         let mut ctrl = s.make_controller(&built, l, speed)?;
         let surface = s.make_surface(&built)?;
-        let sim_err = |source| ReproduceError::Sim { case: s.name.clone(), law: l.name.clone(), source };
+        let sim_err = |source| ReproduceError::Sim {
+            case: s.name.clone(),
+            law: l.name.clone(),
+            source: Box::new(source),
+        };
         let mut sim = Simulator::new(built.plant_model.clone(), &built.tool, surface, s.plant.clone())
             .map_err(sim_err)?;
         match sim.run(ctrl.as_mut(), &built.q0, s.duration) {
