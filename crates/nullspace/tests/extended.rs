@@ -82,9 +82,14 @@ fn task_projector_identities() {
             // static projector: annihilates J, idempotent, symmetric, but not dynamically consistent
             let mut ps = DMatrix::zeros(n, n);
             static_projector(&t.j6, &mut ps).unwrap();
-            // (J Jᵀ is far better conditioned than J M⁻¹ Jᵀ)
-            assert!((&t.j6 * &ps).amax() < 1e-10 && rel((&ps * &ps).as_slice(), ps.as_slice()) < 1e-10);
-            assert!(rel(ps.as_slice(), ps.transpose().as_slice()) < 1e-12);
+            // its round-off scales with κ_s = cond(J Jᵀ), as above
+            let kappa_s = {
+                let s = (&t.j6 * t.j6.transpose()).symmetric_eigenvalues();
+                s.max() / s.min()
+            };
+            let tol_s = 1e-16 * kappa_s + 1e-12;
+            assert!((&t.j6 * &ps).amax() < tol_s && rel((&ps * &ps).as_slice(), ps.as_slice()) < tol_s, "κ_s {kappa_s:e}");
+            assert!(rel(ps.as_slice(), ps.transpose().as_slice()) < tol_s, "symmetric (κ_s {kappa_s:e})");
             assert!((&t.j6 * &t.minv * ps.transpose()).amax() > 1e-3, "static projector couples inertially");
         }
     }
