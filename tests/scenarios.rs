@@ -12,8 +12,9 @@ fn root() -> &'static Path {
 
 #[test]
 fn shipped_scenarios_load_and_build() {
-    let files = reproduce::scenario_files(&root().join("scenarios")).unwrap();
+    let mut files = reproduce::scenario_files(&root().join("scenarios")).unwrap();
     assert!(files.len() >= 5, "{files:?}");
+    files.extend(reproduce::scenario_files(&root().join("scenarios/examples")).unwrap());
     for f in files {
         let s = Scenario::load(&f).unwrap_or_else(|e| panic!("{e}"));
         let b = s.build().unwrap_or_else(|e| panic!("{e}"));
