@@ -88,7 +88,10 @@ fn task_projector_identities() {
                 s.max() / s.min()
             };
             let tol_s = 1e-16 * kappa_s + 1e-12;
-            assert!((&t.j6 * &ps).amax() < tol_s && rel((&ps * &ps).as_slice(), ps.as_slice()) < tol_s, "κ_s {kappa_s:e}");
+            assert!(
+                (&t.j6 * &ps).amax() < tol_s && rel((&ps * &ps).as_slice(), ps.as_slice()) < tol_s,
+                "κ_s {kappa_s:e}"
+            );
             assert!(rel(ps.as_slice(), ps.transpose().as_slice()) < tol_s, "symmetric (κ_s {kappa_s:e})");
             assert!((&t.j6 * &t.minv * ps.transpose()).amax() > 1e-3, "static projector couples inertially");
         }
