@@ -72,7 +72,7 @@ impl Joint {
     /// `x_tree X_J(q)`: the placement of the child body in the parent body, composed without
     /// forming X_J (the hot path of every algorithm). Revolute joints about a coordinate axis
     /// (the common case) rotate two columns of R_T by (cos q, sin q); other axes use the closed
-    /// form R_J = c I + s [a]× + (1 − c) a aᵀ.
+    /// form R_J = c I + s \[a\]× + (1 − c) a aᵀ.
     #[inline]
     pub fn placement_in_parent(&self, x_tree: &Se3, q: f64) -> Se3 {
         let r = &x_tree.rotation;
