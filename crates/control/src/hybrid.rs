@@ -55,6 +55,7 @@ pub struct HybridController {
     t_ext: DVector<f64>,
     w: DVector<f64>,
     cqd: DVector<f64>,
+    tau_ext: DVector<f64>,
     f_x: Vector5<f64>,
     f_v: DVector<f64>,
 }
@@ -88,6 +89,7 @@ impl HybridController {
             t_ext: DVector::zeros(n),
             w: DVector::zeros(n),
             cqd: DVector::zeros(n),
+            tau_ext: DVector::zeros(n),
             f_x: Vector5::zeros(),
             f_v: DVector::zeros(p),
         })
@@ -169,10 +171,10 @@ impl Controller for HybridController {
             if let Some(f) = inp.f_tool_ext {
                 let j = task.rws.jacobian();
                 for k in 0..n {
-                    self.cqd[k] = -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z);
+                    self.tau_ext[k] = -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z);
                 }
             } else if let Some(te) = inp.tau_ext {
-                self.cqd.copy_from(te);
+                self.tau_ext.copy_from(te);
             }
             // F̄^ext = −Aᵀ τ^ext (eq. 12); its x and v parts enter as J_ẋᵀF_ẋ^ext + J_vᵀF_v^ext
             let a = ext.a_mat();
@@ -180,7 +182,7 @@ impl Controller for HybridController {
             for r in constraints::C_POINT..n {
                 let mut fr = 0.0;
                 for k in 0..n {
-                    fr -= a[(k, r)] * self.cqd[k];
+                    fr -= a[(k, r)] * self.tau_ext[k];
                 }
                 // J̄ row r is the matching row of J_ẋ or J_v
                 for k in 0..n {

@@ -183,14 +183,8 @@ impl ExtendedJacobian {
         self.j_task.rows_mut(c, mf).copy_from(t.j_x);
         self.j_task_dot.rows_mut(0, c).copy_from(t.j_phi_dot);
         self.j_task_dot.rows_mut(c, mf).copy_from(t.j_x_dot);
-        self.proj.update(&self.j_task, minv).map_err(|e| match e {
-            NullspaceError::NotPositiveDefinite { .. } => NullspaceError::Singular {
-                which: "J M^-1 J^T (task rank)",
-                sigma_min: 0.0,
-                threshold: self.threshold,
-            },
-            e => e,
-        })?;
+        // a task that lost rank fails here as NotPositiveDefinite (J M⁻¹ Jᵀ), before the SVD
+        self.proj.update(&self.j_task, minv)?;
         gemm(&mut self.j_v, 0.0, t.j2, false, self.proj.null_space_velocity(), false, 1.0);
 
         // J̄ (eq. 9), its SVD, conditioning, A = J̄⁻¹ = V Σ⁻¹ Uᵀ
