@@ -5,6 +5,7 @@ use nalgebra::{DVector, Matrix6, Vector6};
 
 use crate::check;
 use crate::error::{RbdError, Result};
+use crate::kinematics;
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 use crate::workspace::Workspace;
@@ -18,9 +19,10 @@ pub(crate) fn pass(
     tau: &DVector<f64>,
 ) -> Result<()> {
     let n = model.bodies.len();
+    ws.stages = Default::default();
     // pass 1 (outward): kinematics, velocity-product accelerations c_i, bias forces p_i
     for (i, b) in model.bodies.iter().enumerate() {
-        ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q[i]);
+        kinematics::place_body(model, ws, i, q[i]);
         let vj = b.joint.motion_subspace().scale(qd[i]);
         ws.v[i] = match b.parent {
             Some(p) => ws.li_m_i[i].inv_act_motion(&ws.v[p]) + vj,

@@ -12,15 +12,21 @@ use crate::error::{RbdError, Result};
 use crate::model::Model;
 use crate::workspace::Workspace;
 
-/// Factor `ws.m` into `ws.l` with M = Lᵀ L (RBDA Table 6.3).
-pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace) -> Result<()> {
+/// Factor `ws.m` (+ `diag` on the diagonal, if given) into `ws.l` with M = Lᵀ L (RBDA
+/// Table 6.3). Works on the column-major storage directly: entry (i, j) is `h[j * n + i]`.
+pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&DVector<f64>>) -> Result<()> {
     let n = model.bodies.len();
+    ws.stages.factor = false;
     ws.l.copy_from(&ws.m);
-    let h = &mut ws.l;
+    if let Some(d) = diag {
+        for i in 0..n {
+            ws.l[(i, i)] += d[i];
+        }
+    }
     let parents = &model.parents;
-    let parent = |i: usize| (parents[i] != usize::MAX).then_some(parents[i]);
+    let h = ws.l.as_mut_slice();
     for k in (0..n).rev() {
-        let hkk = h[(k, k)];
+        let hkk = h[k * n + k];
         if hkk.is_nan() || hkk <= 0.0 {
             return Err(RbdError::NotPositiveDefinite {
                 joint: model.bodies[k].joint.name.clone(),
@@ -28,54 +34,58 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace) -> Result<()> {
             });
         }
         let hkk = hkk.sqrt();
-        h[(k, k)] = hkk;
+        h[k * n + k] = hkk;
         // H_ki /= H_kk along the ancestors of k
-        let mut i = parent(k);
-        while let Some(ii) = i {
-            h[(k, ii)] /= hkk;
-            i = parent(ii);
+        let mut i = parents[k];
+        while i != usize::MAX {
+            h[i * n + k] /= hkk;
+            i = parents[i];
         }
         // H_ij −= H_ki H_kj for ancestors j ⪯ i of k
-        let mut i = parent(k);
-        while let Some(ii) = i {
-            let hki = h[(k, ii)];
-            let mut j = Some(ii);
-            while let Some(jj) = j {
-                h[(ii, jj)] -= hki * h[(k, jj)];
-                j = parent(jj);
+        let mut i = parents[k];
+        while i != usize::MAX {
+            let hki = h[i * n + k];
+            let mut j = i;
+            while j != usize::MAX {
+                h[j * n + i] -= hki * h[j * n + k];
+                j = parents[j];
             }
-            i = parent(ii);
+            i = parents[i];
         }
     }
     // keep only the tree-sparse lower triangle (the upper one still holds M)
-    for i in 0..n {
-        for j in (i + 1)..n {
-            h[(i, j)] = 0.0;
-        }
+    for j in 1..n {
+        h[j * n..j * n + j].fill(0.0);
     }
+    ws.stages.factor = true;
     Ok(())
 }
 
-/// Solve `M x = b` in place with the factor in `ws.l`: Lᵀ y = b, then L x = y.
+/// Solve `M x = b` in place with the factor in `l`: Lᵀ y = b, then L x = y.
 pub(crate) fn solve_in_place(model: &Model, l: &nalgebra::DMatrix<f64>, x: &mut DVector<f64>) {
     let n = model.bodies.len();
+    let parents = &model.parents;
+    let l = l.as_slice();
+    let x = x.as_mut_slice();
     // Lᵀ y = b: from the leaves to the root
     for i in (0..n).rev() {
-        x[i] /= l[(i, i)];
-        let mut j = model.bodies[i].parent;
-        while let Some(jj) = j {
-            x[jj] -= l[(i, jj)] * x[i];
-            j = model.bodies[jj].parent;
+        x[i] /= l[i * n + i];
+        let xi = x[i];
+        let mut j = parents[i];
+        while j != usize::MAX {
+            x[j] -= l[j * n + i] * xi;
+            j = parents[j];
         }
     }
     // L x = y: from the root to the leaves
     for i in 0..n {
-        let mut j = model.bodies[i].parent;
-        while let Some(jj) = j {
-            x[i] -= l[(i, jj)] * x[jj];
-            j = model.bodies[jj].parent;
+        let mut s = x[i];
+        let mut j = parents[i];
+        while j != usize::MAX {
+            s -= l[j * n + i] * x[j];
+            j = parents[j];
         }
-        x[i] /= l[(i, i)];
+        x[i] = s / l[i * n + i];
     }
 }
 
@@ -85,13 +95,28 @@ pub(crate) fn solve_in_place(model: &Model, l: &nalgebra::DMatrix<f64>, x: &mut 
 /// [`RbdError::NotPositiveDefinite`] naming the joint of a non-positive pivot.
 pub fn factor(model: &Model, ws: &mut Workspace) -> Result<()> {
     check::workspace(model, ws)?;
-    factor_in_place(model, ws)
+    factor_in_place(model, ws, None)
 }
 
-/// Solve `M x = b` in place (b is overwritten by x) with the factor from [`factor`].
+/// Factor `M + diag(d)` (M of the last [`crate::crba()`] or [`crate::compute_all_terms`], `d` ≥ 0
+/// added to the diagonal) as Lᵀ L. The diagonal keeps the tree sparsity, so this is the
+/// factor of the iteration matrix of a step that treats joint springs, dampers or motor
+/// inertias implicitly. M itself is left unchanged.
+pub fn factor_shifted(model: &Model, ws: &mut Workspace, d: &DVector<f64>) -> Result<()> {
+    check::workspace(model, ws)?;
+    check::joint_vector(model, "d", d)?;
+    factor_in_place(model, ws, Some(d))
+}
+
+/// Solve `M x = b` in place (b is overwritten by x) with the factor from [`factor`] (or
+/// [`factor_shifted`]). Fails with [`RbdError::NotComputed`] when the workspace holds no valid
+/// factor (never factored, the last factorisation failed, or M was recomputed since).
 pub fn solve(model: &Model, ws: &Workspace, b: &mut DVector<f64>) -> Result<()> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "b", b)?;
+    if !ws.stages.factor {
+        return Err(RbdError::NotComputed { what: "the Cholesky factor of M", needs: "cholesky::factor" });
+    }
     solve_in_place(model, &ws.l, b);
     Ok(())
 }
@@ -110,10 +135,11 @@ pub fn forward_dynamics<'w>(
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "tau", tau)?;
+    // one forward pass (placements, axes, inertias, bias forces) serves RNEA and CRBA
     crate::rnea::pass(model, ws, q, Some(qd), None, true, None);
     ws.nle.copy_from(&ws.tau);
     crate::crba::pass(model, ws);
-    factor_in_place(model, ws)?;
+    factor_in_place(model, ws, None)?;
     ws.qdd.copy_from(tau);
     ws.qdd -= &ws.nle;
     solve_in_place(model, &ws.l, &mut ws.qdd);
@@ -130,14 +156,20 @@ pub fn mass_matrix_inverse<'w>(
 ) -> Result<&'w nalgebra::DMatrix<f64>> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
-    crate::kinematics::placements(model, ws, q);
+    crate::kinematics::placements_and_axes(model, ws, q);
+    crate::kinematics::world_inertias(model, ws);
     crate::crba::pass(model, ws);
-    factor_in_place(model, ws)?;
+    factor_in_place(model, ws, None)?;
+    inverse_from_factor(model, ws);
+    Ok(&ws.minv)
+}
+
+/// M⁻¹ into `ws.minv` from the factor in `ws.l`, one solve per column.
+pub(crate) fn inverse_from_factor(model: &Model, ws: &mut Workspace) {
     for j in 0..model.bodies.len() {
         ws.col.fill(0.0);
         ws.col[j] = 1.0;
         solve_in_place(model, &ws.l, &mut ws.col);
         ws.minv.set_column(j, &ws.col);
     }
-    Ok(&ws.minv)
 }

@@ -41,21 +41,19 @@ fn force_cross_bar(f: &nalgebra::Vector3<f64>, n: &nalgebra::Vector3<f64>) -> Ma
     x
 }
 
-/// Coriolis pass into `ws.c` (velocities already computed).
+/// Coriolis pass into `ws.c` (world axes, their rates, twists and world inertias already
+/// computed, e.g. by [`crate::compute_all_terms`]).
 pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
     ws.c.fill(0.0);
-    // world-frame inertia, Coriolis factor and joint axes of every body
-    for (i, b) in model.bodies.iter().enumerate() {
-        let y = ws.o_m_i[i].act_inertia(&b.inertia);
+    // world-frame inertia matrix and Coriolis factor B of every body
+    for i in 0..model.bodies.len() {
+        let y = &ws.oi[i];
         let ov = ws.ov[i];
         let ym = y.to_matrix();
         let h = y.mul_motion(&ov);
         let p = force_cross_matrix(&ov.lin, &ov.ang) * ym;
         ws.obc[i] = 0.5 * (p + p.transpose() + force_cross_bar(&h.lin, &h.ang));
         ws.oyc[i] = ym;
-        let s = ws.o_m_i[i].act_motion(&b.joint.motion_subspace());
-        ws.s_o[i] = s.to_vector();
-        ws.sdot_o[i] = ov.cross(&s).to_vector();
     }
     // backward pass: composite I^C, B^C complete at i; fill row i and column i on the path to the root
     for i in (0..model.bodies.len()).rev() {
@@ -90,6 +88,7 @@ pub fn coriolis_matrix<'w>(
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     kinematics::velocities(model, ws, q, qd);
+    kinematics::world_inertias(model, ws);
     pass(model, ws);
     Ok(&ws.c)
 }

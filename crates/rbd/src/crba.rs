@@ -9,36 +9,38 @@ use crate::model::Model;
 use crate::spatial::Motion;
 use crate::workspace::Workspace;
 
-/// CRBA pass into `ws.m` (inputs validated, world placements computed), in world coordinates
-/// (Pinocchio's WORLD convention): with the world-frame composite inertias I^c_i and joint axes
-/// S_i, `M[i][j] = S_jᵀ I^c_i S_i` for j on the path from i to the root, so no spatial
-/// transform is needed along that path.
-pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
-    ws.m.fill(0.0);
-    // world-frame inertia and joint axis of every body
-    for (i, b) in model.bodies.iter().enumerate() {
-        ws.ic[i] = ws.o_m_i[i].act_inertia(&b.inertia);
-        ws.s_o[i] = ws.o_m_i[i].act_motion(&b.joint.motion_subspace()).to_vector();
+/// One step of the CRBA backward pass for body i, whose world composite inertia I^c_i is
+/// complete: `M[i][j] = S_jᵀ I^c_i S_i` for j = i and every ancestor j of i, then
+/// `I^c_λ(i) += I^c_i` (same frame, no transform).
+#[inline]
+pub(crate) fn backward_step(model: &Model, ws: &mut Workspace, i: usize) {
+    // F = I^c_i S_i ; M[i][i] = S_iᵀ F
+    let f = ws.ic[i].mul_motion(&Motion::from_vector(&ws.s_o[i])).to_vector();
+    ws.m[(i, i)] = ws.s_o[i].dot(&f);
+    // M[i][j] = S_jᵀ F along the path to the root
+    let mut j = model.parents[i];
+    while j != usize::MAX {
+        let mij = ws.s_o[j].dot(&f);
+        ws.m[(i, j)] = mij;
+        ws.m[(j, i)] = mij;
+        j = model.parents[j];
     }
-    // backward pass over bodies: the composite inertia of subtree i is complete when i is reached
+    let p = model.parents[i];
+    if p != usize::MAX {
+        let ici = ws.ic[i];
+        ws.ic[p] += ici;
+    }
+}
+
+/// CRBA pass into `ws.m` (inputs validated; world placements, axes and inertias computed), in
+/// world coordinates (Pinocchio's WORLD convention): with the world-frame composite inertias
+/// I^c_i and joint axes S_i no spatial transform is needed along the path to the root.
+pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
+    ws.stages.factor = false;
+    ws.m.fill(0.0);
+    ws.ic.copy_from_slice(&ws.oi);
     for i in (0..model.bodies.len()).rev() {
-        // F = I^c_i S_i ; M[i][i] = S_iᵀ F
-        let f = ws.ic[i].mul_motion(&Motion::from_vector(&ws.s_o[i])).to_vector();
-        ws.m[(i, i)] = ws.s_o[i].dot(&f);
-        // M[i][j] = S_jᵀ F along the path to the root
-        let mut j = model.parents[i];
-        while j != usize::MAX {
-            let mij = ws.s_o[j].dot(&f);
-            ws.m[(i, j)] = mij;
-            ws.m[(j, i)] = mij;
-            j = model.parents[j];
-        }
-        // accumulate I^c_λ(i) += I^c_i (same frame)
-        let p = model.parents[i];
-        if p != usize::MAX {
-            let ici = ws.ic[i];
-            ws.ic[p] += ici;
-        }
+        backward_step(model, ws, i);
     }
 }
 
@@ -49,7 +51,8 @@ pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace, q: &DVector<f64>) -> Result<&'w DMatrix<f64>> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
-    kinematics::placements(model, ws, q);
+    kinematics::placements_and_axes(model, ws, q);
+    kinematics::world_inertias(model, ws);
     pass(model, ws);
     Ok(&ws.m)
 }

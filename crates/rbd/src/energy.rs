@@ -14,7 +14,8 @@ pub fn kinetic_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     kinematics::velocities(model, ws, q, qd);
-    Ok(model.bodies.iter().enumerate().map(|(i, b)| 0.5 * ws.v[i].dot(&b.inertia.mul_motion(&ws.v[i]))).sum())
+    kinematics::world_inertias(model, ws);
+    Ok((0..model.bodies.len()).map(|i| 0.5 * ws.ov[i].dot(&ws.oi[i].mul_motion(&ws.ov[i]))).sum())
 }
 
 /// Potential energy of gravity `V = −Σ_i m_i gᵀ c_i` \[J\] (zero at the world origin), so that

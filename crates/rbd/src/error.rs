@@ -131,6 +131,16 @@ pub enum RbdError {
         /// The offending pivot.
         pivot: f64,
     },
+    /// A getter read a stage of the workspace that no call has computed yet (or that a later
+    /// call has overwritten), e.g. [`crate::cholesky::solve`] before a successful
+    /// [`crate::cholesky::factor`], or a `terms` getter before [`crate::compute_all_terms`].
+    #[error("{what} is not computed: call {needs} first")]
+    NotComputed {
+        /// What was read.
+        what: &'static str,
+        /// The call that computes it.
+        needs: &'static str,
+    },
     /// A workspace used with a model it was not built for.
     #[error(
         "workspace built for a model with nv = {ws_nv}, {ws_nframes} frames; this model has nv = {nv}, {nframes} frames"

@@ -25,14 +25,15 @@ fn set_col(j: &mut Matrix6xX<f64>, c: usize, lin: &Vector3<f64>, ang: &Vector3<f
     col[5] = ang.z;
 }
 
-/// Fill ws.j with the LWA Jacobian of frame `id` (placements already computed).
+/// Fill ws.j with the LWA Jacobian of frame `id` from the world joint axes (placements and
+/// axes already computed); returns the frame origin p.
 pub(crate) fn fill_jacobian(model: &Model, ws: &mut Workspace, id: FrameId) -> Vector3<f64> {
     ws.j.fill(0.0);
     let p = kinematics::frame(model, ws, id).translation;
     let mut body = model.frames[id.0].body;
     // walk the ancestors of the frame's body: column j = [s_lin + s_ang × p; s_ang]
     while let Some(b) = body {
-        let s = ws.o_m_i[b].act_motion(&model.bodies[b].joint.motion_subspace());
+        let s = Motion::from_vector(&ws.s_o[b]);
         set_col(&mut ws.j, b, &(s.lin + s.ang.cross(&p)), &s.ang);
         body = model.bodies[b].parent;
     }
@@ -52,7 +53,7 @@ pub fn frame_jacobian<'w>(
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     check::frame(model, id)?;
-    kinematics::placements(model, ws, q);
+    kinematics::placements_and_axes(model, ws, q);
     fill_jacobian(model, ws, id);
     Ok(&ws.j)
 }
@@ -68,7 +69,7 @@ pub fn frame_jacobian_local<'w>(
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     check::frame(model, id)?;
-    kinematics::placements(model, ws, q);
+    kinematics::placements_and_axes(model, ws, q);
     fill_jacobian(model, ws, id);
     let rt = kinematics::frame(model, ws, id).rotation.transpose();
     for mut col in ws.j.column_iter_mut() {
@@ -103,24 +104,30 @@ pub fn frame_jacobian_dot<'w>(
     Ok(&ws.jdot)
 }
 
-/// Fill J and J̇ (velocities already computed).
-pub(crate) fn fill_jacobian_dot(model: &Model, ws: &mut Workspace, id: FrameId) {
+/// Fill J and J̇ from the world axes and their rates (velocities already computed); returns
+/// the frame origin p and its velocity ṗ.
+pub(crate) fn fill_jacobian_dot(
+    model: &Model,
+    ws: &mut Workspace,
+    id: FrameId,
+) -> (Vector3<f64>, Vector3<f64>) {
     let p = fill_jacobian(model, ws, id);
     ws.jdot.fill(0.0);
     let Some(kb) = model.frames[id.0].body else {
-        return;
+        return (p, Vector3::zeros());
     };
     // velocity of the frame origin
     let ovk = ws.ov[kb];
     let pdot = ovk.lin + ovk.ang.cross(&p);
     let mut body = Some(kb);
     while let Some(b) = body {
-        let s: Motion = ws.o_m_i[b].act_motion(&model.bodies[b].joint.motion_subspace());
-        let sd = ws.ov[b].cross(&s);
+        let s = Motion::from_vector(&ws.s_o[b]);
+        let sd = Motion::from_vector(&ws.sdot_o[b]);
         let lin = sd.lin + sd.ang.cross(&p) + s.ang.cross(&pdot);
         set_col(&mut ws.jdot, b, &lin, &sd.ang);
         body = model.bodies[b].parent;
     }
+    (p, pdot)
 }
 
 /// J̇ q̇ of a frame: the classical acceleration of the frame origin and the angular

@@ -1,7 +1,7 @@
 //! Forward kinematics: body and frame placements, body velocities (RBDA §4.4, Table 4.1 joint
 //! models; the forward pass of RNEA, RBDA §5.3, eq. 5.7 for velocities).
 
-use nalgebra::DVector;
+use nalgebra::{DVector, Vector3};
 
 use crate::check;
 use crate::error::Result;
@@ -9,17 +9,77 @@ use crate::model::{FrameId, Model};
 use crate::spatial::{Motion, Se3};
 use crate::workspace::Workspace;
 
-// ---- internal passes (inputs already validated) ----
+// ---- per-body steps (shared by every pass; inputs already validated) ----
 
-/// Placements `li_m_i = X_T X_J(q_i)` and `o_m_i = o_m_parent li_m_i` of every body.
+/// Placement of body i: `li_m_i = X_T X_J(q_i)`, `o_m_i = o_m_parent li_m_i`.
+#[inline]
+pub(crate) fn place_body(model: &Model, ws: &mut Workspace, i: usize, q_i: f64) {
+    let b = &model.bodies[i];
+    ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q_i);
+    ws.o_m_i[i] = match b.parent {
+        Some(p) => ws.o_m_i[p].compose(&ws.li_m_i[i]),
+        None => ws.li_m_i[i],
+    };
+}
+
+/// World joint axis of body i (a unit twist at the world origin): `S_i = X_i S_J`.
+#[inline]
+pub(crate) fn world_axis(model: &Model, ws: &mut Workspace, i: usize) {
+    ws.s_o[i] = ws.o_m_i[i].act_motion(&model.bodies[i].joint.motion_subspace()).to_vector();
+}
+
+/// World twist of body i, `v_i = v_λ + S_i q̇_i`, and the axis rate `Ṡ_i = v_i × S_i`
+/// (RBDA eq. 2.37; in world coordinates velocities add without a transform).
+#[inline]
+pub(crate) fn world_velocity(model: &Model, ws: &mut Workspace, i: usize, qd_i: f64) {
+    let s = Motion::from_vector(&ws.s_o[i]);
+    let vj = s.scale(qd_i);
+    ws.ov[i] = match model.bodies[i].parent {
+        Some(p) => ws.ov[p] + vj,
+        None => vj,
+    };
+    ws.sdot_o[i] = ws.ov[i].cross(&s).to_vector();
+}
+
+/// World spatial inertia of body i, `I_i = X_i* I_body X_i⁻¹`.
+#[inline]
+pub(crate) fn world_inertia(model: &Model, ws: &mut Workspace, i: usize) {
+    ws.oi[i] = ws.o_m_i[i].act_inertia(&model.bodies[i].inertia);
+}
+
+// ---- passes (inputs already validated) ----
+
+/// Placements of every body. Overwrites the placements, so every computed stage is cleared.
 pub(crate) fn placements(model: &Model, ws: &mut Workspace, q: &DVector<f64>) {
-    for (i, b) in model.bodies.iter().enumerate() {
-        // parent-relative placement, then world placement
-        ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q[i]);
-        ws.o_m_i[i] = match b.parent {
-            Some(p) => ws.o_m_i[p].compose(&ws.li_m_i[i]),
-            None => ws.li_m_i[i],
-        };
+    ws.stages = Default::default();
+    for i in 0..model.bodies.len() {
+        place_body(model, ws, i, q[i]);
+    }
+}
+
+/// Placements and world joint axes of every body.
+pub(crate) fn placements_and_axes(model: &Model, ws: &mut Workspace, q: &DVector<f64>) {
+    ws.stages = Default::default();
+    for i in 0..model.bodies.len() {
+        place_body(model, ws, i, q[i]);
+        world_axis(model, ws, i);
+    }
+}
+
+/// Placements, world axes, world twists and axis rates of every body.
+pub(crate) fn velocities(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &DVector<f64>) {
+    ws.stages = Default::default();
+    for i in 0..model.bodies.len() {
+        place_body(model, ws, i, q[i]);
+        world_axis(model, ws, i);
+        world_velocity(model, ws, i, qd[i]);
+    }
+}
+
+/// World inertias of every body (placements already computed).
+pub(crate) fn world_inertias(model: &Model, ws: &mut Workspace) {
+    for i in 0..model.bodies.len() {
+        world_inertia(model, ws, i);
     }
 }
 
@@ -42,16 +102,14 @@ pub(crate) fn frame(model: &Model, ws: &Workspace, id: FrameId) -> Se3 {
     }
 }
 
-/// Placements plus body velocities `v_i = X_i⁻¹ v_parent + S_i q̇_i` (body and world axes).
-pub(crate) fn velocities(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &DVector<f64>) {
-    placements(model, ws, q);
-    for (i, b) in model.bodies.iter().enumerate() {
-        let vj = b.joint.motion_subspace().scale(qd[i]);
-        ws.v[i] = match b.parent {
-            Some(p) => ws.li_m_i[i].inv_act_motion(&ws.v[p]) + vj,
-            None => vj,
-        };
-        ws.ov[i] = ws.o_m_i[i].act_motion(&ws.v[i]);
+/// Twist of frame `id` at its origin, world axes (velocities already computed).
+pub(crate) fn frame_twist(model: &Model, ws: &Workspace, id: FrameId, p: &Vector3<f64>) -> Motion {
+    match model.frames[id.0].body {
+        Some(b) => {
+            let ov = ws.ov[b];
+            Motion::new(ov.lin + ov.ang.cross(p), ov.ang)
+        }
+        None => Motion::zero(),
     }
 }
 
@@ -93,11 +151,5 @@ pub fn frame_velocity(
     check::frame(model, id)?;
     velocities(model, ws, q, qd);
     let p = frame(model, ws, id).translation;
-    Ok(match model.frames[id.0].body {
-        Some(b) => {
-            let ov = ws.ov[b];
-            Motion::new(ov.lin + ov.ang.cross(&p), ov.ang)
-        }
-        None => Motion::zero(),
-    })
+    Ok(frame_twist(model, ws, id, &p))
 }

@@ -51,6 +51,7 @@
 //! | [`mod@aba`] | [`aba()`] | RBDA §7.3, Table 7.1 |
 //! | [`cholesky`] | [`cholesky::factor`], [`cholesky::solve`], [`cholesky::forward_dynamics`], [`cholesky::mass_matrix_inverse`] | RBDA §6.5, Table 6.3 |
 //! | [`energy`] | [`kinetic_energy`], [`potential_energy`] | RBDA §2.13 |
+//! | [`terms`] | [`compute_all_terms`] (one pass each way: M, C q̇ + g, g, world axes, twists), then [`compute_coriolis`], [`get_frame_placement`], [`get_frame_jacobian`], [`get_frame_motion`], [`get_mass_matrix_inverse`] | Pinocchio's `computeAllTerms` |
 //!
 //! RBDA = R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008.
 //!
@@ -70,6 +71,7 @@ pub mod kinematics;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
+pub mod terms;
 pub mod urdf;
 pub mod workspace;
 
@@ -87,4 +89,8 @@ pub use model::{
 };
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea, rnea_with_external_forces};
 pub use spatial::{Force, Inertia, Motion, Se3};
+pub use terms::{
+    compute_all_terms, compute_coriolis, get_frame_jacobian, get_frame_motion, get_frame_placement,
+    get_mass_matrix_inverse,
+};
 pub use workspace::Workspace;

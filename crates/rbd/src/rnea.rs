@@ -8,11 +8,59 @@ use nalgebra::DVector;
 
 use crate::check;
 use crate::error::{RbdError, Result};
+use crate::kinematics;
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 use crate::workspace::Workspace;
 
-/// The RNEA passes into `ws.tau` (inputs validated). `qd`/`qdd` `None` means zero.
+/// The RNEA forward pass in world coordinates (Pinocchio's world-frame RNEA; RBDA §5.3 with
+/// every quantity at the world origin, so velocities and accelerations add without
+/// transforms): per body the placement, world axis S and its rate Ṡ = v × S, twist
+/// v_i = v_λ + S q̇_i, acceleration a_i = a_λ + Ṡ q̇_i + S q̈_i (a₀ = −g with `gravity`), world
+/// inertia I_i and net force f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext. `qd`/`qdd` `None` mean
+/// zero. Clears the computed stages (it overwrites placements and velocities).
+pub(crate) fn forward(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: Option<&DVector<f64>>,
+    qdd: Option<&DVector<f64>>,
+    gravity: bool,
+    f_ext: Option<&[Force]>,
+) {
+    ws.stages = Default::default();
+    let a0 = if gravity { Motion::new(-model.gravity, nalgebra::Vector3::zeros()) } else { Motion::zero() };
+    for i in 0..model.bodies.len() {
+        let qd_i = qd.map_or(0.0, |v| v[i]);
+        let qdd_i = qdd.map_or(0.0, |a| a[i]);
+        kinematics::place_body(model, ws, i, q[i]);
+        kinematics::world_axis(model, ws, i);
+        kinematics::world_velocity(model, ws, i, qd_i);
+        kinematics::world_inertia(model, ws, i);
+        // a_i = a_λ + Ṡ_i q̇_i + S_i q̈_i
+        let a_parent = model.bodies[i].parent.map_or(a0, |p| ws.oa[p]);
+        let (s, sd) = (Motion::from_vector(&ws.s_o[i]), Motion::from_vector(&ws.sdot_o[i]));
+        ws.oa[i] = a_parent + sd.scale(qd_i) + s.scale(qdd_i);
+        // f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext (f^ext given in body axes)
+        let y = &ws.oi[i];
+        ws.of[i] = y.mul_motion(&ws.oa[i]) + ws.ov[i].cross_force(&y.mul_motion(&ws.ov[i]));
+        if let Some(fe) = f_ext {
+            ws.of[i] = ws.of[i] - ws.o_m_i[i].act_force(&fe[i]);
+        }
+    }
+}
+
+/// One step of the RNEA backward pass: τ_i = S_iᵀ f_i, f_λ += f_i (world coordinates).
+#[inline]
+pub(crate) fn backward_step(model: &Model, ws: &mut Workspace, i: usize) {
+    ws.tau[i] = Motion::from_vector(&ws.s_o[i]).dot(&ws.of[i]);
+    if let Some(p) = model.bodies[i].parent {
+        let fi = ws.of[i];
+        ws.of[p] += fi;
+    }
+}
+
+/// The RNEA passes into `ws.tau` (inputs validated).
 pub(crate) fn pass(
     model: &Model,
     ws: &mut Workspace,
@@ -22,39 +70,9 @@ pub(crate) fn pass(
     gravity: bool,
     f_ext: Option<&[Force]>,
 ) {
-    let a0 = if gravity { Motion::new(-model.gravity, nalgebra::Vector3::zeros()) } else { Motion::zero() };
-    // forward pass: placements, velocities, accelerations, net body forces
-    for (i, b) in model.bodies.iter().enumerate() {
-        ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q[i]);
-        ws.o_m_i[i] = match b.parent {
-            Some(p) => ws.o_m_i[p].compose(&ws.li_m_i[i]),
-            None => ws.li_m_i[i],
-        };
-        let s = b.joint.motion_subspace();
-        let vj = s.scale(qd.map_or(0.0, |v| v[i]));
-        let (v_parent, a_parent) = match b.parent {
-            Some(p) => (ws.v[p], ws.a[p]),
-            None => (Motion::zero(), a0),
-        };
-        // v_i = X_i⁻¹ v_λ + S q̇_i ;  a_i = X_i⁻¹ a_λ + S q̈_i + v_i × S q̇_i
-        ws.v[i] = ws.li_m_i[i].inv_act_motion(&v_parent) + vj;
-        ws.a[i] =
-            ws.li_m_i[i].inv_act_motion(&a_parent) + s.scale(qdd.map_or(0.0, |a| a[i])) + ws.v[i].cross(&vj);
-        // f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext
-        let y = &b.inertia;
-        ws.f[i] = y.mul_motion(&ws.a[i]) + ws.v[i].cross_force(&y.mul_motion(&ws.v[i]));
-        if let Some(fe) = f_ext {
-            ws.f[i] = ws.f[i] - fe[i];
-        }
-    }
-    // backward pass: τ_i = Sᵀ f_i, f_λ += X_i* f_i
+    forward(model, ws, q, qd, qdd, gravity, f_ext);
     for i in (0..model.bodies.len()).rev() {
-        let b = &model.bodies[i];
-        ws.tau[i] = b.joint.motion_subspace().dot(&ws.f[i]);
-        if let Some(p) = b.parent {
-            let fp = ws.li_m_i[i].act_force(&ws.f[i]);
-            ws.f[p] += fp;
-        }
+        backward_step(model, ws, i);
     }
 }
 

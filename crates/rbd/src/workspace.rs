@@ -9,27 +9,46 @@ use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion, Se3};
 
+/// Which results of the fused pass the workspace holds (compute/get pairs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Stages {
+    /// [`crate::compute_all_terms`]: placements, world axes S and Ṡ, velocities, bias
+    /// accelerations, M, C q̇ + g and g, all at one (q, q̇).
+    pub(crate) terms: bool,
+    /// [`crate::compute_coriolis`]: C at the same (q, q̇) as `terms`.
+    pub(crate) coriolis: bool,
+    /// [`crate::cholesky::factor`]: L of the M currently in the workspace.
+    pub(crate) factor: bool,
+}
+
 /// Preallocated buffers sized for one [`Model`]. All 6-vectors are [linear; angular].
 #[derive(Clone, Debug)]
 pub struct Workspace {
     pub(crate) nv: usize,
     pub(crate) nframes: usize,
+    /// What the buffers hold; every pass that overwrites a stage clears its flag.
+    pub(crate) stages: Stages,
     /// Placement of body i in its parent body (`X_T X_J(q_i)`), per body.
     pub(crate) li_m_i: Vec<Se3>,
     /// Placement of body i in the world, per body.
     pub(crate) o_m_i: Vec<Se3>,
     /// Placement of each frame in the world, per frame.
     pub(crate) o_m_f: Vec<Se3>,
-    /// Body spatial velocity in body coordinates, per body.
+    /// Body spatial velocity in body coordinates, per body (ABA).
     pub(crate) v: Vec<Motion>,
     /// Body spatial velocity in world coordinates (at the world origin), per body.
     pub(crate) ov: Vec<Motion>,
-    /// Body spatial acceleration (with the gravity offset in RNEA) in body coordinates.
+    /// Body spatial acceleration (with the gravity offset) in body coordinates (ABA).
     pub(crate) a: Vec<Motion>,
-    /// Body net force in body coordinates (RNEA backward pass).
-    pub(crate) f: Vec<Force>,
-    /// Composite inertia of the subtree of body i, body coordinates (CRBA).
+    /// Spatial inertia of body i in world coordinates (Pinocchio's `oinertias`).
+    pub(crate) oi: Vec<Inertia>,
+    /// Composite inertia of the subtree of body i in world coordinates (CRBA; `oYcrb`).
     pub(crate) ic: Vec<Inertia>,
+    /// Body bias acceleration at q̈ = 0 in world coordinates (at the world origin), with the
+    /// gravity offset a₀ = (−g, 0) of the base (compute_all_terms).
+    pub(crate) oa: Vec<Motion>,
+    /// Body net force at q̈ = 0 in world coordinates, then its subtree sum (compute_all_terms).
+    pub(crate) of: Vec<Force>,
     /// World-frame composite inertia as a matrix (Coriolis matrix).
     pub(crate) oyc: Vec<Matrix6<f64>>,
     /// World-frame composite Coriolis factor B (Coriolis matrix).
@@ -78,14 +97,17 @@ impl Workspace {
         Self {
             nv: n,
             nframes: nf,
+            stages: Stages::default(),
             li_m_i: vec![Se3::identity(); n],
             o_m_i: vec![Se3::identity(); n],
             o_m_f: vec![Se3::identity(); nf],
             v: vec![Motion::zero(); n],
             ov: vec![Motion::zero(); n],
             a: vec![Motion::zero(); n],
-            f: vec![Force::zero(); n],
+            oi: vec![Inertia::zero(); n],
             ic: vec![Inertia::zero(); n],
+            oa: vec![Motion::zero(); n],
+            of: vec![Force::zero(); n],
             oyc: vec![Matrix6::zeros(); n],
             obc: vec![Matrix6::zeros(); n],
             s_o: vec![Vector6::zeros(); n],
