@@ -169,7 +169,8 @@ impl<S: Surface> ContactConstraint<S> {
 
     /// Evaluate the constraint at (q, q̇): Φ, J_Φ, J̇_Φ, J̇_Φ q̇, x, J_x, J̇_x, J̇_x q̇, R_des,
     /// ω_des and the orientation error, into `ws`. `rbd_ws` is left holding the tool frame's J
-    /// and J̇ (world-aligned). Allocation-free.
+    /// and J̇ (world-aligned). Allocation-free. When the dynamics of the same state are needed
+    /// too, run [`rbd::compute_all_terms`] once and call [`ContactConstraint::update_from_terms`].
     pub fn update(
         &self,
         model: &Model,
@@ -178,11 +179,41 @@ impl<S: Surface> ContactConstraint<S> {
         q: &DVector<f64>,
         qd: &DVector<f64>,
     ) -> Result<()> {
+        self.check_workspace(model, ws)?;
+        // kinematics of the tool frame: pose, twist, J, J̇, J̇q̇ (one pass)
+        let fm = rbd::frame_motion(model, rbd_ws, q, qd, self.tool)?;
+        self.fill(model, rbd_ws, ws, &fm)
+    }
+
+    /// The same as [`ContactConstraint::update`], reading the tool kinematics from the state of
+    /// the last [`rbd::compute_all_terms`] on `rbd_ws` instead of walking the tree again
+    /// (a typed `NotComputed` error when it was not run).
+    pub fn update_from_terms(
+        &self,
+        model: &Model,
+        rbd_ws: &mut rbd::Workspace,
+        ws: &mut ConstraintWorkspace,
+    ) -> Result<()> {
+        self.check_workspace(model, ws)?;
+        let fm = rbd::get_frame_motion(model, rbd_ws, self.tool)?;
+        self.fill(model, rbd_ws, ws, &fm)
+    }
+
+    fn check_workspace(&self, model: &Model, ws: &ConstraintWorkspace) -> Result<()> {
         if ws.nv != model.nv() {
             return Err(ConstraintError::WorkspaceMismatch { ws_nv: ws.nv, nv: model.nv() });
         }
-        // kinematics of the tool frame: pose, twist, J, J̇, J̇q̇ (one pass)
-        let fm = rbd::frame_motion(model, rbd_ws, q, qd, self.tool)?;
+        Ok(())
+    }
+
+    /// Φ, J_Φ, … from the tool frame motion `fm` and its J, J̇ in `rbd_ws` (eq. 7, 8, 13).
+    fn fill(
+        &self,
+        model: &Model,
+        rbd_ws: &rbd::Workspace,
+        ws: &mut ConstraintWorkspace,
+        fm: &rbd::FrameMotion,
+    ) -> Result<()> {
         ws.tool_pose = fm.placement;
         ws.p_dot = fm.velocity.lin;
         ws.omega = fm.velocity.ang;

@@ -6,14 +6,20 @@
 //! towards 0 otherwise; the torque is τ = (1 − σ(a)) τ_imp + σ(a) τ_force with σ the C²
 //! smoothstep, so τ is continuous through the transition and its per-tick change is bounded by
 //! the change of the two laws plus 1.875 |τ_force − τ_imp| Δt / T.
+//!
+//! Both laws read one [`ContactTask`] per tick, and a law whose weight is zero is not
+//! evaluated (the impedance at σ = 1, the force law at σ = 0); the force law is reset when its
+//! weight leaves zero, so its force integrator starts at the contact, not during the approach.
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{ControlInput, Controller, Diagnostics};
+use crate::controller::{ControlInput, Controller, Diagnostics, ForceTerms};
 use crate::error::{ControlError, Result};
-use crate::impedance::ImpedanceController;
+use crate::impedance::{ImpedanceController, ImpedanceLaw};
+use crate::law::{ContactLaw, TaskController};
 use crate::reference::smoothstep;
+use crate::task::ContactTask;
 
 /// When the force law takes over, and how fast.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -37,11 +43,12 @@ impl Default for ActivationConfig {
     }
 }
 
-/// Impedance during approach, a force law once in contact, blended smoothly.
+/// Impedance during approach, a force law once in contact, blended smoothly, on one task.
 #[derive(Debug)]
-pub struct Activated<F: Controller> {
-    imp: ImpedanceController,
-    force: F,
+pub struct Activated<L: ContactLaw> {
+    task: ContactTask,
+    imp: ImpedanceLaw,
+    force: L,
     cfg: ActivationConfig,
     a: f64,
     in_contact: bool,
@@ -52,9 +59,10 @@ pub struct Activated<F: Controller> {
     name: String,
 }
 
-impl<F: Controller> Activated<F> {
-    /// Blend `imp` (approach) and `force` (in contact).
-    pub fn new(imp: ImpedanceController, force: F, cfg: ActivationConfig) -> Result<Self> {
+impl<L: ContactLaw> Activated<L> {
+    /// Blend `imp` (approach) and `force` (in contact). Both must be built for the same robot
+    /// and tool frame; the force law's task is kept and shared.
+    pub fn new(imp: ImpedanceController, force: TaskController<L>, cfg: ActivationConfig) -> Result<Self> {
         if !(cfg.duration > 0.0 && cfg.duration.is_finite()) {
             return Err(ControlError::InvalidParameter {
                 what: "activation duration",
@@ -68,9 +76,18 @@ impl<F: Controller> Activated<F> {
                 got: force.nv(),
             });
         }
+        if imp.task().contact.tool_frame() != force.task().contact.tool_frame() {
+            return Err(ControlError::InvalidParameter {
+                what: "activation",
+                why: "the impedance and the force law act on different tool frames".into(),
+            });
+        }
         let n = force.nv();
         let name = format!("{} (activated)", force.name());
+        let (_, imp) = imp.into_parts();
+        let (task, force) = force.into_parts();
         Ok(Self {
+            task,
             imp,
             force,
             cfg,
@@ -88,11 +105,16 @@ impl<F: Controller> Activated<F> {
     pub fn activation(&self) -> f64 {
         self.a
     }
+
+    /// The shared task of the last tick.
+    pub fn task(&self) -> &ContactTask {
+        &self.task
+    }
 }
 
-impl<F: Controller> Controller for Activated<F> {
+impl<L: ContactLaw> Controller for Activated<L> {
     fn nv(&self) -> usize {
-        self.force.nv()
+        self.task.model.nv()
     }
 
     fn name(&self) -> &str {
@@ -112,8 +134,8 @@ impl<F: Controller> Controller for Activated<F> {
     }
 
     fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
-        self.imp.step(inp, &mut self.tau_imp)?;
-        let phi = self.imp.diagnostics().phi;
+        self.task.update(inp)?;
+        let phi = self.task.constraint().phi()[0];
         // contact detection with hysteresis
         let f = inp.f_phi_ext.unwrap_or(0.0);
         if !self.in_contact && (f > self.cfg.f_on || phi <= self.cfg.phi_on) {
@@ -126,27 +148,37 @@ impl<F: Controller> Controller for Activated<F> {
         self.last_t = Some(inp.t);
         let target = if self.in_contact { 1.0 } else { 0.0 };
         let step = dt / self.cfg.duration;
+        let a_before = self.a;
         self.a = if target > self.a { (self.a + step).min(1.0) } else { (self.a - step).max(0.0) };
         let s = smoothstep(self.a).x;
-        // the force law only matters once active; in free space its errors are not fatal
-        let force_ok = match self.force.step(inp, &mut self.tau_force) {
-            Ok(()) => true,
-            Err(e) if s > 0.0 => return Err(e),
-            Err(_) => false,
-        };
-        for k in 0..tau.len() {
-            tau[k] =
-                if force_ok { (1.0 - s) * self.tau_imp[k] + s * self.tau_force[k] } else { self.tau_imp[k] };
+        // evaluate only the laws with a weight; the force law starts afresh when it enters
+        if s < 1.0 {
+            self.imp.compute(&mut self.task, inp, &mut self.tau_imp)?;
         }
-        let di = self.imp.diagnostics();
-        let df = if force_ok { self.force.diagnostics() } else { di };
+        if s > 0.0 {
+            if a_before == 0.0 {
+                self.force.reset();
+            }
+            self.force.compute(&mut self.task, inp, &mut self.tau_force)?;
+        }
+        for k in 0..tau.len() {
+            tau[k] = match (s > 0.0, s < 1.0) {
+                (true, true) => (1.0 - s) * self.tau_imp[k] + s * self.tau_force[k],
+                (true, false) => self.tau_force[k],
+                _ => self.tau_imp[k],
+            };
+        }
+        let (di, df) = (self.imp.diagnostics(), self.force.diagnostics());
+        let (wi, wf) = (if s < 1.0 { 1.0 - s } else { 0.0 }, if s > 0.0 { s } else { 0.0 });
+        let active = if s > 0.0 { df } else { di };
         self.diag = Diagnostics {
-            f_des: df.f_des,
-            f_phi_ctrl: (1.0 - s) * di.f_phi_ctrl + s * df.f_phi_ctrl,
-            p_des: df.p_des,
+            f_des: active.f_des,
+            f_phi_ctrl: wi * di.f_phi_ctrl + wf * df.f_phi_ctrl,
+            terms: ForceTerms::blend(&ForceTerms::default(), &df.terms, wf),
+            p_des: active.p_des,
             phi,
             activation: s,
-            sigma_min: df.sigma_min,
+            sigma_min: if s > 0.0 { df.sigma_min } else { 0.0 },
         };
         Ok(())
     }

@@ -32,14 +32,58 @@ pub struct ControlInput<'a> {
     pub tau_ext: Option<&'a DVector<f64>>,
 }
 
+/// The constraint-direction command of eq. 19 term by term, each in newtons along the
+/// pressing direction −∇Φ (**pressing positive**, the convention of every force in this crate's
+/// API): F_Φ^ctrl = `f_des + coupling + external + velocity + pi`. The conventional law (eq. 5–6)
+/// has only `f_des` and `pi`; the impedance none of them (all zero). Dropping one named term is
+/// an ablation (Simulation #1 drops `velocity`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ForceTerms {
+    /// F_des(t).
+    pub f_des: f64,
+    /// The control-coupling term −Λ_Φ J_Φ M⁻¹ (J_ẋᵀ F_ẋ^ctrl + J_vᵀ F_v^ctrl) of eq. 19: what the
+    /// free-direction and null-space commands would push along the normal.
+    pub coupling: f64,
+    /// The external-force term Λ_Φ J_Φ M⁻¹ (J_ẋᵀ F_ẋ^ext + J_vᵀ F_v^ext) of eq. 19 (measured
+    /// friction and other free-direction forces); 0 without a measurement.
+    pub external: f64,
+    /// The velocity term Λ_Φ (J_Φ M⁻¹ C − J̇_Φ) q̇ of eq. 19: the centrifugal and Coriolis push
+    /// along the normal (the term the conventional law lacks).
+    pub velocity: f64,
+    /// The force feedback −k_P F̃ − k_I ∫F̃ (eq. 20; eq. 6 for the conventional law), 0 when off.
+    pub pi: f64,
+}
+
+impl ForceTerms {
+    /// F_Φ^ctrl, pressing positive.
+    pub fn sum(&self) -> f64 {
+        self.f_des + self.coupling + self.external + self.velocity + self.pi
+    }
+
+    /// Blend two laws' terms: (1 − s) a + s b.
+    pub fn blend(a: &ForceTerms, b: &ForceTerms, s: f64) -> ForceTerms {
+        let mix = |x: f64, y: f64| (1.0 - s) * x + s * y;
+        ForceTerms {
+            f_des: mix(a.f_des, b.f_des),
+            coupling: mix(a.coupling, b.coupling),
+            external: mix(a.external, b.external),
+            velocity: mix(a.velocity, b.velocity),
+            pi: mix(a.pi, b.pi),
+        }
+    }
+}
+
 /// What a controller reports about its last tick, for logs and plots.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Diagnostics {
     /// Desired contact force F_des(t) \[N\].
     pub f_des: f64,
-    /// The constraint-direction control force F_Φ^ctrl of eq. 19 along +∇Φ (outward; pressing
-    /// is negative), or the pressing command of the conventional law (pressing positive) \[N\].
+    /// The constraint-direction command F_Φ^ctrl \[N\], **pressing positive** in every law:
+    /// eq. 19 (+ eq. 20) for the proposed law, F_des + PI (eq. 5–6) for the conventional law,
+    /// the impedance's force along −n for the impedance, the blend in a transition.
     pub f_phi_ctrl: f64,
+    /// F_Φ^ctrl term by term (eq. 19), pressing positive; zero for the impedance.
+    pub terms: ForceTerms,
     /// Desired tool position (world) \[m\].
     pub p_des: Vector3<f64>,
     /// Φ(q), the tool's signed distance from the surface \[m\].

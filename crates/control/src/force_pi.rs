@@ -8,17 +8,17 @@
 
 use nalgebra::{DVector, SMatrix, Vector5};
 
-use crate::controller::{ControlInput, Controller, Diagnostics};
+use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::modal_damping5;
 use crate::error::{ControlError, Result};
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
+use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
 use crate::task::{ContactTask, add_jt_f};
 
-/// The conventional law as a [`Controller`].
+/// The conventional law (eq. 5–6) on a [`ContactTask`].
 #[derive(Debug)]
-pub struct ConventionalController {
-    task: ContactTask,
+pub struct ConventionalLaw {
     gains: ImpedanceGains,
     traj: SurfaceTrajectory,
     force: ForceProfile,
@@ -30,7 +30,10 @@ pub struct ConventionalController {
     f_v: DVector<f64>,
 }
 
-impl ConventionalController {
+/// The conventional law as a [`crate::Controller`] with its own task.
+pub type ConventionalController = TaskController<ConventionalLaw>;
+
+impl TaskController<ConventionalLaw> {
     /// The conventional law with impedance `gains` in the free directions and force-feedback
     /// gains `force_gains` (all zero: the pure feed-forward of eq. 5).
     pub fn new(
@@ -46,9 +49,8 @@ impl ConventionalController {
         let n = task.model.nv();
         let p = task.j2.nrows();
         let (kt, kr) = (gains.k_trans, gains.k_rot);
-        Ok(Self {
+        let law = ConventionalLaw {
             k_x: SMatrix::from_diagonal(&Vector5::new(kt, kt, kr, kr, kr)),
-            task,
             gains,
             traj,
             force,
@@ -57,20 +59,12 @@ impl ConventionalController {
             diag: Diagnostics::default(),
             t_null: DVector::zeros(n),
             f_v: DVector::zeros(p),
-        })
-    }
-
-    /// The task of the last tick.
-    pub fn task(&self) -> &ContactTask {
-        &self.task
+        };
+        Ok(Self { task, law })
     }
 }
 
-impl Controller for ConventionalController {
-    fn nv(&self) -> usize {
-        self.task.model.nv()
-    }
-
+impl ContactLaw for ConventionalLaw {
     fn name(&self) -> &str {
         if self.fgains.active() { "conventional + PI" } else { "conventional" }
     }
@@ -83,12 +77,18 @@ impl Controller for ConventionalController {
         self.diag
     }
 
-    fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
-        let n = self.task.model.nv();
-        let des = self.task.begin(inp, tau, &self.traj, false, true)?;
-        let fe = self.task.free_errors(&des, inp.qd);
-        let fdes = self.force.eval(inp.t).x;
-        let task = &self.task;
+    fn compute(
+        &mut self,
+        task: &mut ContactTask,
+        inp: &ControlInput<'_>,
+        tau: &mut DVector<f64>,
+    ) -> Result<()> {
+        let n = task.model.nv();
+        let des = task.begin(inp.t, tau, &self.traj)?;
+        task.ensure_projectors()?;
+        let fe = task.free_errors(&des, inp.qd);
+        let f_des = self.force.eval(inp.t).x;
+        let task = &*task;
         let cws = &task.cws;
 
         // F_imp = −K x̃ − D x̃̇ with D from Λ_ẋ = (J_ẋ M⁻¹ J_ẋᵀ)⁻¹ (eq. 4 on the free coordinates)
@@ -97,17 +97,17 @@ impl Controller for ConventionalController {
         let f_imp = -(self.k_x * fe.x) - d_x * fe.xd;
 
         // force command along the constraint: F_des + PID on F̃ = F^ext − F_des (eq. 5–6)
-        let mut f_f = fdes;
-        if self.fgains.active()
-            && let Some(f_meas) = inp.f_phi_ext
-        {
-            f_f += self.pid.update(&self.fgains, inp.t, f_meas - fdes);
-        }
+        let pi = match inp.f_phi_ext {
+            Some(f_meas) if self.fgains.active() => self.pid.update(&self.fgains, inp.t, f_meas - f_des),
+            _ => 0.0,
+        };
+        let terms = ForceTerms { f_des, pi, ..ForceTerms::default() };
+        let pressing = terms.sum();
 
-        // τ = g − J_Φᵀ f_f (J_Φ points outward: pressing is −f_f along it) + J_ẋᵀ F_imp
-        let jphi = cws.j_phi();
+        // τ = g − J_Φᵀ f (J_Φ points outward: pressing is −f along it) + J_ẋᵀ F_imp
+        let (g, j_phi) = (task.g(), cws.j_phi());
         for k in 0..n {
-            tau[k] = task.g[k] - jphi[(0, k)] * f_f;
+            tau[k] = g[k] - j_phi[(0, k)] * pressing;
         }
         add_jt_f(tau, cws.j_x(), f_imp.as_slice());
         // null space: + Nᵀ J₂ᵀ F_v, F_v = −k (q_v − q_v,d) − d q̇_v
@@ -117,8 +117,9 @@ impl Controller for ConventionalController {
             return Err(ControlError::NonFiniteTorque { index });
         }
         self.diag = Diagnostics {
-            f_des: fdes,
-            f_phi_ctrl: f_f,
+            f_des,
+            f_phi_ctrl: pressing,
+            terms,
             p_des: des.p,
             phi: cws.phi()[0],
             activation: 1.0,

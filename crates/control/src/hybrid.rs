@@ -11,17 +11,19 @@
 //! Sign convention: J_Φ = nᵀJ_p points along the outward normal (Φ > 0 outside), so the
 //! paper's constraint-direction forces are expressed along +∇Φ here, and pressing into the
 //! surface with the force P (the API's pressing-positive F_des and measured force) is
-//! F_Φ = −P. With an ideal rigid constraint and the exact model, the pressing force predicted by
+//! F_Φ = −P. [`Diagnostics::f_phi_ctrl`] and the named terms of eq. 19 in
+//! [`Diagnostics::terms`] are reported pressing-positive, like every law's. With an ideal rigid constraint and the exact model, the pressing force predicted by
 //! eq. 14 under this τ equals F_des (eq. 18): `tests/laws.rs` checks it to 1e-9 N. The ablation switch
 //! [`HybridOptions::ablate_velocity_term`] drops the last term of eq. 19 (q̇ = 0 there), the
 //! comparison of Simulation #1.
 
 use nalgebra::{DVector, SMatrix, Vector5};
 
-use crate::controller::{ControlInput, Controller, Diagnostics};
+use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::modal_damping5;
 use crate::error::{ControlError, Result};
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
+use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
 use crate::task::{ContactTask, add_jt_f};
 
@@ -40,10 +42,9 @@ pub struct HybridOptions {
     pub ignore_free_forces: bool,
 }
 
-/// The proposed law as a [`Controller`].
+/// The proposed law (eq. 14–20) on a [`ContactTask`].
 #[derive(Debug)]
-pub struct HybridController {
-    task: ContactTask,
+pub struct HybridLaw {
     gains: ImpedanceGains,
     traj: SurfaceTrajectory,
     force: ForceProfile,
@@ -51,16 +52,24 @@ pub struct HybridController {
     pi: ForceLoop,
     k_x: SMatrix<f64, 5, 5>,
     diag: Diagnostics,
+    /// J_ẋᵀ F_ẋ^ctrl + J_vᵀ F_v^ctrl (n).
     t_xv: DVector<f64>,
+    /// J_ẋᵀ F_ẋ^ext + J_vᵀ F_v^ext (n).
     t_ext: DVector<f64>,
+    /// M⁻¹ J_Φᵀ (n, c = 1).
     w: DVector<f64>,
+    /// C q̇ (n).
     cqd: DVector<f64>,
+    /// τ^ext (n), from a tool force or given.
     tau_ext: DVector<f64>,
     f_x: Vector5<f64>,
     f_v: DVector<f64>,
 }
 
-impl HybridController {
+/// The proposed law as a [`crate::Controller`] with its own task.
+pub type HybridController = TaskController<HybridLaw>;
+
+impl TaskController<HybridLaw> {
     /// The proposed law for `task` with Table-I-style `gains`, a tangential reference and a
     /// desired-force profile.
     pub fn new(
@@ -76,9 +85,8 @@ impl HybridController {
         let n = task.model.nv();
         let p = task.j2.nrows();
         let (kt, kr) = (gains.k_trans, gains.k_rot);
-        Ok(Self {
+        let law = HybridLaw {
             k_x: SMatrix::from_diagonal(&Vector5::new(kt, kt, kr, kr, kr)),
-            task,
             gains,
             traj,
             force,
@@ -92,25 +100,60 @@ impl HybridController {
             tau_ext: DVector::zeros(n),
             f_x: Vector5::zeros(),
             f_v: DVector::zeros(p),
-        })
-    }
-
-    /// The task (constraint, dynamics and extended Jacobian of the last tick).
-    pub fn task(&self) -> &ContactTask {
-        &self.task
+        };
+        Ok(Self { task, law })
     }
 
     /// F_ẋ^ctrl of the last tick (eq. 16).
     pub fn f_x_ctrl(&self) -> &Vector5<f64> {
-        &self.f_x
+        &self.law.f_x
     }
 }
 
-impl Controller for HybridController {
-    fn nv(&self) -> usize {
-        self.task.model.nv()
+impl HybridLaw {
+    /// J_ẋᵀ F_ẋ^ext + J_vᵀ F_v^ext into `t_ext` from the measurements at hand (none: false).
+    /// Given F_ẋ^ext, F_v^ext are used as they are; a tool force f maps to τ^ext = −J_pᵀ f
+    /// (eq. 2) and τ^ext (given or mapped) to F̄^ext = −Aᵀ τ^ext (eq. 12), whose x and v rows
+    /// are F_ẋ^ext and F_v^ext.
+    fn external_free_torque(&mut self, task: &ContactTask, inp: &ControlInput<'_>) -> bool {
+        let n = task.model.nv();
+        let (ext, cws) = (&task.ext, &task.cws);
+        self.t_ext.fill(0.0);
+        if inp.f_x_ext.is_some() || inp.f_v_ext.is_some() {
+            if let Some(fx) = inp.f_x_ext {
+                add_jt_f(&mut self.t_ext, cws.j_x(), fx.as_slice());
+            }
+            if let Some(fv) = inp.f_v_ext {
+                add_jt_f(&mut self.t_ext, ext.j_v(), fv.as_slice());
+            }
+            return true;
+        }
+        if let Some(f) = inp.f_tool_ext {
+            let j = task.rws.jacobian();
+            for k in 0..n {
+                self.tau_ext[k] = -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z);
+            }
+        } else if let Some(te) = inp.tau_ext {
+            self.tau_ext.copy_from(te);
+        } else {
+            return false;
+        }
+        // F̄^ext = −Aᵀ τ^ext; row r of J̄ is the matching row of J_ẋ or J_v
+        let (a, j_bar) = (ext.a_mat(), ext.j_bar());
+        for r in constraints::C_POINT..n {
+            let mut f_r = 0.0;
+            for k in 0..n {
+                f_r -= a[(k, r)] * self.tau_ext[k];
+            }
+            for k in 0..n {
+                self.t_ext[k] += j_bar[(r, k)] * f_r;
+            }
+        }
+        true
     }
+}
 
+impl ContactLaw for HybridLaw {
     fn name(&self) -> &str {
         if self.opts.ablate_velocity_term { "hybrid (q̇ = 0 in eq. 19)" } else { "hybrid" }
     }
@@ -123,12 +166,17 @@ impl Controller for HybridController {
         self.diag
     }
 
-    fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
-        let n = self.task.model.nv();
-        let des = self.task.begin(inp, tau, &self.traj, true, false)?;
-        let fe = self.task.free_errors(&des, inp.qd);
-        let fdes = self.force.eval(inp.t).x;
-        let task = &self.task;
+    fn compute(
+        &mut self,
+        task: &mut ContactTask,
+        inp: &ControlInput<'_>,
+        tau: &mut DVector<f64>,
+    ) -> Result<()> {
+        let n = task.model.nv();
+        let des = task.begin(inp.t, tau, &self.traj)?;
+        task.ensure_extended()?;
+        let fe = task.free_errors(&des, inp.qd);
+        let f_des = self.force.eval(inp.t).x;
         let (ext, cws) = (&task.ext, &task.cws);
 
         // F_ẋ^ctrl = M_ẋ ẍ_des + C_ẋ ẋ_des − K_ẋ x̃ − D_ẋ x̃̇ (eq. 16)
@@ -138,84 +186,66 @@ impl Controller for HybridController {
         self.f_x = m_x * fe.xdd_des + c_x * fe.xd_des - self.k_x * fe.x - d_x * fe.xd;
 
         // F_v^ctrl = −k (q_v − q_v,d) − d v, v = J_v q̇ (footnote 5)
-        let jv = ext.j_v();
-        task.null_force(inp, jv, &self.gains, &mut self.f_v);
+        let j_v = ext.j_v();
+        task.null_force(inp, j_v, &self.gains, &mut self.f_v);
 
-        // J_ẋᵀ F_ẋ + J_vᵀ F_v, and w = M⁻¹ J_Φᵀ (c = 1)
+        // J_ẋᵀ F_ẋ^ctrl + J_vᵀ F_v^ctrl, w = M⁻¹ J_Φᵀ, Λ_Φ (eq. 14), C q̇ = (C q̇ + g) − g
         self.t_xv.fill(0.0);
         add_jt_f(&mut self.t_xv, cws.j_x(), self.f_x.as_slice());
-        add_jt_f(&mut self.t_xv, jv, self.f_v.as_slice());
-        let jphi = cws.j_phi();
+        add_jt_f(&mut self.t_xv, j_v, self.f_v.as_slice());
+        let j_phi = cws.j_phi();
+        let minv = task.minv();
         for i in 0..n {
             let mut s = 0.0;
             for k in 0..n {
-                s += task.minv[(i, k)] * jphi[(0, k)];
+                s += minv[(i, k)] * j_phi[(0, k)];
             }
             self.w[i] = s;
         }
-        let lam = ext.lambda_phi()[(0, 0)];
+        let lambda_phi = ext.lambda_phi()[(0, 0)];
+        self.cqd.copy_from(task.nle());
+        self.cqd -= task.g();
 
-        // F_Φ^ctrl (eq. 19), along +∇Φ (outward): pressing with F_des is F_Φ = −F_des
-        let mut f_phi = -fdes - lam * self.w.dot(&self.t_xv);
-        if !self.opts.ignore_free_forces && (inp.f_x_ext.is_some() || inp.f_v_ext.is_some()) {
-            self.t_ext.fill(0.0);
-            if let Some(fx) = inp.f_x_ext {
-                add_jt_f(&mut self.t_ext, cws.j_x(), fx.as_slice());
+        // eq. 19 term by term, pressing-positive (along −∇Φ): F_des, the control coupling
+        // −Λ_Φ J_Φ M⁻¹ (J_ẋᵀF_ẋ + J_vᵀF_v), the external free forces Λ_Φ J_Φ M⁻¹ (J_ẋᵀF_ẋ^ext +
+        // J_vᵀF_v^ext) and the velocity term Λ_Φ (J_Φ M⁻¹ C − J̇_Φ) q̇, each negated for pressing
+        let coupling = lambda_phi * self.w.dot(&self.t_xv);
+        let external = if !self.opts.ignore_free_forces && self.external_free_torque(task, inp) {
+            -lambda_phi * self.w.dot(&self.t_ext)
+        } else {
+            0.0
+        };
+        let velocity = if self.opts.ablate_velocity_term {
+            0.0
+        } else {
+            -lambda_phi * (self.w.dot(&self.cqd) - task.cws.j_phi_dot_qd()[0])
+        };
+        // the optional PI on the measured force (eq. 20)
+        let pi = match inp.f_phi_ext {
+            Some(f_meas) if self.opts.force_feedback.active() => {
+                self.pi.update(&self.opts.force_feedback, inp.t, f_meas - f_des)
             }
-            if let Some(fv) = inp.f_v_ext {
-                add_jt_f(&mut self.t_ext, jv, fv.as_slice());
-            }
-            f_phi += lam * self.w.dot(&self.t_ext);
-        } else if !self.opts.ignore_free_forces && (inp.f_tool_ext.is_some() || inp.tau_ext.is_some()) {
-            // the generalized external torque: τ^ext = −J_pᵀ f for a tool force (eq. 2), or given
-            if let Some(f) = inp.f_tool_ext {
-                let j = task.rws.jacobian();
-                for k in 0..n {
-                    self.tau_ext[k] = -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z);
-                }
-            } else if let Some(te) = inp.tau_ext {
-                self.tau_ext.copy_from(te);
-            }
-            // F̄^ext = −Aᵀ τ^ext (eq. 12); its x and v parts enter as J_ẋᵀF_ẋ^ext + J_vᵀF_v^ext
-            let a = ext.a_mat();
-            self.t_ext.fill(0.0);
-            for r in constraints::C_POINT..n {
-                let mut fr = 0.0;
-                for k in 0..n {
-                    fr -= a[(k, r)] * self.tau_ext[k];
-                }
-                // J̄ row r is the matching row of J_ẋ or J_v
-                for k in 0..n {
-                    self.t_ext[k] += ext.j_bar()[(r, k)] * fr;
-                }
-            }
-            f_phi += lam * self.w.dot(&self.t_ext);
-        }
-        if !self.opts.ablate_velocity_term {
-            task.c.mul_to(inp.qd, &mut self.cqd);
-            f_phi += lam * (self.w.dot(&self.cqd) - cws.j_phi_dot_qd()[0]);
-        }
-        // optional PI on the measured force (eq. 20)
-        if self.opts.force_feedback.active()
-            && let Some(f_meas) = inp.f_phi_ext
-        {
-            f_phi -= self.pi.update(&self.opts.force_feedback, inp.t, f_meas - fdes);
-        }
+            _ => 0.0,
+        };
+        let terms = ForceTerms { f_des, coupling, external, velocity, pi };
+        let pressing = terms.sum();
 
-        // τ = g + J_Φᵀ F_Φ + J_ẋᵀ F_ẋ + J_vᵀ F_v (eq. 15)
+        // τ = g + J_Φᵀ F_Φ + J_ẋᵀ F_ẋ + J_vᵀ F_v (eq. 15), F_Φ = −pressing along +∇Φ
+        let (g, j_phi) = (task.g(), task.cws.j_phi());
         for k in 0..n {
-            tau[k] = task.g[k] + jphi[(0, k)] * f_phi + self.t_xv[k];
+            tau[k] = g[k] - j_phi[(0, k)] * pressing + self.t_xv[k];
         }
         if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
             return Err(ControlError::NonFiniteTorque { index });
         }
         self.diag = Diagnostics {
-            f_des: fdes,
-            f_phi_ctrl: f_phi,
+            f_des,
+            f_phi_ctrl: pressing,
+            terms,
             p_des: des.p,
-            phi: cws.phi()[0],
+            phi: task.cws.phi()[0],
             activation: 1.0,
-            sigma_min: ext.sigma_min(),
+            sigma_min: task.ext.sigma_min(),
         };
         Ok(())
     }

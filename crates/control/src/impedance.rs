@@ -14,17 +14,17 @@
 use constraints::desired_tool_rotation;
 use nalgebra::{DVector, Matrix6, Vector3, Vector6};
 
-use crate::controller::{ControlInput, Controller, Diagnostics};
+use crate::controller::{ControlInput, Diagnostics};
 use crate::damping::modal_damping6;
 use crate::error::{ControlError, Result};
 use crate::gains::ImpedanceGains;
+use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
 use crate::task::{ContactTask, add_jt_f};
 
-/// The Cartesian impedance as a [`Controller`].
+/// The Cartesian impedance (eq. 3–4) on a [`ContactTask`].
 #[derive(Debug)]
-pub struct ImpedanceController {
-    task: ContactTask,
+pub struct ImpedanceLaw {
     gains: ImpedanceGains,
     traj: SurfaceTrajectory,
     offset: f64,
@@ -37,7 +37,10 @@ pub struct ImpedanceController {
     j6: nalgebra::DMatrix<f64>,
 }
 
-impl ImpedanceController {
+/// The Cartesian impedance as a [`crate::Controller`] with its own task.
+pub type ImpedanceController = TaskController<ImpedanceLaw>;
+
+impl TaskController<ImpedanceLaw> {
     /// Impedance towards the surface trajectory, with the set point `offset` \[m\] along the
     /// outward normal (0: on the surface).
     pub fn new(
@@ -56,9 +59,8 @@ impl ImpedanceController {
         let n = task.model.nv();
         let p = task.j2.nrows();
         let (kt, kr) = (gains.k_trans, gains.k_rot);
-        Ok(Self {
+        let law = ImpedanceLaw {
             k: Matrix6::from_diagonal(&Vector6::new(kt, kt, kt, kr, kr, kr)),
-            task,
             gains,
             traj,
             offset,
@@ -68,21 +70,18 @@ impl ImpedanceController {
             f_v: DVector::zeros(p),
             proj: nullspace::TaskProjector::new(n, 6),
             j6: nalgebra::DMatrix::zeros(6, n),
-        })
+        };
+        Ok(Self { task, law })
     }
 
     /// Report this profile as F_des in the diagnostics (the impedance itself does not use it).
     pub fn with_reported_force(mut self, force: ForceProfile) -> Self {
-        self.force = Some(force);
+        self.law.force = Some(force);
         self
     }
 }
 
-impl Controller for ImpedanceController {
-    fn nv(&self) -> usize {
-        self.task.model.nv()
-    }
-
+impl ContactLaw for ImpedanceLaw {
     fn name(&self) -> &str {
         "impedance"
     }
@@ -91,10 +90,15 @@ impl Controller for ImpedanceController {
         self.diag
     }
 
-    fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
-        let n = self.task.model.nv();
-        let des = self.task.begin(inp, tau, &self.traj, false, false)?;
-        let task = &self.task;
+    fn compute(
+        &mut self,
+        task: &mut ContactTask,
+        inp: &ControlInput<'_>,
+        tau: &mut DVector<f64>,
+    ) -> Result<()> {
+        let n = task.model.nv();
+        let des = task.begin(inp.t, tau, &self.traj)?;
+        let task = &*task;
         let cws = &task.cws;
         let sp = &task.sp_des;
         // desired pose: surface point moved along the normal, tool against the normal
@@ -126,12 +130,12 @@ impl Controller for ImpedanceController {
                 self.j6[(r, k)] = j[(r, k)];
             }
         }
-        self.proj.update(&self.j6, &task.minv)?;
+        self.proj.update(&self.j6, task.minv())?;
         let lam: Matrix6<f64> = self.proj.lambda().fixed_view::<6, 6>(0, 0).into_owned();
         let d = modal_damping6(&lam, &self.k, self.gains.zeta)?;
         let f: Vector6<f64> = -(self.k * e) - d * ed;
         // τ = Jᵀ F_imp + g + Nᵀ J₂ᵀ F_v (eq. 3)
-        tau.copy_from(&task.g);
+        tau.copy_from(task.g());
         task.null_force(inp, &task.j2, &self.gains, &mut self.f_v);
         task.add_projected_null_torque(self.proj.null_space_torque(), &self.f_v, &mut self.t_null, tau);
         add_jt_f(tau, &self.j6, f.as_slice());
@@ -143,6 +147,7 @@ impl Controller for ImpedanceController {
         self.diag = Diagnostics {
             f_des: self.force.as_ref().map_or(0.0, |fp| fp.eval(inp.t).x),
             f_phi_ctrl: press,
+            terms: Default::default(),
             p_des,
             phi: cws.phi()[0],
             activation: 0.0,

@@ -1,6 +1,10 @@
-//! The per-tick quantities every law needs, computed once: the contact constraint (Φ, J_Φ, J̇_Φq̇,
-//! free coordinates), M, M⁻¹, C, g (rbd) and, for the proposed law, the extended Jacobian
-//! (nullspace). Owned by each controller; preallocated; no allocation per tick.
+//! The per-tick quantities every law needs, computed once: one fused rbd pass
+//! ([`rbd::compute_all_terms`]: M, C q̇ + g, g, the tool's J, J̇, J̇q̇), the tree Cholesky factor of
+//! M and M⁻¹ from it, the contact constraint read from the same pass (Φ, J_Φ, J̇_Φq̇, free
+//! coordinates), and, only for the laws that read them, C, the extended Jacobian (nullspace) and
+//! the task projectors. Laws read the results instead of recomputing or copying them (stages:
+//! [`ContactTask::update`], then `ensure_extended` / `ensure_projectors`). Preallocated; no
+//! allocation per tick.
 
 use constraints::{ConstraintWorkspace, ContactConstraint, Surface, SurfacePoint};
 use nalgebra::{DMatrix, DVector, Matrix2x3, Vector2, Vector3};
@@ -27,12 +31,21 @@ pub struct ContactTask {
     pub(crate) j2: DMatrix<f64>,
     pub(crate) j2_dot: DMatrix<f64>,
     pub(crate) q_null_des: Option<DVector<f64>>,
-    pub(crate) m: DMatrix<f64>,
-    pub(crate) minv: DMatrix<f64>,
-    pub(crate) c: DMatrix<f64>,
-    pub(crate) g: DVector<f64>,
     pub(crate) scale: [f64; 2],
     pub(crate) sp_des: SurfacePoint,
+    /// Stages computed at this tick's state beyond the base [`ContactTask::update`].
+    pub(crate) stages: TaskStages,
+}
+
+/// Which optional stages of a tick are computed (cleared by every [`ContactTask::update`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct TaskStages {
+    /// The base stage (dynamics, factor, M⁻¹, constraint) at the current input.
+    pub(crate) base: bool,
+    /// C, J̄, A, Ȧ, M̄, C̄, Λ_Φ (the proposed law).
+    pub(crate) extended: bool,
+    /// The 6- and 5-row task projectors (conventional law).
+    pub(crate) projectors: bool,
 }
 
 /// The desired tool motion at one tick, in world and in surface coordinates.
@@ -92,12 +105,9 @@ impl ContactTask {
             j2_dot: DMatrix::zeros(j2.nrows(), n),
             j2,
             q_null_des: None,
-            m: DMatrix::zeros(n, n),
-            minv: DMatrix::zeros(n, n),
-            c: DMatrix::zeros(n, n),
-            g: DVector::zeros(n),
             scale,
             sp_des: SurfacePoint::default(),
+            stages: TaskStages::default(),
         })
     }
 
@@ -136,14 +146,37 @@ impl ContactTask {
         &self.ext
     }
 
-    /// M, M⁻¹, C (n × n) and g of the last tick.
+    /// M, M⁻¹, C (n × n) and g of the last tick. C is computed only at ticks of a law that reads
+    /// it (the proposed law); otherwise it holds the last one computed.
     pub fn dynamics(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, &DVector<f64>) {
-        (&self.m, &self.minv, &self.c, &self.g)
+        (self.m(), self.minv(), self.rws.coriolis(), self.g())
     }
 
-    /// Validate the input and evaluate constraint and dynamics at (q, q̇). `extended` also
-    /// computes J̄, A, M̄, C̄ (proposed law); `projectors` the 6- and 5-row task projectors.
-    pub(crate) fn update(&mut self, inp: &ControlInput<'_>, extended: bool, projectors: bool) -> Result<()> {
+    /// M of this tick.
+    pub(crate) fn m(&self) -> &DMatrix<f64> {
+        self.rws.mass_matrix()
+    }
+
+    /// M⁻¹ of this tick (from the tree Cholesky factor of M).
+    pub(crate) fn minv(&self) -> &DMatrix<f64> {
+        self.rws.mass_matrix_inverse()
+    }
+
+    /// g(q) of this tick.
+    pub(crate) fn g(&self) -> &DVector<f64> {
+        self.rws.gravity_torques()
+    }
+
+    /// C q̇ + g of this tick.
+    pub(crate) fn nle(&self) -> &DVector<f64> {
+        self.rws.nonlinear_effects()
+    }
+
+    /// The base stage of a tick: validate the input, one fused rbd pass at (q, q̇) (M, C q̇ + g,
+    /// g, the tool kinematics), the tree Cholesky factor of M and M⁻¹ from it, and the contact
+    /// constraint from the same pass. Clears the optional stages.
+    pub fn update(&mut self, inp: &ControlInput<'_>) -> Result<()> {
+        self.stages = TaskStages::default();
         let n = self.model.nv();
         for (what, v) in [("q", inp.q), ("qd", inp.qd)] {
             if v.len() != n {
@@ -189,14 +222,36 @@ impl ContactTask {
             self.j2.mul_to(inp.q, &mut qv);
             self.q_null_des = Some(qv);
         }
-        // dynamics: M⁻¹ (and M), C, g
-        self.minv.copy_from(rbd::cholesky::mass_matrix_inverse(&self.model, &mut self.rws, inp.q)?);
-        self.m.copy_from(self.rws.mass_matrix());
-        self.c.copy_from(rbd::coriolis_matrix(&self.model, &mut self.rws, inp.q, inp.qd)?);
-        self.g.copy_from(rbd::generalized_gravity(&self.model, &mut self.rws, inp.q)?);
-        // constraint, free coordinates (leaves the tool J in rws)
-        self.contact.update(&self.model, &mut self.rws, &mut self.cws, inp.q, inp.qd)?;
-        if extended {
+        // one fused pass: M, C q̇ + g, g, world axes and twists; the factor of M and M⁻¹ from it
+        rbd::compute_all_terms(&self.model, &mut self.rws, inp.q, inp.qd)?;
+        rbd::cholesky::factor(&self.model, &mut self.rws)?;
+        rbd::get_mass_matrix_inverse(&self.model, &mut self.rws)?;
+        // constraint and free coordinates from the same pass (leaves the tool J, J̇ in rws)
+        self.contact.update_from_terms(&self.model, &mut self.rws, &mut self.cws)?;
+        self.stages.base = true;
+        Ok(())
+    }
+
+    fn require_base(&self) -> Result<()> {
+        if self.stages.base {
+            Ok(())
+        } else {
+            Err(ControlError::InvalidParameter {
+                what: "task stage",
+                why: "ContactTask::update must run (successfully) before the stages that read it".into(),
+            })
+        }
+    }
+
+    /// The proposed law's stage: C (one more backward pass over the tick's data), then J̄, A, Ȧ,
+    /// M̄, C̄ and Λ_Φ (eq. 9–14). Runs once per tick however many laws ask.
+    pub(crate) fn ensure_extended(&mut self) -> Result<()> {
+        self.require_base()?;
+        if self.stages.extended {
+            return Ok(());
+        }
+        rbd::compute_coriolis(&self.model, &mut self.rws)?;
+        {
             let t = TaskJacobians {
                 j_phi: self.cws.j_phi(),
                 j_phi_dot: self.cws.j_phi_dot(),
@@ -205,14 +260,25 @@ impl ContactTask {
                 j2: &self.j2,
                 j2_dot: &self.j2_dot,
             };
-            self.ext.update(&self.m, &self.minv, &self.c, &t)?;
+            let (m, minv, c) = (self.rws.mass_matrix(), self.rws.mass_matrix_inverse(), self.rws.coriolis());
+            self.ext.update(m, minv, c, &t)?;
         }
-        if projectors {
-            self.j6.rows_mut(0, 1).copy_from(self.cws.j_phi());
-            self.j6.rows_mut(1, 5).copy_from(self.cws.j_x());
-            self.proj6.update(&self.j6, &self.minv)?;
-            self.proj5.update(self.cws.j_x(), &self.minv)?;
+        self.stages.extended = true;
+        Ok(())
+    }
+
+    /// The conventional law's stage: the projectors of the 6-row task [J_Φ; J_x] and of J_x.
+    pub(crate) fn ensure_projectors(&mut self) -> Result<()> {
+        self.require_base()?;
+        if self.stages.projectors {
+            return Ok(());
         }
+        self.j6.rows_mut(0, 1).copy_from(self.cws.j_phi());
+        self.j6.rows_mut(1, 5).copy_from(self.cws.j_x());
+        let minv = self.rws.mass_matrix_inverse();
+        self.proj6.update(&self.j6, minv)?;
+        self.proj5.update(self.cws.j_x(), minv)?;
+        self.stages.projectors = true;
         Ok(())
     }
 
@@ -312,22 +378,20 @@ pub(crate) fn add_jt_f(out: &mut DVector<f64>, j: &DMatrix<f64>, f: &[f64]) {
 }
 
 impl ContactTask {
-    /// The common start of a law's tick: τ has length n, the task is evaluated at the input,
-    /// and the desired motion of the reference at `inp.t` is placed on the surface.
+    /// The common start of a law's tick on an updated task: τ has length n and the desired
+    /// motion of the reference at `t` is placed on the surface.
     pub(crate) fn begin(
         &mut self,
-        inp: &ControlInput<'_>,
+        t: f64,
         tau: &DVector<f64>,
         traj: &crate::reference::SurfaceTrajectory,
-        extended: bool,
-        projectors: bool,
     ) -> Result<Desired> {
         let n = self.model.nv();
         if tau.len() != n {
             return Err(ControlError::DimensionMismatch { what: "tau", expected: n, got: tau.len() });
         }
-        self.update(inp, extended, projectors)?;
-        self.desired(&traj.eval(inp.t))
+        self.require_base()?;
+        self.desired(&traj.eval(t))
     }
 
     /// The null-space joint impedance of footnote 5, F_v = −k (q_v − q_v,d) − d v, with the
