@@ -1,27 +1,48 @@
 #!/usr/bin/env python3
-"""Run our criterion benchmarks and Pinocchio's C++ benchmark (../shared/anchors) on the same
-robots in one run, and print per algorithm both medians and the ratio ours/Pinocchio.
+"""Time rbd (criterion) and Pinocchio (C++) on the same robots and print both medians and the ratio.
 
-    python3 scripts/bench_compare.py [--pinocchio-bin PATH] [--anchors ../shared/anchors]
+    python3 scripts/bench_compare.py                  # everything (criterion takes ~15 min)
+    python3 scripts/bench_compare.py --filter lwr4plus/rnea
+    python3 scripts/bench_compare.py --skip-rust      # reuse the criterion results on disk
 
-Needs the anchors' venv for Pinocchio (see ../shared/anchors/README.md); builds the native
-Pinocchio benchmark into target/pinocchio-bench/ when --pinocchio-bin is not given (3-5 min of
-g++). A developer tool, not part of CI. Writes target/bench/compare.md too.
+Needs python3 (with venv and pip), a C++17 compiler (g++, or $CXX) and the Rust toolchain; no
+Pinocchio install. All of it happens under the cargo target directory ($CARGO_TARGET_DIR, default
+<repo>/target):
+
+1. pinocchio-venv/: a Python venv with Pinocchio's C++ headers and libraries from PyPI (the
+   `libpinocchio` wheel, which `pip install pin` also pulls in) plus the header-only Eigen and
+   urdfdom headers it was built against. Created on the first run (about 420 MB).
+2. pinocchio-bench/bench_pinocchio: benches/pinocchio/bench_pinocchio.cpp compiled natively
+   (3-5 min of g++; skipped while the source, the flags and the venv are unchanged).
+3. `cargo bench --bench dynamics [-- FILTER]`, then the Pinocchio binary on each robot, back to
+   back on the same machine.
+4. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio), printed and
+   written to bench/compare.md. Ratios below 1 mean rbd is faster; `—` marks a missing result.
+
+A developer tool, not part of CI. Exit status 0, or 1 with a one-line message if a step fails.
 """
 import argparse
+import hashlib
 import json
 import os
+import re
+import shutil
+import signal
 import subprocess
 import sys
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BENCH_SOURCE = os.path.join(ROOT, "benches", "pinocchio", "bench_pinocchio.cpp")
 
 ROBOTS = [
     # (our criterion group, URDF, tip, Pinocchio --lock)
     ("lwr4plus", "models/lwr4plus.urdf", "lwr_tool_tip", ""),
     ("panda", "tests/data/panda.urdf", "panda_hand_tcp", "panda_finger_joint1,panda_finger_joint2"),
 ]
-# our id -> Pinocchio item (same work, see benches/dynamics.rs and the anchors' README)
+# our criterion id (benches/dynamics.rs) -> Pinocchio item (benches/pinocchio/bench_pinocchio.cpp);
+# `NxN` in an item stands for the matrix size the binary prints (llt_eigen_fixed7x7). An id that
+# has no result (not written yet, or filtered out) shows as `—`.
 PAIRS = [
     ("fk", "fk_q"),
     ("frame_jacobian", "computeFrameJacobian"),
@@ -31,29 +52,262 @@ PAIRS = [
     ("gravity", "gravity"),
     ("aba", "aba"),
     ("mass_matrix_inverse", "minverse"),
+    ("compute_all_terms", "computeAllTerms"),
     ("cholesky", "pin_cholesky_decompose"),
     ("cholesky_nalgebra_fixed", "llt_eigen_fixedNxN"),
     ("control_step_hybrid", "hybrid_step"),
+    ("control_step_conventional", "hybrid_step"),
 ]
 
+# What the venv gets from PyPI. libpinocchio ships headers and shared libraries under
+# site-packages/cmeel.prefix but not its build-time dependencies: Eigen and urdfdom_headers
+# (versions as the 4.1.0 wheel was built with, see PINOCCHIO_URDFDOM_HEADERS_* in its CMake export).
+PINOCCHIO_WHEEL = "libpinocchio==4.1.0"
+HEADER_WHEELS = {  # file under cmeel.prefix/include -> requirement that provides it
+    os.path.join("eigen3", "Eigen", "Core"): "cmeel-eigen==3.4.1",
+    os.path.join("urdfdom_headers", "urdf_model", "model.h"): "cmeel-urdfdom-headers==3.0.0",
+}
+# Compile definitions of the wheel's CMake targets pinocchio_headers + pinocchio_parsers, used
+# when its pinocchioTargets.cmake cannot be read. Template instantiation and collision support
+# are left out on purpose: the algorithms are compiled into the binary with -march=native.
+FALLBACK_DEFINES = [
+    "BOOST_MPL_LIMIT_LIST_SIZE=30",
+    "BOOST_MPL_LIMIT_VECTOR_SIZE=30",
+    "BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+    "BOOST_FUSION_INVOKE_MAX_ARITY=12",
+    "PINOCCHIO_WITH_URDFDOM",
+    "PINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3",
+    "PINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0",
+    "PINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0",
+]
+# The wheel is an SSE2 build: 16-byte Eigen alignment, plain malloc. -march=native on an AVX or
+# AVX-512 machine would raise Eigen's alignment to 32/64 bytes, change the layout of the Model that
+# libpinocchio_parsers fills and free it with the wrong allocator (a crash, or wrong numbers that
+# the binary's self-checks catch). These two macros keep the wheel's layout and still let Eigen
+# emit AVX/AVX-512/FMA code (fine while temporaries stay far below 128 KiB, as robot matrices do).
+ABI_FLAGS = ["-DEIGEN_MAX_ALIGN_BYTES=16", "-DEIGEN_MALLOC_ALREADY_ALIGNED=1"]
+OPT_FLAGS = ["-O3", "-march=native", "-DNDEBUG"]
+# GCC 12 reports false positives from Eigen's AVX-512 intrinsics once they are inlined here.
+WARN_FLAGS = ["-Wall", "-Wextra", "-Wno-maybe-uninitialized", "-Wno-array-bounds",
+              "-Wno-stringop-overread"]
 
-def criterion_median(group, bench_id):
-    p = os.path.join(ROOT, "target", "criterion", group, bench_id, "new", "estimates.json")
-    if not os.path.exists(p):
+
+class Failure(Exception):
+    """A step failed; main() prints the message as one line and exits 1."""
+
+
+def log(msg):
+    print(f"[bench_compare] {msg}", file=sys.stderr, flush=True)
+
+
+def run_step(what, cmd, **kw):
+    """subprocess.run that turns a missing program or a non-zero exit into a Failure."""
+    try:
+        return subprocess.run(cmd, check=True, **kw)
+    except FileNotFoundError:
+        raise Failure(f"{what}: {cmd[0]} not found")
+    except subprocess.CalledProcessError as e:
+        detail = ""
+        if isinstance(e.stderr, str) and e.stderr.strip():
+            detail = ": " + e.stderr.strip().splitlines()[-1]
+        raise Failure(f"{what} failed (exit status {e.returncode}){detail}")
+
+
+# ---------------------------------------------------------------------------- target directory
+
+def target_dir():
+    """Cargo's target directory: what `cargo metadata` says (it honours $CARGO_TARGET_DIR and
+    .cargo/config.toml), else $CARGO_TARGET_DIR, else <repo>/target."""
+    env = os.environ.get("CARGO_TARGET_DIR")
+    if env:  # cargo reads a relative value against its working directory: pin it to ours
+        os.environ["CARGO_TARGET_DIR"] = env = os.path.abspath(env)
+    if shutil.which("cargo"):
+        try:
+            out = subprocess.run(["cargo", "metadata", "--format-version", "1", "--no-deps", "--offline"],
+                                 cwd=ROOT, check=True, capture_output=True, text=True).stdout
+            return json.loads(out)["target_directory"]
+        except (subprocess.CalledProcessError, ValueError, KeyError):
+            pass
+    return env or os.path.join(ROOT, "target")
+
+
+# ------------------------------------------------------------------------------ Pinocchio venv
+
+def venv_python(venv):
+    return os.path.join(venv, "bin", "python")
+
+
+def cmeel_prefixes(venv):
+    """Candidate cmeel.prefix folders of the venv (purelib and platlib may differ)."""
+    code = "import sysconfig; print(sysconfig.get_path('purelib')); print(sysconfig.get_path('platlib'))"
+    out = run_step("asking the venv's python for site-packages", [venv_python(venv), "-c", code],
+                   capture_output=True, text=True).stdout
+    return [os.path.join(p, "cmeel.prefix") for p in dict.fromkeys(out.split())]
+
+
+def find_prefix(venv):
+    for p in cmeel_prefixes(venv):
+        if os.path.isfile(os.path.join(p, "include", "pinocchio", "parsers", "urdf.hpp")):
+            return p
+    return None
+
+
+def ensure_venv(venv):
+    """Create the venv and install what the C++ build needs; return the cmeel prefix."""
+    t0 = time.monotonic()
+    if not os.path.isfile(venv_python(venv)):
+        log(f"creating the Python venv {venv}")
+        try:
+            subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+        except subprocess.CalledProcessError:
+            raise Failure(f"`{sys.executable} -m venv {venv}` failed "
+                          "(Debian/Ubuntu: apt install python3-venv)")
+    pip = [venv_python(venv), "-m", "pip", "install", "--quiet"]
+    prefix = find_prefix(venv)
+    if prefix is None or not os.path.isfile(os.path.join(prefix, "lib", "libpinocchio_parsers.so")):
+        log(f"pip install {PINOCCHIO_WHEEL} (Pinocchio's C++ headers and libraries, ~400 MB)")
+        run_step(f"pip install {PINOCCHIO_WHEEL}", pip + [PINOCCHIO_WHEEL])
+        prefix = find_prefix(venv)
+        if prefix is None:
+            raise Failure(f"{PINOCCHIO_WHEEL} installed but no cmeel.prefix/include/pinocchio in {venv}")
+    missing = [req for path, req in HEADER_WHEELS.items()
+               if not os.path.isfile(os.path.join(prefix, "include", path))]
+    if missing:
+        log(f"pip install {' '.join(missing)} (header-only build dependencies)")
+        run_step("pip install " + " ".join(missing), pip + missing)
+        still = [os.path.join(prefix, "include", p) for p in HEADER_WHEELS
+                 if not os.path.isfile(os.path.join(prefix, "include", p))]
+        if still:
+            raise Failure(f"headers still missing after pip install: {still[0]}")
+    took = time.monotonic() - t0
+    if took > 1:
+        log(f"venv ready in {took:.0f} s")
+    return prefix
+
+
+def wheel_defines(prefix):
+    """INTERFACE_COMPILE_DEFINITIONS of pinocchio_headers and pinocchio_parsers from the wheel's
+    CMake export, minus template instantiation and collision; FALLBACK_DEFINES if unreadable."""
+    path = os.path.join(prefix, "lib", "cmake", "pinocchio", "pinocchioTargets.cmake")
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError:
+        return FALLBACK_DEFINES
+    defs = []
+    for target in ("pinocchio_headers", "pinocchio_parsers"):
+        m = re.search(r"set_target_properties\(pinocchio::%s .*?INTERFACE_COMPILE_DEFINITIONS \"([^\"]*)\""
+                      % target, text, re.S)
+        if m:
+            defs += [d for d in m.group(1).split(";")
+                     if d and "$<" not in d and d not in defs
+                     and d not in ("PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION", "PINOCCHIO_WITH_COLLISION")]
+    return defs if any(d.startswith("PINOCCHIO_WITH_URDFDOM") for d in defs) else FALLBACK_DEFINES
+
+
+# ------------------------------------------------------------------------------- C++ build
+
+def cpu_signature():
+    """-march=native binaries belong to one CPU: rebuild when the CPU flags change."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return hashlib.sha256(line.encode()).hexdigest()[:16]
+    except OSError:
+        pass
+    return ""
+
+
+def build_bench(prefix, out_dir, force):
+    cxx = os.environ.get("CXX", "g++")
+    if not shutil.which(cxx):
+        raise Failure(f"no C++ compiler: {cxx} not found (install g++ or set CXX)")
+    out = os.path.join(out_dir, "bench_pinocchio")
+    inc = os.path.join(prefix, "include")
+    lib = os.path.join(prefix, "lib")
+    flags = OPT_FLAGS + ABI_FLAGS
+    cmd = ([cxx, "-std=c++17"] + WARN_FLAGS + flags + ["-D" + d for d in wheel_defines(prefix)]
+           + ["-isystem", inc, "-isystem", os.path.join(inc, "eigen3"),
+              "-isystem", os.path.join(inc, "urdfdom_headers"),
+              f'-DHFIC_BENCH_BUILD="{" ".join(flags)}"', BENCH_SOURCE, "-o", out + ".tmp",
+              "-L" + lib, "-Wl,-rpath," + lib, "-lpinocchio_parsers", "-lpinocchio_default"])
+    with open(BENCH_SOURCE, "rb") as f:
+        source_hash = hashlib.sha256(f.read()).hexdigest()
+    stamp = {"cmd": cmd, "source": source_hash, "cpu": cpu_signature(),
+             "libpinocchio": os.path.getmtime(os.path.join(lib, "libpinocchio_default.so"))}
+    stamp_file = out + ".stamp.json"
+    if not force and os.path.isfile(out):
+        try:
+            with open(stamp_file) as f:
+                if json.load(f) == stamp:
+                    log(f"{out} is up to date")
+                    return out
+        except (OSError, ValueError):
+            pass
+    os.makedirs(out_dir, exist_ok=True)
+    build_log = out + ".build.log"
+    log(f"compiling {os.path.relpath(BENCH_SOURCE, ROOT)} with {cxx} (3-5 min, log: {build_log})")
+    t0 = time.monotonic()
+    with open(build_log, "w") as f:
+        f.write(" ".join(cmd) + "\n\n")
+        f.flush()
+        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
+    if rc != 0:
+        raise Failure(f"compiling the Pinocchio benchmark failed (exit status {rc}); see {build_log}")
+    os.replace(out + ".tmp", out)
+    with open(stamp_file, "w") as f:
+        json.dump(stamp, f, indent=1)
+    log(f"built {out} in {time.monotonic() - t0:.0f} s")
+    return out
+
+
+# ------------------------------------------------------------------------------- measurements
+
+def run_criterion(filter_, target):
+    cmd = ["cargo", "bench", "--bench", "dynamics"]
+    if filter_:
+        cmd += ["--", filter_]
+    log(" ".join(cmd))
+    env = dict(os.environ, CARGO_TARGET_DIR=target)
+    run_step("cargo bench", cmd, cwd=ROOT, env=env)
+
+
+def criterion_median(target, group, bench_id):
+    """Median [ns] of criterion's last run of group/bench_id, or None."""
+    path = os.path.join(target, "criterion", group, bench_id, "new", "estimates.json")
+    try:
+        with open(path) as f:
+            return float(json.load(f)["median"]["point_estimate"])
+    except (OSError, ValueError, KeyError, TypeError):
         return None
-    with open(p) as f:
-        return json.load(f)["median"]["point_estimate"]
 
 
-def pinocchio(binary, urdf, tip, lock):
-    cmd = [binary, urdf, "--tip", tip]
-    if lock:
-        cmd += ["--lock", lock]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+def run_pinocchio(binary, group, urdf, tip, lock, raw_dir):
+    cmd = [binary, os.path.join(ROOT, urdf), "--tip", tip] + (["--lock", lock] if lock else [])
+    log(f"Pinocchio on {group}: {' '.join(cmd)}")
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as e:
+        raise Failure(f"cannot run {binary}: {e.strerror}")
+    with open(os.path.join(raw_dir, f"pinocchio-{group}.txt"), "w") as f:
+        f.write(p.stdout + p.stderr)
+    if p.returncode != 0:
+        if p.returncode == 1:
+            why = "self-checks failed (a build or ABI problem?)"
+        elif p.returncode < 0:
+            why = f"crashed ({signal.Signals(-p.returncode).name}; an Eigen ABI mismatch?)"
+        else:
+            why = (p.stderr.strip().splitlines() or [f"exit status {p.returncode}"])[-1]
+        raise Failure(f"Pinocchio benchmark on {group}: {why}; output in {raw_dir}/pinocchio-{group}.txt")
     res = {}
-    for line in out.splitlines():
+    for line in p.stdout.splitlines():
+        if line.startswith("#"):
+            if "check" in line or "model" in line:
+                log("  " + line)
+            continue
         parts = line.split()
-        if len(parts) >= 2 and not line.startswith("#"):
+        if len(parts) >= 2:
             try:
                 res[parts[0]] = float(parts[1])
             except ValueError:
@@ -61,36 +315,76 @@ def pinocchio(binary, urdf, tip, lock):
     return res
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--pinocchio-bin")
-    ap.add_argument("--anchors", default=os.path.join(ROOT, "..", "shared", "anchors"))
-    a = ap.parse_args()
-    binary = a.pinocchio_bin
-    if not binary:
-        build = os.path.join(ROOT, "target", "pinocchio-bench")
-        os.makedirs(build, exist_ok=True)
-        env = dict(os.environ, BUILD_DIR=build)
-        subprocess.run([os.path.join(a.anchors, "build_bench.sh"), "native"], check=True, env=env)
-        binary = os.path.join(build, "bench_pinocchio_native")
-    # ours first, then Pinocchio, back to back on the same machine
-    subprocess.run(["cargo", "bench", "--bench", "dynamics"], check=True, cwd=ROOT)
-    lines = ["| robot | algorithm | rbd median [ns] | Pinocchio median [ns] | ratio |", "|---|---|---|---|---|"]
-    for group, urdf, tip, lock in ROBOTS:
-        pin = pinocchio(binary, os.path.join(ROOT, urdf), tip, lock)
+def pinocchio_value(results, item):
+    if "NxN" in item:
+        pat = re.compile(re.escape(item).replace("NxN", r"\d+x\d+") + "$")
+        return next((v for k, v in results.items() if pat.match(k)), None)
+    return results.get(item)
+
+
+def table(target, pin):
+    fmt = lambda v: "—" if v is None else f"{v:.0f}"
+    lines = ["| robot | algorithm | rbd median [ns] | Pinocchio median [ns] | ratio |",
+             "|---|---|---|---|---|"]
+    for group, *_ in ROBOTS:
         for ours, theirs in PAIRS:
-            m = criterion_median(group, ours)
-            p = next((v for k, v in pin.items() if k.startswith(theirs)), None)
-            if m is None or p is None:
-                continue
-            lines.append(f"| {group} | {ours} / {theirs} | {m:.0f} | {p:.0f} | {m / p:.2f} |")
-    table = "\n".join(lines)
-    print(table)
-    os.makedirs(os.path.join(ROOT, "target", "bench"), exist_ok=True)
-    with open(os.path.join(ROOT, "target", "bench", "compare.md"), "w") as f:
-        f.write(table + "\n")
+            m = criterion_median(target, group, ours)
+            p = pinocchio_value(pin.get(group, {}), theirs)
+            ratio = "—" if m is None or p is None or p <= 0 else f"{m / p:.2f}"
+            lines.append(f"| {group} | {ours} / {theirs} | {fmt(m)} | {fmt(p)} | {ratio} |")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------- main
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--filter", metavar="REGEX",
+                    help="criterion filter passed to `cargo bench --bench dynamics -- REGEX` "
+                         "(e.g. lwr4plus/rnea); Pinocchio still runs every item")
+    ap.add_argument("--skip-rust", action="store_true",
+                    help="do not run cargo bench; use the criterion results already in <target>/criterion")
+    ap.add_argument("--pinocchio-bin", metavar="PATH",
+                    help="use this Pinocchio benchmark binary instead of setting up the venv and building one")
+    ap.add_argument("--venv", metavar="DIR", help="Python venv for Pinocchio (default <target>/pinocchio-venv)")
+    ap.add_argument("--rebuild", action="store_true", help="rebuild the Pinocchio benchmark even if up to date")
+    a = ap.parse_args()
+
+    target = target_dir()
+    log(f"cargo target directory: {target}")
+    if a.pinocchio_bin:
+        binary = os.path.abspath(a.pinocchio_bin)
+        if not os.access(binary, os.X_OK):
+            raise Failure(f"--pinocchio-bin {a.pinocchio_bin}: not an executable file")
+    else:
+        prefix = ensure_venv(os.path.abspath(a.venv or os.path.join(target, "pinocchio-venv")))
+        binary = build_bench(prefix, os.path.join(target, "pinocchio-bench"), a.rebuild)
+
+    # ours first, then Pinocchio, back to back on the same machine
+    if a.skip_rust:
+        if not os.path.isdir(os.path.join(target, "criterion")):
+            log(f"warning: --skip-rust but no {target}/criterion: the rbd column will be empty")
+    else:
+        run_criterion(a.filter, target)
+    out_dir = os.path.join(target, "bench")
+    os.makedirs(out_dir, exist_ok=True)
+    pin = {g: run_pinocchio(binary, g, urdf, tip, lock, out_dir) for g, urdf, tip, lock in ROBOTS}
+
+    md = table(target, pin)
+    print(md)
+    path = os.path.join(out_dir, "compare.md")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(md + "\n")
+    log(f"wrote {path}")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except Failure as e:
+        print(f"bench_compare: error: {e}", file=sys.stderr)
+        sys.exit(1)
+    except KeyboardInterrupt:
+        print("bench_compare: interrupted", file=sys.stderr)
+        sys.exit(130)
