@@ -152,6 +152,12 @@ def find_prefix(venv):
     return None
 
 
+def installed_version(venv, dist):
+    code = f"import importlib.metadata as m; print(m.version({dist!r}))"
+    p = subprocess.run([venv_python(venv), "-c", code], capture_output=True, text=True)
+    return p.stdout.strip() if p.returncode == 0 else None
+
+
 def ensure_venv(venv):
     """Create the venv and install what the C++ build needs; return the cmeel prefix."""
     t0 = time.monotonic()
@@ -164,7 +170,8 @@ def ensure_venv(venv):
                           "(Debian/Ubuntu: apt install python3-venv)")
     pip = [venv_python(venv), "-m", "pip", "install", "--quiet"]
     prefix = find_prefix(venv)
-    if prefix is None or not os.path.isfile(os.path.join(prefix, "lib", "libpinocchio_parsers.so")):
+    if (prefix is None or not os.path.isfile(os.path.join(prefix, "lib", "libpinocchio_parsers.so"))
+            or installed_version(venv, "libpinocchio") != PINOCCHIO_WHEEL.split("==")[1]):
         log(f"pip install {PINOCCHIO_WHEEL} (Pinocchio's C++ headers and libraries, ~400 MB)")
         run_step(f"pip install {PINOCCHIO_WHEEL}", pip + [PINOCCHIO_WHEEL])
         prefix = find_prefix(venv)
