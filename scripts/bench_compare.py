@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Time rbd (criterion) and Pinocchio (C++) on the same robots and print both medians and the ratio.
 
-    python3 scripts/bench_compare.py                  # everything (criterion takes ~15 min)
+    python3 scripts/bench_compare.py                  # everything
     python3 scripts/bench_compare.py --filter lwr4plus/rnea
     python3 scripts/bench_compare.py --skip-rust      # reuse the criterion results on disk
 
@@ -14,8 +14,8 @@ Pinocchio install. All of it happens under the cargo target directory ($CARGO_TA
    urdfdom headers it was built against. Created on the first run (about 420 MB).
 2. pinocchio-bench/bench_pinocchio: benches/pinocchio/bench_pinocchio.cpp compiled natively
    (3-5 min of g++; skipped while the source, the flags and the venv are unchanged).
-3. `cargo bench --bench dynamics [-- FILTER]`, then the Pinocchio binary on each robot, back to
-   back on the same machine.
+3. `cargo bench --bench dynamics [-- FILTER]` (its first build takes ~10 min on 2 cores), then
+   the Pinocchio binary on each robot, back to back on the same machine.
 4. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio), printed and
    written to bench/compare.md. Ratios below 1 mean rbd is faster; `—` marks a missing result.
 
