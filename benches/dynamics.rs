@@ -123,13 +123,22 @@ fn bench_rbd(c: &mut Criterion, f: &Fixture) {
             rbd::aba(m, &mut ws, &f.q[k], &f.qd[k], &f.qdd[k]).map(|x| x[0])
         })
     });
+    g.bench_function("compute_all_terms", |b| {
+        b.iter(|| {
+            let k = next();
+            rbd::compute_all_terms(m, &mut ws, &f.q[k], &f.qd[k]).map(|_| ws.mass_matrix()[(0, 0)])
+        })
+    });
     g.bench_function("mass_matrix_inverse", |b| {
         b.iter(|| rbd::cholesky::mass_matrix_inverse(m, &mut ws, &f.q[next()]).map(|x| x[(0, 0)]))
     });
-    // factor a fixed M and solve once (Pinocchio: cholesky::decompose on a filled data.M)
+    // factor a fixed M (Pinocchio: cholesky::decompose on a filled data.M), and factor + solve
     rbd::crba(m, &mut ws, &f.q[0]).expect("crba");
-    let mut x = DVector::zeros(m.nv());
     g.bench_function("cholesky", |b| {
+        b.iter(|| rbd::cholesky::factor(m, &mut ws).map(|_| ws.cholesky_factor()[(0, 0)]))
+    });
+    let mut x = DVector::zeros(m.nv());
+    g.bench_function("cholesky_solve", |b| {
         b.iter(|| {
             let k = next();
             x.copy_from(&f.qdd[k]);

@@ -90,6 +90,16 @@ fn rbd_pass(
     s += b[0];
     s += rbd::cholesky::mass_matrix_inverse(m, ws, q).unwrap()[(0, 0)];
     s += rbd::frame_motion(m, ws, q, qd, tip).unwrap().jdot_qd[0];
+    // the fused pass and its readers
+    rbd::compute_all_terms(m, ws, q, qd).unwrap();
+    s += rbd::get_frame_placement(m, ws, tip).unwrap().translation.x;
+    s += rbd::get_frame_jacobian(m, ws, tip).unwrap()[(0, 0)];
+    s += rbd::get_frame_motion(m, ws, tip).unwrap().jdot_qd[0];
+    s += rbd::compute_coriolis(m, ws).unwrap()[(0, 0)];
+    rbd::cholesky::factor(m, ws).unwrap();
+    s += rbd::get_mass_matrix_inverse(m, ws).unwrap()[(0, 0)];
+    b.fill(0.5);
+    rbd::cholesky::factor_shifted(m, ws, b).unwrap();
     s += rbd::kinetic_energy(m, ws, q, qd).unwrap();
     s += rbd::potential_energy(m, ws, q).unwrap();
     s

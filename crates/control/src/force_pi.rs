@@ -92,8 +92,7 @@ impl ContactLaw for ConventionalLaw {
         let cws = &task.cws;
 
         // F_imp = −K x̃ − D x̃̇ with D from Λ_ẋ = (J_ẋ M⁻¹ J_ẋᵀ)⁻¹ (eq. 4 on the free coordinates)
-        let lam_x: SMatrix<f64, 5, 5> = task.proj5.lambda().fixed_view::<5, 5>(0, 0).into_owned();
-        let d_x = modal_damping5(&lam_x, &self.k_x, self.gains.zeta)?;
+        let d_x = modal_damping5(&task.lambda_x, &self.k_x, self.gains.zeta)?;
         let f_imp = -(self.k_x * fe.x) - d_x * fe.xd;
 
         // force command along the constraint: F_des + PID on F̃ = F^ext − F_des (eq. 5–6)

@@ -25,8 +25,9 @@ pub struct ContactTask {
     pub(crate) ext: ExtendedJacobian,
     /// Projector of the 6-row task [J_Φ; J_x] (conventional law, impedance null space).
     pub(crate) proj6: TaskProjector,
-    /// Projector of the 5 free rows J_x (Λ_x of the conventional law).
-    pub(crate) proj5: TaskProjector,
+    /// Λ_x = (J_x M⁻¹ J_xᵀ)⁻¹ of the 5 free rows (conventional law), from the free block of
+    /// the 6-row task's J M⁻¹ Jᵀ.
+    pub(crate) lambda_x: nalgebra::SMatrix<f64, 5, 5>,
     pub(crate) j6: DMatrix<f64>,
     pub(crate) j2: DMatrix<f64>,
     pub(crate) j2_dot: DMatrix<f64>,
@@ -100,7 +101,7 @@ impl ContactTask {
             cws: ConstraintWorkspace::new(model),
             ext: ExtendedJacobian::new(n, c, mf)?,
             proj6: TaskProjector::new(n, c + mf),
-            proj5: TaskProjector::new(n, mf),
+            lambda_x: nalgebra::SMatrix::zeros(),
             j6: DMatrix::zeros(c + mf, n),
             j2_dot: DMatrix::zeros(j2.nrows(), n),
             j2,
@@ -267,7 +268,8 @@ impl ContactTask {
         Ok(())
     }
 
-    /// The conventional law's stage: the projectors of the 6-row task [J_Φ; J_x] and of J_x.
+    /// The conventional law's stage: the projector of the 6-row task [J_Φ; J_x] and the free
+    /// directions' inertia Λ_x = (J_x M⁻¹ J_xᵀ)⁻¹, inverting the free block of its J M⁻¹ Jᵀ.
     pub(crate) fn ensure_projectors(&mut self) -> Result<()> {
         self.require_base()?;
         if self.stages.projectors {
@@ -277,7 +279,13 @@ impl ContactTask {
         self.j6.rows_mut(1, 5).copy_from(self.cws.j_x());
         let minv = self.rws.mass_matrix_inverse();
         self.proj6.update(&self.j6, minv)?;
-        self.proj5.update(self.cws.j_x(), minv)?;
+        let inv_lambda_x: nalgebra::SMatrix<f64, 5, 5> =
+            self.proj6.lambda_inverse().fixed_view::<5, 5>(1, 1).into_owned();
+        self.lambda_x =
+            inv_lambda_x.cholesky().map(|c| c.inverse()).ok_or_else(|| ControlError::InvalidParameter {
+                what: "free-direction inertia",
+                why: "J_x M⁻¹ J_xᵀ is not positive definite (singular free task)".into(),
+            })?;
         self.stages.projectors = true;
         Ok(())
     }

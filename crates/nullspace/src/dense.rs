@@ -22,6 +22,7 @@ pub struct Dense {
     n: usize,
     buf: MemBuffer,
     tmp: DMatrix<f64>,
+    perm: Vec<usize>,
 }
 
 fn view(m: &DMatrix<f64>) -> MatRef<'_, f64> {
@@ -54,7 +55,7 @@ impl Dense {
             llt::factor::cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default()),
             llt::inverse::inverse_scratch::<f64>(n, Par::Seq),
         ]);
-        Self { n, buf: MemBuffer::new(req), tmp: DMatrix::zeros(n, n) }
+        Self { n, buf: MemBuffer::new(req), tmp: DMatrix::zeros(n, n), perm: vec![0; n] }
     }
 
     /// Full SVD `a = U diag(s) Vᵀ` of a square matrix, singular values descending.
@@ -75,7 +76,8 @@ impl Dense {
 
     /// Inverse of a symmetric positive definite `a` (k × k, k ≤ n) into `out`; a non-positive
     /// or relatively tiny pivot ([`SPD_RTOL`]) is [`NullspaceError::NotPositiveDefinite`] for
-    /// `which`.
+    /// `which`. Cholesky a = L Lᵀ (Golub & Van Loan, Alg. 4.2.1), L⁻¹ in place, then
+    /// a⁻¹ = L⁻ᵀ L⁻¹; plain loops, which beat faer's dispatch at robot sizes (k ≤ 7 here).
     pub fn spd_inverse(
         &mut self,
         which: &'static str,
@@ -84,39 +86,169 @@ impl Dense {
     ) -> Result<()> {
         let k = a.nrows();
         debug_assert!(k <= self.n && a.ncols() == k && out.shape() == (k, k));
-        // factor a copy in the top-left k × k of the scratch matrix
-        let mut l = view_mut(&mut self.tmp).submatrix_mut(0, 0, k, k);
-        l.copy_from(view(a));
-        let stack = MemStack::new(&mut self.buf);
-        llt::factor::cholesky_in_place(l.as_mut(), Default::default(), Par::Seq, stack, Default::default())
-            .map_err(|e| match e {
-            llt::factor::LltError::NonPositivePivot { index } => {
-                NullspaceError::NotPositiveDefinite { which, index }
+        let l = &mut self.tmp.as_mut_slice()[..k * k];
+        l.copy_from_slice(a.as_slice());
+        let at = |i: usize, j: usize| j * k + i;
+        // a = L Lᵀ, column by column (lower triangle; the upper one is ignored)
+        let (mut lo, mut hi, mut lo_at) = (f64::INFINITY, 0.0_f64, 0);
+        for j in 0..k {
+            let mut d = l[at(j, j)];
+            for p in 0..j {
+                d -= l[at(j, p)] * l[at(j, p)];
             }
-        })?;
-        // numerically singular: a pivot below SPD_RTOL of the largest (squared ratio)
-        let (mut lo, mut hi, mut at) = (f64::INFINITY, 0.0_f64, 0);
-        for i in 0..k {
-            let d = l[(i, i)];
+            if !(d > 0.0) {
+                return Err(NullspaceError::NotPositiveDefinite { which, index: j });
+            }
+            let d = d.sqrt();
+            l[at(j, j)] = d;
             if d < lo {
-                lo = d;
-                at = i;
+                (lo, lo_at) = (d, j);
             }
             hi = hi.max(d);
+            for i in j + 1..k {
+                let mut s = l[at(i, j)];
+                for p in 0..j {
+                    s -= l[at(i, p)] * l[at(j, p)];
+                }
+                l[at(i, j)] = s / d;
+            }
         }
+        // numerically singular: a pivot below SPD_RTOL of the largest (squared ratio)
         if lo * lo < SPD_RTOL * hi * hi {
-            return Err(NullspaceError::NotPositiveDefinite { which, index: at });
+            return Err(NullspaceError::NotPositiveDefinite { which, index: lo_at });
         }
-        let stack = MemStack::new(&mut self.buf);
-        llt::inverse::inverse(view_mut(out), l.as_ref(), Par::Seq, stack);
-        // faer writes the lower triangle: mirror it
+        // L⁻¹ in place (lower triangular), by columns
         for j in 0..k {
-            for i in 0..j {
-                out[(i, j)] = out[(j, i)];
+            l[at(j, j)] = 1.0 / l[at(j, j)];
+            for i in j + 1..k {
+                let mut s = 0.0;
+                for p in j..i {
+                    s -= l[at(i, p)] * l[at(p, j)];
+                }
+                l[at(i, j)] = s / l[at(i, i)];
+            }
+        }
+        // a⁻¹ = L⁻ᵀ L⁻¹: entry (i, j), i ≥ j, is Σ_{p ≥ i} L⁻¹[p, i] L⁻¹[p, j]
+        for j in 0..k {
+            for i in j..k {
+                let mut s = 0.0;
+                for p in i..k {
+                    s += l[at(p, i)] * l[at(p, j)];
+                }
+                out[(i, j)] = s;
+                out[(j, i)] = s;
             }
         }
         Ok(())
     }
+
+    /// Inverse of a square `a` (n × n) into `out` by LU with partial pivoting (Golub & Van Loan,
+    /// Matrix Computations, Alg. 3.4.1), then one forward and back substitution per column.
+    /// Returns the smallest |pivot|; a zero or non-finite pivot is `None` (singular).
+    pub fn lu_inverse(&mut self, a: &DMatrix<f64>, out: &mut DMatrix<f64>) -> Option<f64> {
+        let n = a.nrows();
+        debug_assert!(n <= self.n && a.ncols() == n && out.shape() == (n, n));
+        let lu = &mut self.tmp.as_mut_slice()[..n * n];
+        lu.copy_from_slice(a.as_slice());
+        let mut min_pivot = f64::INFINITY;
+        for k in 0..n {
+            // pivot: the largest |entry| of column k at or below the diagonal
+            let col_k = &lu[k * n..(k + 1) * n];
+            let (mut p, mut best) = (k, col_k[k].abs());
+            for (i, v) in col_k.iter().enumerate().skip(k + 1) {
+                if v.abs() > best {
+                    (p, best) = (i, v.abs());
+                }
+            }
+            if !(best.is_finite() && best > 0.0) {
+                return None;
+            }
+            min_pivot = min_pivot.min(best);
+            self.perm[k] = p;
+            if p != k {
+                for col in lu.chunks_exact_mut(n) {
+                    col.swap(k, p);
+                }
+            }
+            // eliminate below the pivot: L multipliers in place, then the Schur complement
+            let (left, right) = lu.split_at_mut((k + 1) * n);
+            let col_k = &mut left[k * n..];
+            let inv = 1.0 / col_k[k];
+            col_k[k + 1..].iter_mut().for_each(|x| *x *= inv);
+            let l_k = &col_k[k + 1..];
+            for col_j in right.chunks_exact_mut(n) {
+                let u_kj = col_j[k];
+                if u_kj != 0.0 {
+                    col_j[k + 1..].iter_mut().zip(l_k).for_each(|(x, l)| *x -= l * u_kj);
+                }
+            }
+        }
+        // out = P I, then L y = P e_j and U x = y for every column
+        out.fill(0.0);
+        for j in 0..n {
+            out[(j, j)] = 1.0;
+        }
+        for k in 0..n {
+            let p = self.perm[k];
+            if p != k {
+                out.swap_rows(k, p);
+            }
+        }
+        let lu = &*lu;
+        for col in out.as_mut_slice().chunks_exact_mut(n) {
+            for k in 0..n {
+                let y = col[k];
+                if y != 0.0 {
+                    let l_k = &lu[k * n + k + 1..(k + 1) * n];
+                    col[k + 1..].iter_mut().zip(l_k).for_each(|(x, l)| *x -= l * y);
+                }
+            }
+            for k in (0..n).rev() {
+                col[k] /= lu[k * n + k];
+                let x = col[k];
+                let u_k = &lu[k * n..k * n + k];
+                col[..k].iter_mut().zip(u_k).for_each(|(c, u)| *c -= u * x);
+            }
+        }
+        Some(min_pivot)
+    }
+}
+
+/// The largest singular value of `a` (square, n × n) by power iteration on aᵀa from the unit
+/// vector `v` (updated in place, so the next call starts from the last direction): iterates
+/// until the Rayleigh quotient changes by less than `rtol` (relative) or `max_iter` runs out.
+/// Never above the true σ_max; `w` is n-scratch. Returns (estimate, iterations).
+pub fn power_sigma_max(
+    a: &DMatrix<f64>,
+    v: &mut DVector<f64>,
+    w: &mut DVector<f64>,
+    rtol: f64,
+    max_iter: usize,
+) -> (f64, usize) {
+    let n = a.nrows();
+    let norm = v.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        v.fill(1.0 / (n as f64).sqrt());
+    } else {
+        v.unscale_mut(norm);
+    }
+    let mut sigma = 0.0_f64;
+    for it in 1..=max_iter {
+        // w = a v, ‖w‖ is the estimate; v = aᵀ w / ‖aᵀ w‖
+        a.mul_to(v, w);
+        let s = w.norm();
+        a.tr_mul_to(w, v);
+        let nv = v.norm();
+        if !(s.is_finite() && nv.is_finite() && nv > 0.0) {
+            return (s, it);
+        }
+        v.unscale_mut(nv);
+        if (s - sigma).abs() <= rtol * s {
+            return (s, it);
+        }
+        sigma = s;
+    }
+    (sigma, max_iter)
 }
 
 /// `c = α op(a) op(b) + β c` with op the identity or the transpose (`ta`, `tb`), on faer's

@@ -14,8 +14,12 @@
 //! null-space velocities v, and its task block equals the operational-space inertia Λ of
 //! J = [J_Φ; J_x].
 //!
-//! Conditioning: every update computes the singular values of J̄ (faer SVD) and fails with
-//! [`NullspaceError::Singular`] when σ_min is below the threshold, so a controller can react.
+//! Conditioning: every update inverts J̄ by LU with partial pivoting and estimates σ_min(J̄) =
+//! 1/σ_max(A) and σ_max(J̄) by power iterations warm-started from the last tick's directions
+//! (converged to 1e-10 relative; from above for σ_min: 1/‖A‖_F ≤ σ_min ≤ the estimate), about a
+//! tenth of a full SVD's cost per tick; it fails with [`NullspaceError::Singular`] when the
+//! estimate is below the threshold, so a controller can react. The full singular values are
+//! [`ExtendedJacobian::compute_singular_values`], on demand.
 //! Which subordinate tasks are well conditioned on the LWR IV+ (measured by
 //! `tests/extended.rs`, 6-D tool task, J₂ = e_kᵀ a joint selection):
 //! - e₃ᵀ (E1, the redundant "elbow" joint; the default of DESIGN.md) and e₁ᵀ, e₅ᵀ, e₇ᵀ:
@@ -27,7 +31,7 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
-use crate::dense::{Dense, gemm};
+use crate::dense::{Dense, gemm, power_sigma_max};
 use crate::error::{NullspaceError, Result, check};
 use crate::projector::TaskProjector;
 
@@ -79,22 +83,40 @@ pub struct ExtendedJacobian {
     sigma: DVector<f64>,
     u: DMatrix<f64>,
     v: DMatrix<f64>,
+    /// σ_min(J̄) and σ_max(J̄) estimates of the last update, and the power-iteration directions.
+    sigma_min: f64,
+    sigma_max: f64,
+    dir_min: DVector<f64>,
+    dir_max: DVector<f64>,
+    t_n: DVector<f64>,
     a: DMatrix<f64>,
     a_dot: DMatrix<f64>,
     mdot: DMatrix<f64>,
-    dminv: DMatrix<f64>,
-    t_nn: DMatrix<f64>,
-    t_mn: DMatrix<f64>,
-    t_nm: DMatrix<f64>,
-    t_mm: DMatrix<f64>,
-    x_dot: DMatrix<f64>,
+    /// (J M⁻¹) Ṁ (m × n).
+    jminv_mdot: DMatrix<f64>,
+    /// d/dt (J M⁻¹ Jᵀ) (m × m).
+    inv_lambda_dot: DMatrix<f64>,
+    /// Λ · d/dt (J M⁻¹ Jᵀ) (m × m).
+    lambda_inv_lambda_dot: DMatrix<f64>,
+    /// J₂ M⁻¹, J₂ M⁻¹ Ṁ (p × n).
+    j2_minv: DMatrix<f64>,
+    j2_minv_mdot: DMatrix<f64>,
+    /// J₂ (d/dt M⁻¹ Jᵀ + M⁻¹ J̇ᵀ), J₂ M⁻¹ Jᵀ, J₂ d/dt J^{M+} (p × m).
+    j2_dminv_jt: DMatrix<f64>,
+    j2_minv_jt: DMatrix<f64>,
+    j2_d_jmplus: DMatrix<f64>,
+    /// J₂ J^{M+} = J₂ M⁻¹ Jᵀ Λ (p × m).
+    j2_jmplus: DMatrix<f64>,
+    /// J̄̇ A, M A, C A (n × n).
+    j_bar_dot_a: DMatrix<f64>,
+    m_a: DMatrix<f64>,
+    c_a: DMatrix<f64>,
     lambda_dot: DMatrix<f64>,
-    d_jmplus: DMatrix<f64>,
-    n_dot: DMatrix<f64>,
     m_bar: DMatrix<f64>,
     c_bar: DMatrix<f64>,
-    t_cn: DMatrix<f64>,
-    t_cc: DMatrix<f64>,
+    /// J_Φ M⁻¹ (c × n) and J_Φ M⁻¹ J_Φᵀ = Λ_Φ⁻¹ (c × c).
+    j_phi_minv: DMatrix<f64>,
+    inv_lambda_phi: DMatrix<f64>,
     lambda_phi: DMatrix<f64>,
     dense: Dense,
 }
@@ -131,22 +153,31 @@ impl ExtendedJacobian {
             sigma: DVector::zeros(n),
             u: z(n, n),
             v: z(n, n),
+            sigma_min: 0.0,
+            sigma_max: 0.0,
+            dir_min: DVector::zeros(n),
+            dir_max: DVector::zeros(n),
+            t_n: DVector::zeros(n),
             a: z(n, n),
             a_dot: z(n, n),
             mdot: z(n, n),
-            dminv: z(n, n),
-            t_nn: z(n, n),
-            t_mn: z(m, n),
-            t_nm: z(n, m),
-            t_mm: z(m, m),
-            x_dot: z(m, m),
+            jminv_mdot: z(m, n),
+            inv_lambda_dot: z(m, m),
+            lambda_inv_lambda_dot: z(m, m),
+            j2_minv: z(p, n),
+            j2_minv_mdot: z(p, n),
+            j2_dminv_jt: z(p, m),
+            j2_minv_jt: z(p, m),
+            j2_d_jmplus: z(p, m),
+            j2_jmplus: z(p, m),
+            j_bar_dot_a: z(n, n),
+            m_a: z(n, n),
+            c_a: z(n, n),
             lambda_dot: z(m, m),
-            d_jmplus: z(n, m),
-            n_dot: z(n, n),
             m_bar: z(n, n),
             c_bar: z(n, n),
-            t_cn: z(c, n),
-            t_cc: z(c, c),
+            j_phi_minv: z(c, n),
+            inv_lambda_phi: z(c, c),
             lambda_phi: z(c, c),
             dense: Dense::new(n),
         })
@@ -187,67 +218,115 @@ impl ExtendedJacobian {
         self.proj.update(&self.j_task, minv)?;
         gemm(&mut self.j_v, 0.0, t.j2, false, self.proj.null_space_velocity(), false, 1.0);
 
-        // J̄ (eq. 9), its SVD, conditioning, A = J̄⁻¹ = V Σ⁻¹ Uᵀ
+        // J̄ (eq. 9), A = J̄⁻¹ (eq. 10) by LU, conditioning σ_min(J̄) = 1/σ_max(A)
         let mm = c + mf;
         self.j_bar.rows_mut(0, mm).copy_from(&self.j_task);
         self.j_bar.rows_mut(mm, p).copy_from(&self.j_v);
-        self.dense.svd(&self.j_bar, &mut self.sigma, &mut self.u, &mut self.v)?;
-        let sigma_min = self.sigma[n - 1];
-        if sigma_min.is_nan() || sigma_min < self.threshold {
-            return Err(NullspaceError::Singular { which: "J_bar", sigma_min, threshold: self.threshold });
-        }
-        self.t_nn.copy_from(&self.v);
-        for k in 0..n {
-            let inv = 1.0 / self.sigma[k];
-            self.t_nn.column_mut(k).scale_mut(inv);
-        }
-        gemm(&mut self.a, 0.0, &self.t_nn, false, &self.u, true, 1.0);
+        self.update_inverse_and_conditioning()?;
 
-        // d/dt M⁻¹ = −M⁻¹ (C + Cᵀ) M⁻¹
-        self.mdot.tr_copy_from(cmat);
-        self.mdot += cmat;
-        gemm(&mut self.t_nn, 0.0, minv, false, &self.mdot, false, 1.0);
-        gemm(&mut self.dminv, 0.0, &self.t_nn, false, minv, false, -1.0);
-        // Λ̇ = −Λ (J̇M⁻¹Jᵀ + J d(M⁻¹) Jᵀ + J M⁻¹ J̇ᵀ) Λ
-        let lambda = self.proj.lambda();
-        gemm(&mut self.t_mn, 0.0, &self.j_task_dot, false, minv, false, 1.0);
-        gemm(&mut self.x_dot, 0.0, &self.t_mn, false, &self.j_task, true, 1.0);
-        gemm(&mut self.t_mn, 0.0, &self.j_task, false, &self.dminv, false, 1.0);
-        gemm(&mut self.x_dot, 1.0, &self.t_mn, false, &self.j_task, true, 1.0);
-        gemm(&mut self.x_dot, 1.0, self.proj.j_minv(), false, &self.j_task_dot, true, 1.0);
-        gemm(&mut self.t_mm, 0.0, lambda, false, &self.x_dot, false, 1.0);
-        gemm(&mut self.lambda_dot, 0.0, &self.t_mm, false, lambda, false, -1.0);
-        // d/dt J^{M+} = d(M⁻¹) Jᵀ Λ + M⁻¹ J̇ᵀ Λ + M⁻¹ Jᵀ Λ̇
-        gemm(&mut self.t_nm, 0.0, &self.dminv, false, &self.j_task, true, 1.0);
-        gemm(&mut self.d_jmplus, 0.0, &self.t_nm, false, lambda, false, 1.0);
-        gemm(&mut self.t_nm, 0.0, minv, false, &self.j_task_dot, true, 1.0);
-        gemm(&mut self.d_jmplus, 1.0, &self.t_nm, false, lambda, false, 1.0);
-        gemm(&mut self.t_nm, 0.0, minv, false, &self.j_task, true, 1.0);
-        gemm(&mut self.d_jmplus, 1.0, &self.t_nm, false, &self.lambda_dot, false, 1.0);
-        // Ṅ = −(d/dt J^{M+}) J − J^{M+} J̇ ; J̇_v = J̇₂ N + J₂ Ṅ
-        gemm(&mut self.n_dot, 0.0, &self.d_jmplus, false, &self.j_task, false, -1.0);
-        gemm(&mut self.n_dot, 1.0, self.proj.dyn_consistent_inverse(), false, &self.j_task_dot, false, -1.0);
-        gemm(&mut self.j_v_dot, 0.0, t.j2_dot, false, self.proj.null_space_velocity(), false, 1.0);
-        gemm(&mut self.j_v_dot, 1.0, t.j2, false, &self.n_dot, false, 1.0);
-        // J̄̇ and Ȧ = −A J̄̇ A
+        self.update_j_v_dot(minv, cmat, t);
+        // J̄̇ and the constrained-system matrices
         self.j_bar_dot.rows_mut(0, mm).copy_from(&self.j_task_dot);
         self.j_bar_dot.rows_mut(mm, p).copy_from(&self.j_v_dot);
-        gemm(&mut self.t_nn, 0.0, &self.a, false, &self.j_bar_dot, false, 1.0);
-        gemm(&mut self.a_dot, 0.0, &self.t_nn, false, &self.a, false, -1.0);
-
-        // M̄ = AᵀMA, C̄ = AᵀMȦ + AᵀCA (eq. 11)
-        gemm(&mut self.t_nn, 0.0, m, false, &self.a, false, 1.0);
-        gemm(&mut self.m_bar, 0.0, &self.a, true, &self.t_nn, false, 1.0);
-        gemm(&mut self.t_nn, 0.0, m, false, &self.a_dot, false, 1.0);
-        gemm(&mut self.c_bar, 0.0, &self.a, true, &self.t_nn, false, 1.0);
-        gemm(&mut self.t_nn, 0.0, cmat, false, &self.a, false, 1.0);
-        gemm(&mut self.c_bar, 1.0, &self.a, true, &self.t_nn, false, 1.0);
+        self.update_m_bar_c_bar(m, cmat);
 
         // Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (eq. 14)
-        gemm(&mut self.t_cn, 0.0, t.j_phi, false, minv, false, 1.0);
-        gemm(&mut self.t_cc, 0.0, &self.t_cn, false, t.j_phi, true, 1.0);
-        self.dense.spd_inverse("J_phi M^-1 J_phi^T", &self.t_cc, &mut self.lambda_phi)?;
+        gemm(&mut self.j_phi_minv, 0.0, t.j_phi, false, minv, false, 1.0);
+        gemm(&mut self.inv_lambda_phi, 0.0, &self.j_phi_minv, false, t.j_phi, true, 1.0);
+        if c == 1 {
+            // point contact: the scalar 1/(J_Φ M⁻¹ J_Φᵀ), relative to the inertia scale of M⁻¹
+            let inv_lambda = self.inv_lambda_phi[(0, 0)];
+            let minv_max = (0..n).fold(0.0_f64, |m, i| m.max(minv[(i, i)]));
+            let scale = minv_max * t.j_phi.norm_squared();
+            if !(inv_lambda > crate::dense::SPD_RTOL.sqrt() * scale) {
+                return Err(NullspaceError::NotPositiveDefinite { which: "J_phi M^-1 J_phi^T", index: 0 });
+            }
+            self.lambda_phi[(0, 0)] = 1.0 / inv_lambda;
+        } else {
+            self.dense.spd_inverse("J_phi M^-1 J_phi^T", &self.inv_lambda_phi, &mut self.lambda_phi)?;
+        }
         Ok(())
+    }
+
+    /// J̇_v = J̇₂ N + J₂ Ṅ (footnote 5) with J = [J_Φ; J_x], Ṁ = C + Cᵀ and, since M⁻¹ is
+    /// symmetric and only the p rows J₂ Ṅ are needed (p·n² work instead of n³):
+    /// - Λ̇ = −Λ (J̇ (J M⁻¹)ᵀ + (J M⁻¹) J̇ᵀ − (J M⁻¹) Ṁ (J M⁻¹)ᵀ) Λ (d/dt M⁻¹ = −M⁻¹ Ṁ M⁻¹);
+    /// - J₂ d/dt J^{M+} = (J₂ M⁻¹ J̇ᵀ − (J₂ M⁻¹) Ṁ (J M⁻¹)ᵀ) Λ + (J₂ M⁻¹ Jᵀ) Λ̇;
+    /// - J₂ Ṅ = −(J₂ d/dt J^{M+}) J − (J₂ J^{M+}) J̇, J₂ J^{M+} = (J₂ M⁻¹ Jᵀ) Λ.
+    fn update_j_v_dot(&mut self, minv: &DMatrix<f64>, cmat: &DMatrix<f64>, t: &TaskJacobians<'_>) {
+        let (lambda, jminv) = (self.proj.lambda(), self.proj.j_minv());
+        // Ṁ = C + Cᵀ
+        self.mdot.tr_copy_from(cmat);
+        self.mdot += cmat;
+        // Λ̇
+        gemm(&mut self.inv_lambda_dot, 0.0, &self.j_task_dot, false, jminv, true, 1.0);
+        let mm = self.c + self.mf;
+        for i in 0..mm {
+            for j in 0..i {
+                let s = self.inv_lambda_dot[(i, j)] + self.inv_lambda_dot[(j, i)];
+                self.inv_lambda_dot[(i, j)] = s;
+                self.inv_lambda_dot[(j, i)] = s;
+            }
+            self.inv_lambda_dot[(i, i)] *= 2.0;
+        }
+        gemm(&mut self.jminv_mdot, 0.0, jminv, false, &self.mdot, false, 1.0);
+        gemm(&mut self.inv_lambda_dot, 1.0, &self.jminv_mdot, false, jminv, true, -1.0);
+        gemm(&mut self.lambda_inv_lambda_dot, 0.0, lambda, false, &self.inv_lambda_dot, false, 1.0);
+        gemm(&mut self.lambda_dot, 0.0, &self.lambda_inv_lambda_dot, false, lambda, false, -1.0);
+        // J₂ d/dt J^{M+}
+        gemm(&mut self.j2_minv, 0.0, t.j2, false, minv, false, 1.0);
+        gemm(&mut self.j2_minv_mdot, 0.0, &self.j2_minv, false, &self.mdot, false, 1.0);
+        gemm(&mut self.j2_dminv_jt, 0.0, &self.j2_minv_mdot, false, jminv, true, -1.0);
+        gemm(&mut self.j2_dminv_jt, 1.0, &self.j2_minv, false, &self.j_task_dot, true, 1.0);
+        gemm(&mut self.j2_d_jmplus, 0.0, &self.j2_dminv_jt, false, lambda, false, 1.0);
+        gemm(&mut self.j2_minv_jt, 0.0, &self.j2_minv, false, &self.j_task, true, 1.0);
+        gemm(&mut self.j2_d_jmplus, 1.0, &self.j2_minv_jt, false, &self.lambda_dot, false, 1.0);
+        // J̇_v = J̇₂ N − (J₂ d/dt J^{M+}) J − (J₂ J^{M+}) J̇
+        gemm(&mut self.j_v_dot, 0.0, t.j2_dot, false, self.proj.null_space_velocity(), false, 1.0);
+        gemm(&mut self.j_v_dot, 1.0, &self.j2_d_jmplus, false, &self.j_task, false, -1.0);
+        gemm(&mut self.j2_jmplus, 0.0, &self.j2_minv_jt, false, lambda, false, 1.0);
+        gemm(&mut self.j_v_dot, 1.0, &self.j2_jmplus, false, &self.j_task_dot, false, -1.0);
+    }
+
+    /// Ȧ = −A J̄̇ A, M̄ = AᵀMA and C̄ = AᵀMȦ + AᵀCA = −M̄ (J̄̇ A) + Aᵀ(C A) (eq. 11).
+    fn update_m_bar_c_bar(&mut self, m: &DMatrix<f64>, cmat: &DMatrix<f64>) {
+        gemm(&mut self.j_bar_dot_a, 0.0, &self.j_bar_dot, false, &self.a, false, 1.0);
+        gemm(&mut self.a_dot, 0.0, &self.a, false, &self.j_bar_dot_a, false, -1.0);
+        gemm(&mut self.m_a, 0.0, m, false, &self.a, false, 1.0);
+        gemm(&mut self.m_bar, 0.0, &self.a, true, &self.m_a, false, 1.0);
+        gemm(&mut self.c_bar, 0.0, &self.m_bar, false, &self.j_bar_dot_a, false, -1.0);
+        gemm(&mut self.c_a, 0.0, cmat, false, &self.a, false, 1.0);
+        gemm(&mut self.c_bar, 1.0, &self.a, true, &self.c_a, false, 1.0);
+    }
+
+    /// A = J̄⁻¹ and the σ_min, σ_max estimates, or [`NullspaceError::Singular`].
+    fn update_inverse_and_conditioning(&mut self) -> Result<()> {
+        const RTOL: f64 = 1e-10;
+        const MAX_ITER: usize = 200;
+        let singular = |sigma_min: f64, threshold: f64| NullspaceError::Singular {
+            which: "J_bar",
+            sigma_min,
+            threshold,
+        };
+        if self.dense.lu_inverse(&self.j_bar, &mut self.a).is_none() {
+            self.sigma_min = 0.0;
+            return Err(singular(0.0, self.threshold));
+        }
+        let (a_norm, _) = power_sigma_max(&self.a, &mut self.dir_min, &mut self.t_n, RTOL, MAX_ITER);
+        let (j_norm, _) = power_sigma_max(&self.j_bar, &mut self.dir_max, &mut self.t_n, RTOL, MAX_ITER);
+        self.sigma_min = 1.0 / a_norm;
+        self.sigma_max = j_norm;
+        if !(self.sigma_min >= self.threshold) {
+            return Err(singular(self.sigma_min, self.threshold));
+        }
+        Ok(())
+    }
+
+    /// All singular values of the last J̄, descending, by a full SVD (faer): for analysis, not
+    /// needed per tick ([`ExtendedJacobian::sigma_min`] is kept current by every update).
+    pub fn compute_singular_values(&mut self) -> Result<&DVector<f64>> {
+        self.dense.svd(&self.j_bar, &mut self.sigma, &mut self.u, &mut self.v)?;
+        Ok(&self.sigma)
     }
 
     /// (n, c, m − c, p).
@@ -334,16 +413,16 @@ impl ExtendedJacobian {
     pub fn task_projector(&self) -> &TaskProjector {
         &self.proj
     }
-    /// Singular values of J̄, descending.
-    pub fn singular_values(&self) -> &DVector<f64> {
-        &self.sigma
-    }
-    /// σ_min(J̄).
+    /// σ_min(J̄) of the last update (power-iteration estimate, see the module docs).
     pub fn sigma_min(&self) -> f64 {
-        self.sigma[self.n - 1]
+        self.sigma_min
     }
-    /// Condition number σ_max/σ_min of J̄.
+    /// A guaranteed lower bound of σ_min(J̄): 1/‖A‖_F ≤ σ_min (‖A‖₂ ≤ ‖A‖_F).
+    pub fn sigma_min_lower_bound(&self) -> f64 {
+        1.0 / self.a.norm()
+    }
+    /// Condition number σ_max/σ_min of J̄ (estimates of the last update).
     pub fn condition_number(&self) -> f64 {
-        self.sigma[0] / self.sigma[self.n - 1]
+        self.sigma_max / self.sigma_min
     }
 }

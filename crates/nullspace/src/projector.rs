@@ -67,6 +67,11 @@ impl TaskProjector {
         Ok(())
     }
 
+    /// Λ⁻¹ = J M⁻¹ Jᵀ (m × m), a by-product; its blocks are the inverse inertias of sub-tasks.
+    pub fn lambda_inverse(&self) -> &DMatrix<f64> {
+        &self.jminvjt
+    }
+
     /// Operational-space inertia Λ = (J M⁻¹ Jᵀ)⁻¹ (m × m).
     pub fn lambda(&self) -> &DMatrix<f64> {
         &self.lambda
