@@ -130,6 +130,9 @@ fn bench_rbd(c: &mut Criterion, f: &Fixture) {
         })
     });
     g.bench_function("mass_matrix_inverse", |b| {
+        b.iter(|| rbd::mass_matrix_inverse(m, &mut ws, &f.q[next()]).map(|x| x[(0, 0)]))
+    });
+    g.bench_function("mass_matrix_inverse_cholesky", |b| {
         b.iter(|| rbd::cholesky::mass_matrix_inverse(m, &mut ws, &f.q[next()]).map(|x| x[(0, 0)]))
     });
     // factor a fixed M (Pinocchio: cholesky::decompose on a filled data.M), and factor + solve

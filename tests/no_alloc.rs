@@ -89,6 +89,7 @@ fn rbd_pass(
     rbd::cholesky::solve(m, ws, b).unwrap();
     s += b[0];
     s += rbd::cholesky::mass_matrix_inverse(m, ws, q).unwrap()[(0, 0)];
+    s += rbd::mass_matrix_inverse(m, ws, q).unwrap()[(0, 0)];
     s += rbd::frame_motion(m, ws, q, qd, tip).unwrap().jdot_qd[0];
     // the fused pass and its readers
     rbd::compute_all_terms(m, ws, q, qd).unwrap();

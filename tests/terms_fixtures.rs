@@ -95,6 +95,9 @@ fn getters_equal_the_single_algorithms_on_every_fixture() {
             rbd::cholesky::factor(&model, &mut fused).unwrap();
             let minv_f = rbd::get_mass_matrix_inverse(&model, &mut fused).unwrap();
             assert!(rel(minv_f.as_slice(), minv.as_slice()) < 1e-10, "{name}: M⁻¹");
+            // the articulated-body recursion (Carpentier & Mansard 2018) gives the same M⁻¹
+            let minv_aba = rbd::mass_matrix_inverse(&model, &mut single, q).unwrap();
+            assert!(rel(minv_aba.as_slice(), minv.as_slice()) < 1e-10, "{name}: M⁻¹ by ABA recursion");
             checked += 1;
         }
     }

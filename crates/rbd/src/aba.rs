@@ -92,3 +92,92 @@ pub fn aba<'w>(
     pass(model, ws, q, qd, tau)?;
     Ok(&ws.qdd)
 }
+
+/// M(q)⁻¹ (n × n, symmetric) by the articulated-body recursion of Carpentier & Mansard,
+/// "Analytical derivatives of rigid body dynamics algorithms", RSS 2018 (Pinocchio's
+/// `computeMinverse`), in world coordinates and O(n²): a backward pass over the articulated
+/// inertias I^A_i with U_i = I^A_i S_i, D_i = S_iᵀ U_i that fills row i of M⁻¹ on the subtree of
+/// i, `M⁻¹[i, i] = D_i⁻¹`, `M⁻¹[i, sub(i)∖i] = −D_i⁻¹ S_iᵀ F_i` (F_i the 6 × n map from τ to the
+/// articulated bias force of body i, `F_λ += F_i + U_i M⁻¹[i, sub(i)]`), then a forward pass that completes each row from its ancestors,
+/// `M⁻¹[i, i..] −= D_i⁻¹ U_iᵀ A_λ(i)` with A_i = A_λ + S_i M⁻¹[i, ..] the map from τ to the
+/// acceleration of body i (stored over F_i). Same result as [`crate::cholesky::mass_matrix_inverse`]
+/// (factor and one solve per column) without forming M. Result in
+/// [`Workspace::mass_matrix_inverse`]; fails with [`RbdError::NotPositiveDefinite`] like ABA.
+pub fn mass_matrix_inverse<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &DVector<f64>,
+) -> Result<&'w nalgebra::DMatrix<f64>> {
+    check::workspace(model, ws)?;
+    check::joint_vector(model, "q", q)?;
+    kinematics::placements_and_axes(model, ws, q);
+    kinematics::world_inertias(model, ws);
+    minverse_pass(model, ws)?;
+    Ok(&ws.minv)
+}
+
+/// The two passes of [`mass_matrix_inverse`] (world placements, axes and inertias computed).
+fn minverse_pass(model: &Model, ws: &mut Workspace) -> Result<()> {
+    let n = model.bodies.len();
+    ws.minv.fill(0.0);
+    for i in 0..n {
+        ws.ia[i] = ws.oi[i].to_matrix();
+        ws.fcrb[i].fill(0.0);
+    }
+    // backward: articulated inertias, the subtree part of row i, the force blocks of the parent
+    for i in (0..n).rev() {
+        let s = ws.s_o[i];
+        let u: Vector6<f64> = ws.ia[i] * s;
+        let d = s.dot(&u);
+        if d.is_nan() || d <= 0.0 {
+            return Err(RbdError::NotPositiveDefinite {
+                joint: model.bodies[i].joint.name.clone(),
+                pivot: d,
+            });
+        }
+        let d_inv = 1.0 / d;
+        let end = i + ws.subtree[i];
+        ws.minv[(i, i)] = d_inv;
+        for j in i + 1..end {
+            ws.minv[(i, j)] = -d_inv * s.dot(&ws.fcrb[i].column(j));
+        }
+        if let Some(p) = model.bodies[i].parent {
+            // F_λ[:, sub(i)] += F_i + U M⁻¹[i, sub(i)] ; I^A_λ += I^A_i − U Uᵀ / D
+            for j in i..end {
+                let f: Vector6<f64> = ws.fcrb[i].column(j) + u * ws.minv[(i, j)];
+                let mut col = ws.fcrb[p].column_mut(j);
+                col += f;
+            }
+            let ia_p = ws.ia[i] - u * (u.transpose() * d_inv);
+            ws.ia[p] += ia_p;
+        }
+        ws.u_vec[i] = u;
+        ws.d[i] = d_inv;
+    }
+    // forward: rows from the ancestors, F_i[:, i..] = S_i M⁻¹[i, i..] + F_λ[:, i..]
+    for i in 0..n {
+        let (s, u, d_inv) = (ws.s_o[i], ws.u_vec[i], ws.d[i]);
+        let parent = model.bodies[i].parent;
+        if let Some(p) = parent {
+            for j in i..n {
+                let dm = d_inv * u.dot(&ws.fcrb[p].column(j));
+                ws.minv[(i, j)] -= dm;
+            }
+        }
+        for j in i..n {
+            let mij = ws.minv[(i, j)];
+            let mut f: Vector6<f64> = s * mij;
+            if let Some(p) = parent {
+                f += ws.fcrb[p].column(j);
+            }
+            ws.fcrb[i].set_column(j, &f);
+        }
+    }
+    // mirror the upper triangle
+    for j in 0..n {
+        for i in j + 1..n {
+            ws.minv[(i, j)] = ws.minv[(j, i)];
+        }
+    }
+    Ok(())
+}

@@ -48,7 +48,7 @@
 //! | [`mod@rnea`] | [`rnea()`], [`rnea_with_external_forces`], [`generalized_gravity`], [`nonlinear_effects`] | RBDA §5.3, Table 5.1 |
 //! | [`mod@crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
 //! | [`coriolis`] | [`coriolis_matrix`] | Echeandia & Wensing 2021 |
-//! | [`mod@aba`] | [`aba()`] | RBDA §7.3, Table 7.1 |
+//! | [`mod@aba`] | [`aba()`], [`mass_matrix_inverse`] (O(n²) articulated-body recursion) | RBDA §7.3, Table 7.1; Carpentier & Mansard 2018 |
 //! | [`cholesky`] | [`cholesky::factor`], [`cholesky::solve`], [`cholesky::forward_dynamics`], [`cholesky::mass_matrix_inverse`] | RBDA §6.5, Table 6.3 |
 //! | [`energy`] | [`kinetic_energy`], [`potential_energy`] | RBDA §2.13 |
 //! | [`terms`] | [`compute_all_terms`] (one pass each way: M, C q̇ + g, g, world axes, twists), then [`compute_coriolis`], [`get_frame_placement`], [`get_frame_jacobian`], [`get_frame_motion`], [`get_mass_matrix_inverse`] | Pinocchio's `computeAllTerms` |
@@ -75,7 +75,7 @@ pub mod terms;
 pub mod urdf;
 pub mod workspace;
 
-pub use aba::aba;
+pub use aba::{aba, mass_matrix_inverse};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, potential_energy};

@@ -63,6 +63,10 @@ pub struct Workspace {
     pub(crate) d: Vec<f64>,
     pub(crate) u: Vec<f64>,
     pub(crate) c_bias: Vec<Motion>,
+    /// Size of the subtree of body i (bodies i..i + subtree[i] in depth-first order).
+    pub(crate) subtree: Vec<usize>,
+    /// M⁻¹ recursion: the 6 × n force block of the subtree of body i (Pinocchio's `Fcrb`).
+    pub(crate) fcrb: Vec<Matrix6xX<f64>>,
     /// Joint torques of the last RNEA.
     pub(crate) tau: DVector<f64>,
     /// Generalized gravity g(q).
@@ -87,6 +91,19 @@ pub struct Workspace {
     pub(crate) jdot: Matrix6xX<f64>,
     /// J̇ q̇ of the last call.
     pub(crate) jdot_qd: Vector6<f64>,
+}
+
+/// Subtree sizes from the parent array (parent(i) < i, depth-first order: the subtree of i is
+/// the contiguous range i..i + size).
+fn subtree_sizes(model: &Model) -> Vec<usize> {
+    let bodies = model.bodies();
+    let mut size = vec![1; bodies.len()];
+    for i in (0..bodies.len()).rev() {
+        if let Some(p) = bodies[i].parent {
+            size[p] += size[i];
+        }
+    }
+    size
 }
 
 impl Workspace {
@@ -118,6 +135,8 @@ impl Workspace {
             d: vec![0.0; n],
             u: vec![0.0; n],
             c_bias: vec![Motion::zero(); n],
+            subtree: subtree_sizes(model),
+            fcrb: vec![Matrix6xX::zeros(n); n],
             tau: DVector::zeros(n),
             g: DVector::zeros(n),
             nle: DVector::zeros(n),
