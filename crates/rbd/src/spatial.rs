@@ -124,13 +124,21 @@ impl Se3 {
         let r = &self.rotation;
         let t = &self.translation;
         let h = r * y.h;
-        let st = skew(t);
-        let sh = skew(&h);
-        Inertia {
-            mass: y.mass,
-            h: h + y.mass * t,
-            i_o: r * y.i_o * r.transpose() - sh * st - st * sh - y.mass * st * st,
+        // I_o' = R I_o Rᵀ − [h]×[t]× − [t]×[h]× − m [t]×[t]×, with [a]×[b]× = b aᵀ − (a·b) 1:
+        // = R I_o Rᵀ + (2 h·t + m t·t) 1 − t hᵀ − h tᵀ − m t tᵀ (symmetric: six entries)
+        let ri = r * y.i_o;
+        let diag = 2.0 * h.dot(t) + y.mass * t.dot(t);
+        let mut i_o = Matrix3::zeros();
+        for a in 0..3 {
+            for b in a..3 {
+                let rir = ri[(a, 0)] * r[(b, 0)] + ri[(a, 1)] * r[(b, 1)] + ri[(a, 2)] * r[(b, 2)];
+                let v =
+                    rir - t[a] * h[b] - h[a] * t[b] - y.mass * t[a] * t[b] + if a == b { diag } else { 0.0 };
+                i_o[(a, b)] = v;
+                i_o[(b, a)] = v;
+            }
         }
+        Inertia { mass: y.mass, h: h + y.mass * t, i_o }
     }
 
     /// The 6×6 force transform X* (b → a) in [linear; angular] order: `[[R, 0], [[t]×R, R]]`.
