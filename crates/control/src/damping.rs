@@ -6,56 +6,148 @@
 //! Λ = QᵀQ and K = Qᵀ K₀ Q (K₀ diagonal) and set D = 2 Qᵀ diag(ζ √k₀ᵢ) Q, so that every modal
 //! coordinate of the linearised closed loop Λ ẍ + D ẋ + K x = 0 has damping ratio ζ for the
 //! current configuration. With Λ = L Lᵀ and L⁻¹ K L⁻ᵀ = V K₀ Vᵀ: Q = Vᵀ Lᵀ and
-//! D = 2 L V diag(ζ√k₀) Vᵀ Lᵀ. Fixed-size (stack) matrices: no allocation.
+//! D = 2 L V diag(ζ√k₀) Vᵀ Lᵀ. Fixed-size (stack) matrices: no allocation. The laws keep a
+//! [`ModalDamping`] per design so each tick's eigensolve starts from the last tick's V.
 
 use nalgebra::{Matrix6, SMatrix};
 
 use crate::error::{ControlError, Result};
 
-macro_rules! modal_damping_fn {
-    ($name:ident, $n:literal) => {
-        /// Modal damping matrix D for inertia `lambda`, stiffness `k` and damping ratio `zeta`
-        #[doc = concat!("(", stringify!($n), " × ", stringify!($n), ").")]
-        pub fn $name(
-            lambda: &SMatrix<f64, $n, $n>,
-            k: &SMatrix<f64, $n, $n>,
-            zeta: f64,
-        ) -> Result<SMatrix<f64, $n, $n>> {
-            let sym = |m: &SMatrix<f64, $n, $n>| (m + m.transpose()) * 0.5;
-            let chol = sym(lambda).cholesky().ok_or_else(|| ControlError::InvalidParameter {
-                what: "task inertia",
-                why: "not positive definite (singular task)".into(),
-            })?;
-            let l = chol.l();
-            let linv = l.try_inverse().ok_or_else(|| ControlError::InvalidParameter {
-                what: "task inertia",
-                why: "Cholesky factor not invertible".into(),
-            })?;
-            let a = sym(&(linv * k * linv.transpose()));
-            let eig = a.symmetric_eigen();
-            let mut d0 = SMatrix::<f64, $n, $n>::zeros();
-            for i in 0..$n {
-                let k0 = eig.eigenvalues[i];
-                if k0.is_nan() || k0 < 0.0 {
-                    return Err(ControlError::InvalidParameter {
-                        what: "stiffness",
-                        why: format!("not positive semi-definite (modal stiffness {k0})"),
-                    });
-                }
-                d0[(i, i)] = 2.0 * zeta * k0.sqrt();
-            }
-            let lv = l * eig.eigenvectors;
-            Ok(sym(&(lv * d0 * lv.transpose())))
-        }
-    };
+/// The modal damping design with a warm-started eigensolver: the eigenvectors V of the last
+/// call start the cyclic Jacobi iteration of the next (Golub & Van Loan, Matrix Computations,
+/// §8.5), so at 1 kHz, where Λ changes little from tick to tick, one or two sweeps converge.
+/// V is re-orthonormalised (modified Gram–Schmidt) before each use. Stack matrices only.
+#[derive(Clone, Copy, Debug)]
+pub struct ModalDamping<const N: usize> {
+    v: SMatrix<f64, N, N>,
 }
 
-modal_damping_fn!(modal_damping5, 5);
-modal_damping_fn!(modal_damping6, 6);
+impl<const N: usize> Default for ModalDamping<N> {
+    fn default() -> Self {
+        Self { v: SMatrix::identity() }
+    }
+}
 
-/// Modal damping for the 6-D Cartesian impedance (alias of the 6 × 6 design).
-pub fn modal_damping(lambda: &Matrix6<f64>, k: &Matrix6<f64>, zeta: f64) -> Result<Matrix6<f64>> {
-    modal_damping6(lambda, k, zeta)
+impl<const N: usize> ModalDamping<N> {
+    /// Most Jacobi sweeps per call (a cold start converges in about six at N ≤ 6).
+    const MAX_SWEEPS: usize = 30;
+
+    /// Modal damping matrix D for inertia `lambda`, stiffness `k` and damping ratio `zeta`.
+    pub fn compute(
+        &mut self,
+        lambda: &SMatrix<f64, N, N>,
+        k: &SMatrix<f64, N, N>,
+        zeta: f64,
+    ) -> Result<SMatrix<f64, N, N>> {
+        let sym = |m: &SMatrix<f64, N, N>| (m + m.transpose()) * 0.5;
+        let chol = sym(lambda).cholesky().ok_or_else(|| ControlError::InvalidParameter {
+            what: "task inertia",
+            why: "not positive definite (singular task)".into(),
+        })?;
+        let l = chol.l();
+        let linv = l.try_inverse().ok_or_else(|| ControlError::InvalidParameter {
+            what: "task inertia",
+            why: "Cholesky factor not invertible".into(),
+        })?;
+        let a = sym(&(linv * k * linv.transpose()));
+        if !a.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::InvalidParameter {
+                what: "stiffness",
+                why: "L⁻¹ K L⁻ᵀ is not finite".into(),
+            });
+        }
+        // A = V K₀ Vᵀ by cyclic Jacobi from the last V
+        self.orthonormalize();
+        let mut b = self.v.transpose() * a * self.v;
+        let scale = a.norm().max(f64::MIN_POSITIVE);
+        for _ in 0..Self::MAX_SWEEPS {
+            let off: f64 =
+                (0..N).flat_map(|i| (0..i).map(move |j| (i, j))).map(|(i, j)| b[(i, j)].powi(2)).sum();
+            if off.sqrt() <= 1e-15 * scale {
+                break;
+            }
+            for p in 0..N {
+                for q in p + 1..N {
+                    self.rotate(&mut b, p, q);
+                }
+            }
+        }
+        let mut d0 = SMatrix::<f64, N, N>::zeros();
+        for i in 0..N {
+            let k0 = b[(i, i)];
+            if k0.is_nan() || k0 < -1e-12 * scale {
+                return Err(ControlError::InvalidParameter {
+                    what: "stiffness",
+                    why: format!("not positive semi-definite (modal stiffness {k0})"),
+                });
+            }
+            d0[(i, i)] = 2.0 * zeta * k0.max(0.0).sqrt();
+        }
+        let lv = l * self.v;
+        Ok(sym(&(lv * d0 * lv.transpose())))
+    }
+
+    /// One Jacobi rotation zeroing b[p][q] (sym.schur2), applied to b and accumulated into V.
+    fn rotate(&mut self, b: &mut SMatrix<f64, N, N>, p: usize, q: usize) {
+        let bpq = b[(p, q)];
+        if bpq == 0.0 {
+            return;
+        }
+        let tau = (b[(q, q)] - b[(p, p)]) / (2.0 * bpq);
+        let t = tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt());
+        let c = 1.0 / (1.0 + t * t).sqrt();
+        let s = t * c;
+        // b ← Jᵀ b J, J the rotation in the (p, q) plane
+        for r in 0..N {
+            let (brp, brq) = (b[(r, p)], b[(r, q)]);
+            b[(r, p)] = c * brp - s * brq;
+            b[(r, q)] = s * brp + c * brq;
+        }
+        for r in 0..N {
+            let (bpr, bqr) = (b[(p, r)], b[(q, r)]);
+            b[(p, r)] = c * bpr - s * bqr;
+            b[(q, r)] = s * bpr + c * bqr;
+        }
+        for r in 0..N {
+            let (vrp, vrq) = (self.v[(r, p)], self.v[(r, q)]);
+            self.v[(r, p)] = c * vrp - s * vrq;
+            self.v[(r, q)] = s * vrp + c * vrq;
+        }
+    }
+
+    /// Modified Gram–Schmidt on the columns of V (rounding accumulates over many warm starts).
+    fn orthonormalize(&mut self) {
+        for j in 0..N {
+            for i in 0..j {
+                let d = self.v.column(i).dot(&self.v.column(j));
+                let ci = self.v.column(i).into_owned();
+                let mut cj = self.v.column_mut(j);
+                cj -= ci * d;
+            }
+            let nrm = self.v.column(j).norm();
+            if nrm.is_finite() && nrm > 1e-8 {
+                self.v.column_mut(j).unscale_mut(nrm);
+            } else {
+                *self = Self::default();
+                return;
+            }
+        }
+    }
+}
+
+/// Modal damping matrix D for inertia `lambda`, stiffness `k` and damping ratio `zeta` (5 × 5),
+/// from a cold start ([`ModalDamping`] keeps the eigenvectors between calls).
+pub fn modal_damping5(
+    lambda: &SMatrix<f64, 5, 5>,
+    k: &SMatrix<f64, 5, 5>,
+    zeta: f64,
+) -> Result<SMatrix<f64, 5, 5>> {
+    ModalDamping::<5>::default().compute(lambda, k, zeta)
+}
+
+/// Modal damping matrix D (6 × 6), from a cold start.
+pub fn modal_damping6(lambda: &Matrix6<f64>, k: &Matrix6<f64>, zeta: f64) -> Result<Matrix6<f64>> {
+    ModalDamping::<6>::default().compute(lambda, k, zeta)
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@
 use nalgebra::{DVector, SMatrix, Vector5};
 
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
-use crate::damping::modal_damping5;
+use crate::damping::ModalDamping;
 use crate::error::{ControlError, Result};
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
@@ -25,6 +25,7 @@ pub struct ConventionalLaw {
     fgains: ForceGains,
     pid: ForceLoop,
     k_x: SMatrix<f64, 5, 5>,
+    damping: ModalDamping<5>,
     diag: Diagnostics,
     t_null: DVector<f64>,
     f_v: DVector<f64>,
@@ -56,6 +57,7 @@ impl TaskController<ConventionalLaw> {
             force,
             fgains: force_gains,
             pid: ForceLoop::default(),
+            damping: ModalDamping::default(),
             diag: Diagnostics::default(),
             t_null: DVector::zeros(n),
             f_v: DVector::zeros(p),
@@ -92,7 +94,7 @@ impl ContactLaw for ConventionalLaw {
         let cws = &task.cws;
 
         // F_imp = −K x̃ − D x̃̇ with D from Λ_ẋ = (J_ẋ M⁻¹ J_ẋᵀ)⁻¹ (eq. 4 on the free coordinates)
-        let d_x = modal_damping5(&task.lambda_x, &self.k_x, self.gains.zeta)?;
+        let d_x = self.damping.compute(&task.lambda_x, &self.k_x, self.gains.zeta)?;
         let f_imp = -(self.k_x * fe.x) - d_x * fe.xd;
 
         // force command along the constraint: F_des + PID on F̃ = F^ext − F_des (eq. 5–6)

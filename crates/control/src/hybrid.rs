@@ -20,7 +20,7 @@
 use nalgebra::{DVector, SMatrix, Vector5};
 
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
-use crate::damping::modal_damping5;
+use crate::damping::ModalDamping;
 use crate::error::{ControlError, Result};
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
@@ -51,6 +51,8 @@ pub struct HybridLaw {
     opts: HybridOptions,
     pi: ForceLoop,
     k_x: SMatrix<f64, 5, 5>,
+    /// D_ẋ by the modal design (footnote 6), warm-started tick to tick.
+    damping: ModalDamping<5>,
     diag: Diagnostics,
     /// J_ẋᵀ F_ẋ^ctrl + J_vᵀ F_v^ctrl (n).
     t_xv: DVector<f64>,
@@ -92,6 +94,7 @@ impl TaskController<HybridLaw> {
             force,
             opts,
             pi: ForceLoop::default(),
+            damping: ModalDamping::default(),
             diag: Diagnostics::default(),
             t_xv: DVector::zeros(n),
             t_ext: DVector::zeros(n),
@@ -182,7 +185,7 @@ impl ContactLaw for HybridLaw {
         // F_ẋ^ctrl = M_ẋ ẍ_des + C_ẋ ẋ_des − K_ẋ x̃ − D_ẋ x̃̇ (eq. 16)
         let m_x: SMatrix<f64, 5, 5> = ext.m_x().fixed_view::<5, 5>(0, 0).into_owned();
         let c_x: SMatrix<f64, 5, 5> = ext.c_x().fixed_view::<5, 5>(0, 0).into_owned();
-        let d_x = modal_damping5(&m_x, &self.k_x, self.gains.zeta)?;
+        let d_x = self.damping.compute(&m_x, &self.k_x, self.gains.zeta)?;
         self.f_x = m_x * fe.xdd_des + c_x * fe.xd_des - self.k_x * fe.x - d_x * fe.xd;
 
         // F_v^ctrl = −k (q_v − q_v,d) − d v, v = J_v q̇ (footnote 5)

@@ -15,7 +15,7 @@ use constraints::desired_tool_rotation;
 use nalgebra::{DVector, Matrix6, Vector3, Vector6};
 
 use crate::controller::{ControlInput, Diagnostics};
-use crate::damping::modal_damping6;
+use crate::damping::ModalDamping;
 use crate::error::{ControlError, Result};
 use crate::gains::ImpedanceGains;
 use crate::law::{ContactLaw, TaskController};
@@ -30,6 +30,7 @@ pub struct ImpedanceLaw {
     offset: f64,
     force: Option<ForceProfile>,
     k: Matrix6<f64>,
+    damping: ModalDamping<6>,
     diag: Diagnostics,
     t_null: DVector<f64>,
     f_v: DVector<f64>,
@@ -65,6 +66,7 @@ impl TaskController<ImpedanceLaw> {
             traj,
             offset,
             force: None,
+            damping: ModalDamping::default(),
             diag: Diagnostics::default(),
             t_null: DVector::zeros(n),
             f_v: DVector::zeros(p),
@@ -132,7 +134,7 @@ impl ContactLaw for ImpedanceLaw {
         }
         self.proj.update(&self.j6, task.minv())?;
         let lam: Matrix6<f64> = self.proj.lambda().fixed_view::<6, 6>(0, 0).into_owned();
-        let d = modal_damping6(&lam, &self.k, self.gains.zeta)?;
+        let d = self.damping.compute(&lam, &self.k, self.gains.zeta)?;
         let f: Vector6<f64> = -(self.k * e) - d * ed;
         // τ = Jᵀ F_imp + g + Nᵀ J₂ᵀ F_v (eq. 3)
         tau.copy_from(task.g());

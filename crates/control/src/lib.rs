@@ -62,6 +62,7 @@ pub mod task;
 
 pub use activation::{Activated, ActivationConfig};
 pub use controller::{ControlInput, Controller, Diagnostics, ForceTerms};
+pub use damping::ModalDamping;
 pub use error::{ControlError, Result};
 pub use force_pi::{ConventionalController, ConventionalLaw};
 pub use gains::{ForceGains, ImpedanceGains};
