@@ -264,6 +264,11 @@ pub fn gemm(
     tb: bool,
     alpha: f64,
 ) {
+    let (m, n) = c.shape();
+    if m == 1 || n == 1 {
+        vector_gemm(c, beta, a, ta, b, tb, alpha);
+        return;
+    }
     use faer::Accum;
     let (av, bv) = (view(a), view(b));
     let av = if ta { av.transpose() } else { av };
@@ -277,4 +282,30 @@ pub fn gemm(
         Accum::Add
     };
     faer::linalg::matmul::matmul(view_mut(c), accum, av, bv, alpha, Par::Seq);
+}
+
+/// [`gemm`] when the result is a row or a column (J₂-sized tasks, c = 1 contacts): plain dot
+/// products, cheaper than faer's dispatch for a single row or column.
+fn vector_gemm(
+    c: &mut DMatrix<f64>,
+    beta: f64,
+    a: &DMatrix<f64>,
+    ta: bool,
+    b: &DMatrix<f64>,
+    tb: bool,
+    alpha: f64,
+) {
+    let (m, n) = c.shape();
+    let k = if ta { a.nrows() } else { a.ncols() };
+    for j in 0..n {
+        for i in 0..m {
+            let mut s = 0.0;
+            for p in 0..k {
+                let a_ip = if ta { a[(p, i)] } else { a[(i, p)] };
+                let b_pj = if tb { b[(j, p)] } else { b[(p, j)] };
+                s += a_ip * b_pj;
+            }
+            c[(i, j)] = if beta == 0.0 { alpha * s } else { beta * c[(i, j)] + alpha * s };
+        }
+    }
 }
