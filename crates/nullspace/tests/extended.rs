@@ -78,7 +78,10 @@ fn task_projector_identities() {
             let err = rel(jj.as_slice(), DMatrix::<f64>::identity(6, 6).as_slice());
             assert!(err < tol, "J J^M+ = I: {err:e}");
             let lam_ref = (&t.j6 * &t.minv * t.j6.transpose()).try_inverse().unwrap();
-            assert!(rel(p.lambda().as_slice(), lam_ref.as_slice()) < 1e-10, "Λ");
+            // both inverses carry κ ε of round-off (measured 1.2e-10 at κ = 4.5e7): the same
+            // κ-scaled tolerance as the projector identities above
+            let err = rel(p.lambda().as_slice(), lam_ref.as_slice());
+            assert!(err < tol, "Λ: {err:e} (κ {kappa:e})");
             // static projector: annihilates J, idempotent, symmetric, but not dynamically consistent
             let mut ps = DMatrix::zeros(n, n);
             static_projector(&t.j6, &mut ps).unwrap();
