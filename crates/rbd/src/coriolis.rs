@@ -18,7 +18,7 @@ use crate::check;
 use crate::error::Result;
 use crate::kinematics;
 use crate::model::Model;
-use crate::spatial::skew;
+use crate::spatial::{Motion, skew};
 use crate::workspace::Workspace;
 
 /// `(v ×*)` as a 6×6 matrix in [linear; angular] order: `[[ [ω]×, 0 ], [ [v]×, [ω]× ]]`.
@@ -41,25 +41,24 @@ fn force_cross_bar(f: &nalgebra::Vector3<f64>, n: &nalgebra::Vector3<f64>) -> Ma
     x
 }
 
-/// Coriolis pass into `ws.c` (world axes, their rates, twists and world inertias already
-/// computed, e.g. by [`crate::compute_all_terms`]).
+/// Coriolis pass into `ws.c` (world axes, their rates, twists, world inertias and the world
+/// composite inertias already computed, e.g. by [`crate::compute_all_terms`]).
 pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
     ws.c.fill(0.0);
-    // world-frame inertia matrix and Coriolis factor B of every body
+    // world-frame Coriolis factor B of every body
     for i in 0..model.bodies.len() {
         let y = &ws.oi[i];
         let ov = ws.ov[i];
-        let ym = y.to_matrix();
         let h = y.mul_motion(&ov);
-        let p = force_cross_matrix(&ov.lin, &ov.ang) * ym;
+        let p = force_cross_matrix(&ov.lin, &ov.ang) * y.to_matrix();
         ws.obc[i] = 0.5 * (p + p.transpose() + force_cross_bar(&h.lin, &h.ang));
-        ws.oyc[i] = ym;
     }
     // backward pass: composite I^C, B^C complete at i; fill row i and column i on the path to the root
     for i in (0..model.bodies.len()).rev() {
         let (s, sd) = (ws.s_o[i], ws.sdot_o[i]);
-        let f1: Vector6<f64> = ws.oyc[i] * sd + ws.obc[i] * s;
-        let f2: Vector6<f64> = ws.oyc[i] * s;
+        let ic = &ws.ic[i];
+        let f1: Vector6<f64> = ic.mul_motion(&Motion::from_vector(&sd)).to_vector() + ws.obc[i] * s;
+        let f2: Vector6<f64> = ic.mul_motion(&Motion::from_vector(&s)).to_vector();
         let f3: Vector6<f64> = ws.obc[i].tr_mul(&s);
         ws.c[(i, i)] = s.dot(&f1);
         let mut j = model.bodies[i].parent;
@@ -69,8 +68,7 @@ pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
             j = model.bodies[a].parent;
         }
         if let Some(p) = model.bodies[i].parent {
-            let (yi, bi) = (ws.oyc[i], ws.obc[i]);
-            ws.oyc[p] += yi;
+            let bi = ws.obc[i];
             ws.obc[p] += bi;
         }
     }
@@ -89,6 +87,7 @@ pub fn coriolis_matrix<'w>(
     check::joint_vector(model, "qd", qd)?;
     kinematics::velocities(model, ws, q, qd);
     kinematics::world_inertias(model, ws);
+    crate::crba::composite_inertias(model, ws);
     pass(model, ws);
     Ok(&ws.c)
 }

@@ -9,26 +9,34 @@ use crate::model::Model;
 use crate::spatial::Motion;
 use crate::workspace::Workspace;
 
-/// One step of the CRBA backward pass for body i, whose world composite inertia I^c_i is
-/// complete: `M[i][j] = S_jᵀ I^c_i S_i` for j = i and every ancestor j of i, then
-/// `I^c_λ(i) += I^c_i` (same frame, no transform).
-#[inline]
-pub(crate) fn backward_step(model: &Model, ws: &mut Workspace, i: usize) {
-    // F = I^c_i S_i ; M[i][i] = S_iᵀ F
-    let f = ws.ic[i].mul_motion(&Motion::from_vector(&ws.s_o[i])).to_vector();
-    ws.m[(i, i)] = ws.s_o[i].dot(&f);
-    // M[i][j] = S_jᵀ F along the path to the root
-    let mut j = model.parents[i];
-    while j != usize::MAX {
-        let mij = ws.s_o[j].dot(&f);
-        ws.m[(i, j)] = mij;
-        ws.m[(j, i)] = mij;
-        j = model.parents[j];
+/// World composite inertias I^c_i of every subtree, `I^c_λ(i) += I^c_i` from the leaves (world
+/// inertias already computed; in world coordinates no transform is needed). The one
+/// representation of the composite inertia: CRBA, g and the Coriolis matrix read it.
+pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace) {
+    ws.ic.copy_from_slice(&ws.oi);
+    for i in (0..model.bodies.len()).rev() {
+        if let Some(p) = model.bodies[i].parent {
+            let ici = ws.ic[i];
+            ws.ic[p] += ici;
+        }
     }
-    let p = model.parents[i];
-    if p != usize::MAX {
-        let ici = ws.ic[i];
-        ws.ic[p] += ici;
+}
+
+/// M from the composite inertias: `M[i][j] = S_jᵀ I^c_i S_i` for j = i and every ancestor j.
+pub(crate) fn fill_mass_matrix(model: &Model, ws: &mut Workspace) {
+    ws.stages.factor = false;
+    for i in 0..model.bodies.len() {
+        // F = I^c_i S_i ; M[i][i] = S_iᵀ F
+        let f = ws.ic[i].mul_motion(&Motion::from_vector(&ws.s_o[i])).to_vector();
+        ws.m[(i, i)] = ws.s_o[i].dot(&f);
+        // M[i][j] = S_jᵀ F along the path to the root (zero elsewhere)
+        let mut j = model.parents[i];
+        while j != usize::MAX {
+            let mij = ws.s_o[j].dot(&f);
+            ws.m[(i, j)] = mij;
+            ws.m[(j, i)] = mij;
+            j = model.parents[j];
+        }
     }
 }
 
@@ -36,12 +44,9 @@ pub(crate) fn backward_step(model: &Model, ws: &mut Workspace, i: usize) {
 /// world coordinates (Pinocchio's WORLD convention): with the world-frame composite inertias
 /// I^c_i and joint axes S_i no spatial transform is needed along the path to the root.
 pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
-    ws.stages.factor = false;
     ws.m.fill(0.0);
-    ws.ic.copy_from_slice(&ws.oi);
-    for i in (0..model.bodies.len()).rev() {
-        backward_step(model, ws, i);
-    }
+    composite_inertias(model, ws);
+    fill_mass_matrix(model, ws);
 }
 
 /// Joint-space mass matrix M(q) by the Composite Rigid Body Algorithm (Chapter 6, RBDA,

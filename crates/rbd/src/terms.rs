@@ -45,14 +45,14 @@ pub fn compute_all_terms(
     check::joint_vector(model, "qd", qd)?;
     // forward: placements, S, Ṡ, v, a (q̈ = 0, a₀ = −g), I, f = I a + v ×* I v
     rnea::forward(model, ws, q, Some(qd), None, true, None);
-    // backward: C q̇ + g (RNEA), M (CRBA) and g = Sᵀ I^c a₀ from the same composite inertias
-    let a0 = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
-    ws.m.fill(0.0);
-    ws.ic.copy_from_slice(&ws.oi);
+    // backward: C q̇ + g (RNEA) and the composite inertias, then M (CRBA) and g = Sᵀ I^c a₀ from them
     for i in (0..model.bodies.len()).rev() {
         rnea::backward_step(model, ws, i);
+    }
+    crba::pass(model, ws);
+    let a0 = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
+    for i in 0..model.bodies.len() {
         ws.g[i] = Motion::from_vector(&ws.s_o[i]).dot(&ws.ic[i].mul_motion(&a0));
-        crba::backward_step(model, ws, i);
     }
     ws.nle.copy_from(&ws.tau);
     ws.stages.terms = true;

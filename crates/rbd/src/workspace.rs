@@ -49,8 +49,6 @@ pub struct Workspace {
     pub(crate) oa: Vec<Motion>,
     /// Body net force at q̈ = 0 in world coordinates, then its subtree sum (compute_all_terms).
     pub(crate) of: Vec<Force>,
-    /// World-frame composite inertia as a matrix (Coriolis matrix).
-    pub(crate) oyc: Vec<Matrix6<f64>>,
     /// World-frame composite Coriolis factor B (Coriolis matrix).
     pub(crate) obc: Vec<Matrix6<f64>>,
     /// World-frame joint axis S_i and its time derivative, per body.
@@ -125,7 +123,6 @@ impl Workspace {
             ic: vec![Inertia::zero(); n],
             oa: vec![Motion::zero(); n],
             of: vec![Force::zero(); n],
-            oyc: vec![Matrix6::zeros(); n],
             obc: vec![Matrix6::zeros(); n],
             s_o: vec![Vector6::zeros(); n],
             sdot_o: vec![Vector6::zeros(); n],
