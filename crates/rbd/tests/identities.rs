@@ -4,7 +4,7 @@
 mod common;
 
 use common::{States, models, rel};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
 use rbd::{Force, FrameId, Model, Se3, Workspace};
 
 const N_STATES: usize = 12;
@@ -75,8 +75,42 @@ fn crba_columns_from_rnea() {
             let e = rel(col.as_slice(), mm.column(i).clone_owned().as_slice());
             assert!(e < 1e-12, "{name}: M column {i} vs RNEA: {e:e}");
         }
-        assert_eq!(mm, mm.transpose(), "{name}: M symmetric");
     });
+}
+
+#[test]
+fn crba_equals_sum_of_body_jacobian_inertias() {
+    sweep(|name, m, ws, st| {
+        let q = st.q(m);
+        let mm = rbd::crba(m, ws, &q).unwrap().clone();
+        // M = Σ_k J_kᵀ I_k J_k, built from frame Jacobians and the body inertias (not CRBA's
+        // composite inertias): catches a wrong entry in either triangle, symmetric or not
+        let mj = mass_matrix_from_jacobians(m, ws, &q);
+        let e = rel(mm.as_slice(), mj.as_slice());
+        assert!(e < 1e-12, "{name}: M vs Σ J_kᵀ I_k J_k: {e:e}");
+    });
+}
+
+/// M(q) = Σ_k J_kᵀ I_k J_k over the bodies: J_k the world-aligned Jacobian of body k's link
+/// frame (twist [ṗ; ω] at the frame origin), I_k the body's spatial inertia rotated to world
+/// axes about that origin, assembled here from (m, h, I_o) without the crate's transforms.
+fn mass_matrix_from_jacobians(m: &Model, ws: &mut Workspace, q: &DVector<f64>) -> DMatrix<f64> {
+    let n = m.nv();
+    let mut out = DMatrix::zeros(n, n);
+    for b in m.bodies() {
+        let fid = m.frame_id(&b.link).unwrap();
+        let r = rbd::frame_placement(m, ws, q, fid).unwrap().rotation;
+        let j = rbd::frame_jacobian(m, ws, q, fid).unwrap().clone();
+        let (mass, h, i_o) = (b.inertia.mass, r * b.inertia.h, r * b.inertia.i_o * r.transpose());
+        let sh = rbd::spatial::skew(&h);
+        let mut y = Matrix6::<f64>::zeros();
+        y.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * mass));
+        y.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-sh));
+        y.fixed_view_mut::<3, 3>(3, 0).copy_from(&sh);
+        y.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_o);
+        out += j.transpose() * y * &j;
+    }
+    out
 }
 
 #[test]
