@@ -73,7 +73,28 @@ fn task_projector_identities() {
             assert!(jn < tol, "J N = 0: {jn:e}");
             let jminv = &t.j6 * &t.minv;
             assert!((&jminv * p.null_space_torque()).amax() < tol * jminv.amax(), "J M⁻¹ Nᵀ = 0");
-            assert_eq!(p.null_space_torque(), &nv.transpose(), "torque form = Nᵀ");
+            // the torque form's defining properties on a random τ₀ and task force F: Nᵀ τ₀
+            // causes no task acceleration, task forces Jᵀ F are removed, Nᵀ is a projection,
+            // and M⁻¹ Nᵀ = N M⁻¹ (the dynamically consistent pair of N)
+            let nt = p.null_space_torque();
+            let tau0 = DVector::from_fn(n, |_, _| rng.random_range(-10.0..10.0));
+            let f = DVector::from_fn(6, |_, _| rng.random_range(-10.0..10.0));
+            let acc = &jminv * (nt * &tau0);
+            assert!(acc.amax() < tol * jminv.amax() * tau0.amax(), "J M⁻¹ Nᵀ τ₀ = {:e}", acc.amax());
+            let jtf = t.j6.transpose() * &f;
+            let left = nt * &jtf;
+            assert!(left.amax() < tol * jtf.amax(), "Nᵀ Jᵀ F = {:e} (κ {kappa:e})", left.amax());
+            let t0 = nt * &tau0;
+            assert!(rel((nt * &t0).as_slice(), t0.as_slice()) < tol, "Nᵀ (Nᵀ τ₀) = Nᵀ τ₀");
+            let (a, b) = (&t.minv * nt, nv * &t.minv);
+            let err = rel(a.as_slice(), b.as_slice());
+            assert!(err < tol, "M⁻¹ Nᵀ = N M⁻¹: {err:e} (κ {kappa:e})");
+            // and Nᵀ = I − Jᵀ Λ J M⁻¹ with Λ from nalgebra's general inverse
+            let lam = (&jminv * t.j6.transpose()).try_inverse().unwrap();
+            let nt_ref = DMatrix::<f64>::identity(n, n) - t.j6.transpose() * lam * &jminv;
+            let err = rel(nt.as_slice(), nt_ref.as_slice());
+            // two computations that each lose κ·ε (measured: err ≤ 6e-16 κ on these states)
+            assert!(err < 1e-14 * kappa + 1e-12, "Nᵀ = I − Jᵀ Λ J M⁻¹: {err:e} (κ {kappa:e})");
             let jj = &t.j6 * p.dyn_consistent_inverse();
             let err = rel(jj.as_slice(), DMatrix::<f64>::identity(6, 6).as_slice());
             assert!(err < tol, "J J^M+ = I: {err:e}");
