@@ -183,41 +183,75 @@ fn proposed_law_tracks_the_desired_force_exactly() {
     }
 }
 
+/// The signed error (N) of the pressing force that eq. 14 predicts under `law`'s τ at (q, q̇)
+/// and t = 0, on surface `si` of [`surfaces_at`] (0: plane, 1: cylinder), against F_des = 10 N.
+fn force_error(law: Law, r: &Robot, si: usize, q: &DVector<f64>, qd: &DVector<f64>) -> f64 {
+    let mut ctrl = make(law, r, surfaces_at(r).remove(si));
+    let s_ref = surfaces_at(r).remove(si);
+    let mut tau = DVector::zeros(r.model.nv());
+    let inp = ControlInput {
+        t: 0.0,
+        q,
+        qd,
+        f_phi_ext: None,
+        f_x_ext: None,
+        f_v_ext: None,
+        f_tool_ext: None,
+        tau_ext: None,
+    };
+    ctrl.step(&inp, &mut tau).unwrap();
+    predicted_force(r, s_ref.as_ref(), q, qd, &tau, None) - 10.0
+}
+
 #[test]
-fn ablation_and_conventional_errors_grow_with_speed() {
+fn velocity_term_errors_are_quadratic_in_qd() {
+    // the errors are exact polynomials in q̇ (measured ratios 4 and 2 to ≈ 1e-12)
+    const RTOL: f64 = 1e-6;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
     for r in robots() {
         let n = r.model.nv();
-        for law in [Law::Ablated, Law::Conventional] {
-            let mut means = Vec::new();
-            for scale in [0.25, 0.5, 1.0, 2.0] {
-                let mut rng = ChaCha8Rng::seed_from_u64(5);
-                let mut sum = 0.0;
-                for k in 0..20 {
-                    let s = surfaces_at(&r).remove(1);
-                    let s_ref = surfaces_at(&r).remove(1);
-                    let mut ctrl = make(law, &r, s);
-                    // at q0 and t = 0 the tool is on its reference (x̃ = 0): what remains is velocity-dependent
-                    let q = r.q0.clone();
-                    let qd = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0)) * scale;
-                    let mut tau = DVector::zeros(n);
-                    let _ = k;
-                    let inp = ControlInput {
-                        t: 0.0,
-                        q: &q,
-                        qd: &qd,
-                        f_phi_ext: None,
-                        f_x_ext: None,
-                        f_v_ext: None,
-                        f_tool_ext: None,
-                        tau_ext: None,
-                    };
-                    ctrl.step(&inp, &mut tau).unwrap();
-                    sum += (predicted_force(&r, s_ref.as_ref(), &q, &qd, &tau, None) - 10.0).abs();
+        for si in 0..2 {
+            for _ in 0..3 {
+                let q = random_near(&r, &mut rng);
+                let qd = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+                let err = |law: Law, s: f64| force_error(law, &r, si, &q, &(&qd * s));
+                let ctx = format!("n={n} surface {si} q̇={:.3?}", qd.as_slice());
+                // the proposed law is exact at every speed
+                for s in [0.0, 1.0, 2.0, 4.0] {
+                    let e = err(Law::Hybrid, s);
+                    assert!(e.abs() < 1e-9, "{ctx}: proposed law at {s} q̇: {e} N");
                 }
-                means.push(sum / 20.0);
+                // the ablation drops Λ_Φ (J_Φ M⁻¹ C − J̇_Φ) q̇ (eq. 19), quadratic in q̇: its error
+                // is zero at rest and four times larger when q̇ doubles
+                let (a0, a1, a2) = (err(Law::Ablated, 0.0), err(Law::Ablated, 1.0), err(Law::Ablated, 2.0));
+                assert!(a0.abs() < 1e-9, "{ctx}: ablated law at rest: {a0} N");
+                assert!(a1.abs() > 1e-3, "{ctx}: the velocity term must matter: {a1} N");
+                assert!(
+                    (a2 - 4.0 * a1).abs() < RTOL * (4.0 * a1).abs(),
+                    "{ctx}: ablated err(2q̇) {a2} vs 4 err(q̇) {a1}"
+                );
+                // the conventional law lacks the coupling too, so its error has a q̇-free part (x̃)
+                // and a linear part (D x̃̇ through J_Φ M⁻¹ J_ẋᵀ); the even part in q̇ is the
+                // quadratic one: ×4 when q̇ doubles, and the same velocity term the ablation drops
+                let c0 = err(Law::Conventional, 0.0);
+                let even = |s: f64| err(Law::Conventional, s) + err(Law::Conventional, -s) - 2.0 * c0;
+                let odd = |s: f64| err(Law::Conventional, s) - err(Law::Conventional, -s);
+                let (e1, e2) = (even(1.0), even(2.0));
+                assert!(
+                    (e2 - 4.0 * e1).abs() < RTOL * (4.0 * e1).abs(),
+                    "{ctx}: conventional even part {e2} vs 4 × {e1}"
+                );
+                assert!(
+                    (0.5 * e1 - a1).abs() < RTOL * a1.abs(),
+                    "{ctx}: conventional quadratic part {} vs ablated {a1}",
+                    0.5 * e1
+                );
+                let (o1, o2) = (odd(1.0), odd(2.0));
+                assert!(
+                    (o2 - 2.0 * o1).abs() < RTOL * (2.0 * o1).abs() + 1e-9,
+                    "{ctx}: conventional odd part {o2} vs 2 × {o1}"
+                );
             }
-            assert!(means[0] > 1e-6, "the law must not be exact: {means:?}");
-            assert!(means.windows(2).all(|w| w[1] > w[0]), "force error must grow with |q̇|: {means:?}");
         }
     }
 }
