@@ -39,7 +39,7 @@
 //! | `friction.v_s` | 0.01 rad/s | \[U\] tanh regularisation |
 //! | `contact.stiffness` | 3000 N/m | \[U\] wool pad, see [`CompliantContact::stiffness`] |
 //! | `sensor.gain` (observer) | 100 1/s | P4 (sheet §6) |
-//! | `rates` | 1000 / 3000 / 6000 Hz | paper Sec. IV (1 kHz, 3 kHz); integrator: see [`RatesConfig`] |
+//! | `rates` | 1000 / 3000 Hz; integrator `auto` (semi-implicit at 3 kHz; RK4 at 6 kHz with the rigid contact) | paper Sec. IV (1 kHz, 3 kHz); integrator: see [`RatesConfig`], [`Integrator`] |
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -420,13 +420,45 @@ impl Default for ObserverConfig {
     }
 }
 
-/// Loop rates \[Hz\]; the integrator rate must be a multiple of the torque-loop rate, which must
-/// be a multiple of the control rate, so that the step divides both periods.
+/// The integration scheme of the plant (`rates.integrator`).
 ///
-/// The default integrator rate of 6 kHz (two RK4 steps per torque tick) resolves the fastest
-/// mode of the default flexible plant (J7's link side, ≈ 3.8e3 rad/s, h·ω ≈ 0.63, inside RK4's
+/// - `semi_implicit`: a linearly implicit Euler step on the generalized velocities, one step
+///   per torque-loop tick by default. The stiff linear parts are implicit: the joint springs and
+///   dampers K(θ − q) + D(θ̇ − q̇) and the slope of the motor friction at the current θ̇; the
+///   Coriolis/gravity terms, the pad force and the held inputs are explicit. Eliminating the
+///   (diagonal) motor block leaves (M + diag(e_i b_i/(b_i + e_i))) Δq̇ = rhs with
+///   e = h²K + hD, b = B + h ∂τ_f/∂θ̇, factored with the tree-sparse Cholesky of `rbd`. First
+///   order (measured, `tests/integrator.rs`); one fused rbd pass (`rbd::compute_all_terms`) per
+///   step. Not available with the rigid contact.
+/// - `rk4`: classical RK4 at `integrator_hz` (6 kHz by default), with touch-down and lift-off
+///   of the rigid contact located inside the step; the reference scheme.
+/// - `auto` (default): `semi_implicit`, except with the rigid contact (`contact.model =
+///   "rigid"`), which takes `rk4`: the rigid unilateral constraint needs its events located
+///   inside the step and λ from the constrained dynamics at every stage, and Simulation #1's
+///   claim (force error at numerical/ZOH level) needs a high-order scheme there.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// `semi_implicit`, or `rk4` with the rigid contact.
+    #[default]
+    Auto,
+    /// Linearly implicit Euler at the torque-loop rate (see the enum docs).
+    SemiImplicit,
+    /// Classical RK4 with contact-event location (the reference).
+    Rk4,
+}
+
+/// Loop rates \[Hz\] and the integration scheme; the integrator rate must be a multiple of the
+/// torque-loop rate, which must be a multiple of the control rate, so that the step divides
+/// both periods.
+///
+/// The default RK4 rate of 6 kHz (two RK4 steps per torque tick) resolves the fastest mode of
+/// the default flexible plant (J7's link side, ≈ 3.8e3 rad/s, h·ω ≈ 0.63, inside RK4's
 /// stability region with a wide margin) at 4 ABA-sized evaluations per step; 3 kHz would put
-/// h·ω at 1.27 and the damped J7 pole near RK4's real-axis limit.
+/// h·ω at 1.27 and the damped J7 pole near RK4's real-axis limit. The semi-implicit scheme is
+/// unconditionally stable on the joint springs and dampers, so it runs at the torque-loop rate
+/// (one step per 3 kHz tick) by default; its accuracy against RK4 on every scenario is measured
+/// by `examples/integrator_accuracy.rs` (crates/lwr-sim/README.md).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RatesConfig {
@@ -434,20 +466,38 @@ pub struct RatesConfig {
     pub control_hz: u32,
     /// Joint torque loop rate. Default 3000 (paper Sec. IV).
     pub torque_loop_hz: u32,
-    /// Integrator rate (1/step). Default 6000.
-    pub integrator_hz: u32,
+    /// Integrator rate (1/step). Default (`None`): 6000 for `rk4`, `torque_loop_hz` for
+    /// `semi_implicit`.
+    pub integrator_hz: Option<u32>,
+    /// Integration scheme. Default `auto` (semi-implicit; RK4 with the rigid contact).
+    pub integrator: Integrator,
 }
 
 impl Default for RatesConfig {
     fn default() -> Self {
-        Self { control_hz: 1000, torque_loop_hz: 3000, integrator_hz: 6000 }
+        Self { control_hz: 1000, torque_loop_hz: 3000, integrator_hz: None, integrator: Integrator::Auto }
     }
 }
 
+/// RK4's default step rate \[Hz\].
+pub const RK4_DEFAULT_HZ: u32 = 6000;
+
 impl RatesConfig {
-    /// Integrator step \[s\].
+    /// Integrator step \[s\] of the scheme `scheme` (resolved, see [`PlantConfig::integrator`]).
+    pub fn dt_for(&self, scheme: Integrator) -> f64 {
+        1.0 / f64::from(self.integrator_hz_for(scheme))
+    }
+    /// Integrator step \[s\] of RK4 (the default scheme before `rates.integrator` existed).
     pub fn dt(&self) -> f64 {
-        1.0 / f64::from(self.integrator_hz)
+        self.dt_for(Integrator::Rk4)
+    }
+    /// Integrator rate \[Hz\] of the scheme `scheme`: `integrator_hz`, or its default.
+    pub fn integrator_hz_for(&self, scheme: Integrator) -> u32 {
+        match (self.integrator_hz, scheme) {
+            (Some(hz), _) => hz,
+            (None, Integrator::SemiImplicit) => self.torque_loop_hz,
+            (None, _) => RK4_DEFAULT_HZ,
+        }
     }
     /// Control period \[s\].
     pub fn control_period(&self) -> f64 {
@@ -457,9 +507,13 @@ impl RatesConfig {
     pub fn torque_ticks_per_control(&self) -> u32 {
         self.torque_loop_hz / self.control_hz
     }
-    /// Integrator steps per torque-loop tick.
+    /// Integrator steps per torque-loop tick for the scheme `scheme`.
+    pub fn steps_per_torque_tick_for(&self, scheme: Integrator) -> u32 {
+        self.integrator_hz_for(scheme) / self.torque_loop_hz
+    }
+    /// Integrator steps per torque-loop tick of RK4.
     pub fn steps_per_torque_tick(&self) -> u32 {
-        self.integrator_hz / self.torque_loop_hz
+        self.steps_per_torque_tick_for(Integrator::Rk4)
     }
 }
 
@@ -493,6 +547,16 @@ impl PlantConfig {
         }
     }
 
+    /// The integration scheme used: `rates.integrator` with `auto` resolved (RK4 with the rigid
+    /// contact, semi-implicit otherwise). Never returns [`Integrator::Auto`].
+    pub fn integrator(&self) -> Integrator {
+        match self.rates.integrator {
+            Integrator::Auto if matches!(self.contact, ContactConfig::Rigid(_)) => Integrator::Rk4,
+            Integrator::Auto => Integrator::SemiImplicit,
+            s => s,
+        }
+    }
+
     /// Check value ranges and combinations; the error names the key. Lengths of per-joint
     /// lists are checked against the model when the simulator is built.
     pub fn validate(&self) -> Result<()> {
@@ -510,13 +574,20 @@ impl PlantConfig {
                 ),
             ));
         }
-        if r.integrator_hz == 0 || !r.integrator_hz.is_multiple_of(r.torque_loop_hz) {
+        let scheme = self.integrator();
+        let hz = r.integrator_hz_for(scheme);
+        if hz == 0 || !hz.is_multiple_of(r.torque_loop_hz) {
             return Err(SimError::config(
                 "rates.integrator_hz",
-                format!(
-                    "{} must be a positive multiple of rates.torque_loop_hz = {}",
-                    r.integrator_hz, r.torque_loop_hz
-                ),
+                format!("{hz} must be a positive multiple of rates.torque_loop_hz = {}", r.torque_loop_hz),
+            ));
+        }
+        if r.integrator == Integrator::SemiImplicit && matches!(self.contact, ContactConfig::Rigid(_)) {
+            return Err(SimError::config(
+                "rates.integrator",
+                "\"semi_implicit\" does not handle the rigid contact (contact.model = \"rigid\"); \
+                 use \"rk4\" or \"auto\""
+                    .into(),
             ));
         }
         // joints

@@ -70,8 +70,8 @@ pub mod torque_loop;
 
 pub use config::{
     CompliantContact, ContactConfig, ContactLaw, FlexibleJoints, ForceTorqueSensor, FrictionConfig,
-    JointsConfig, LimitsConfig, ObserverConfig, ObserverMapping, PerJoint, PlantConfig, RatesConfig,
-    RigidContact, SensorConfig, TorqueLoopConfig,
+    Integrator, JointsConfig, LimitsConfig, ObserverConfig, ObserverMapping, PerJoint, PlantConfig,
+    RatesConfig, RigidContact, SensorConfig, TorqueLoopConfig,
 };
 pub use control;
 pub use control::{ControlInput, Controller, Diagnostics};

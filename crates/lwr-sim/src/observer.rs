@@ -73,7 +73,7 @@ impl MomentumObserver {
         &self.r
     }
 
-    /// p = M q̇ and f = Cᵀq̇ − g at (q, q̇), into `self.p`, `self.f`.
+    /// p = M q̇ and f = Cᵀq̇ − g at (q, q̇), into `self.p`, `self.f` (one fused rbd pass).
     fn model_terms(
         &mut self,
         model: &Model,
@@ -81,18 +81,25 @@ impl MomentumObserver {
         q: &DVector<f64>,
         qd: &DVector<f64>,
     ) -> Result<()> {
-        let n = q.len();
+        rbd::compute_all_terms(model, ws, q, qd)?;
+        self.model_terms_from_pass(model, ws, qd)
+    }
+
+    /// p = M q̇ and f = Cᵀq̇ − g from the `rbd::compute_all_terms` already in `ws` at (q, q̇):
+    /// M and g are read, C is one more backward pass over the same data.
+    fn model_terms_from_pass(
+        &mut self,
+        model: &Model,
+        ws: &mut rbd::Workspace,
+        qd: &DVector<f64>,
+    ) -> Result<()> {
+        let n = qd.len();
         // p = M q̇
-        let m = rbd::crba(model, ws, q)?;
-        for i in 0..n {
-            self.p[i] = (0..n).map(|j| m[(i, j)] * qd[j]).sum();
-        }
+        self.p.gemv(1.0, ws.mass_matrix(), qd, 0.0);
         // f = Cᵀ q̇ − g
-        let c = rbd::coriolis_matrix(model, ws, q, qd)?;
-        for i in 0..n {
-            self.f[i] = (0..n).map(|j| c[(j, i)] * qd[j]).sum();
-        }
-        let g = rbd::generalized_gravity(model, ws, q)?;
+        let c = rbd::compute_coriolis(model, ws)?;
+        self.f.gemv_tr(1.0, c, qd, 0.0);
+        let g = ws.gravity_torques();
         for i in 0..n {
             self.f[i] -= g[i];
         }
@@ -108,13 +115,59 @@ impl MomentumObserver {
         qd: &DVector<f64>,
     ) -> Result<()> {
         self.model_terms(model, ws, q, qd)?;
+        self.start_sums();
+        Ok(())
+    }
+
+    /// [`MomentumObserver::reset`] from the `rbd::compute_all_terms` already in `ws` at (q, q̇).
+    pub fn reset_from_pass(
+        &mut self,
+        model: &Model,
+        ws: &mut rbd::Workspace,
+        qd: &DVector<f64>,
+    ) -> Result<()> {
+        self.model_terms_from_pass(model, ws, qd)?;
+        self.start_sums();
+        Ok(())
+    }
+
+    fn start_sums(&mut self) {
         self.p0.copy_from(&self.p);
         self.f_prev.copy_from(&self.f);
         self.s.fill(0.0);
         self.r_sum.fill(0.0);
         self.r.fill(0.0);
         self.started = true;
-        Ok(())
+    }
+
+    /// [`MomentumObserver::update`] from the `rbd::compute_all_terms` already in `ws` at
+    /// (q, q̇) (the simulator's sensing pass): no tree pass besides the Coriolis matrix.
+    pub fn update_from_pass(
+        &mut self,
+        model: &Model,
+        ws: &mut rbd::Workspace,
+        qd: &DVector<f64>,
+        tau_integral: &DVector<f64>,
+    ) -> Result<&DVector<f64>> {
+        if !self.started {
+            self.reset_from_pass(model, ws, qd)?;
+            return Ok(&self.r);
+        }
+        self.model_terms_from_pass(model, ws, qd)?;
+        self.advance(tau_integral);
+        Ok(&self.r)
+    }
+
+    fn advance(&mut self, tau_integral: &DVector<f64>) {
+        for i in 0..self.r.len() {
+            // S_k = S_{k−1} + ∫τ + ½Δt (f_k + f_{k−1})
+            self.s[i] += tau_integral[i] + 0.5 * self.dt * (self.f[i] + self.f_prev[i]);
+            // r_k = K/(1 + KΔt) (p − p0 − S − R_{k−1}),  R_k = R_{k−1} + r_k Δt
+            let k = self.gain[i];
+            self.r[i] = k / (1.0 + k * self.dt) * (self.p[i] - self.p0[i] - self.s[i] - self.r_sum[i]);
+            self.r_sum[i] += self.r[i] * self.dt;
+            self.f_prev[i] = self.f[i];
+        }
     }
 
     /// One sample at (q, q̇) with `tau_integral` = ∫τ_J dt over the last period; returns r.
@@ -131,15 +184,7 @@ impl MomentumObserver {
             return Ok(&self.r);
         }
         self.model_terms(model, ws, q, qd)?;
-        for i in 0..q.len() {
-            // S_k = S_{k−1} + ∫τ + ½Δt (f_k + f_{k−1})
-            self.s[i] += tau_integral[i] + 0.5 * self.dt * (self.f[i] + self.f_prev[i]);
-            // r_k = K/(1 + KΔt) (p − p0 − S − R_{k−1}),  R_k = R_{k−1} + r_k Δt
-            let k = self.gain[i];
-            self.r[i] = k / (1.0 + k * self.dt) * (self.p[i] - self.p0[i] - self.s[i] - self.r_sum[i]);
-            self.r_sum[i] += self.r[i] * self.dt;
-            self.f_prev[i] = self.f[i];
-        }
+        self.advance(tau_integral);
         Ok(&self.r)
     }
 }
@@ -152,6 +197,22 @@ pub fn constraint_force(
     model: &Model,
     rbd_ws: &mut rbd::Workspace,
     q: &DVector<f64>,
+    j_phi: &DMatrix<f64>,
+    r: &DVector<f64>,
+    y: &mut DVector<f64>,
+) -> Result<f64> {
+    if mapping == ObserverMapping::DynamicallyConsistent {
+        rbd::crba(model, rbd_ws, q)?;
+    }
+    constraint_force_from_pass(mapping, model, rbd_ws, j_phi, r, y)
+}
+
+/// [`constraint_force`] with M(q) already in `rbd_ws` (`rbd::crba` or
+/// `rbd::compute_all_terms`); the dynamically consistent mapping factors it in place.
+pub fn constraint_force_from_pass(
+    mapping: ObserverMapping,
+    model: &Model,
+    rbd_ws: &mut rbd::Workspace,
     j_phi: &DMatrix<f64>,
     r: &DVector<f64>,
     y: &mut DVector<f64>,
@@ -169,7 +230,6 @@ pub fn constraint_force(
         }
         ObserverMapping::DynamicallyConsistent => {
             // Λ_Φ J_Φ M⁻¹ r = (yᵀ r) / (J_Φ y), y = M⁻¹J_Φᵀ
-            rbd::crba(model, rbd_ws, q)?;
             rbd::cholesky::factor(model, rbd_ws)?;
             let inv_lambda = crate::contact::mobility(model, rbd_ws, j_phi, y)?;
             let yr: f64 = (0..n).map(|k| y[k] * r[k]).sum();

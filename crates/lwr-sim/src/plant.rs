@@ -6,11 +6,17 @@
 //!   τ_f = F_V θ̇ + F_S tanh(θ̇/v_s) (sheet §3–§4, P9, P15).
 //! - Rigid joints: τ_J = τ (ideal torque source), no motor states.
 //!
-//! State vector x = [q; q̇] (rigid) or [q; q̇; θ; θ̇] (flexible), n entries each. The input over a
-//! step (zero-order hold) is τ (rigid) or τ_m (flexible).
+//! State vector x = [q; q̇] (rigid) or [q; q̇; θ; θ̇] (flexible), n entries each, read through
+//! the named views of [`StateLayout`]. The input over a step (zero-order hold) is τ (rigid) or
+//! τ_m (flexible).
+//!
+//! Two integration schemes step the plant (`rates.integrator`): RK4 through
+//! [`Plant::derivative`] (one ABA per stage), and the linearly implicit Euler step
+//! [`Plant::semi_implicit_step`], which reads one fused rbd pass
+//! ([`Plant::compute_terms`], `rbd::compute_all_terms`) per step.
 
 use constraints::{ConstraintError, ConstraintWorkspace, ContactConstraint, Surface, SurfacePoint};
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut, Vector3};
 use rbd::Model;
 
 use crate::config::{CompliantContact, ContactConfig, JointsConfig, PlantConfig};
@@ -123,6 +129,98 @@ impl PlantParams {
         }
         self.viscous[i] * theta_dot + self.coulomb[i] * (theta_dot / self.v_s).tanh()
     }
+
+    /// Slope ∂τ_f/∂θ̇ = F_V + F_S/v_s (1 − tanh²(θ̇/v_s)) of joint i (0 when friction is off).
+    pub fn friction_slope(&self, i: usize, theta_dot: f64) -> f64 {
+        if !self.friction {
+            return 0.0;
+        }
+        let t = (theta_dot / self.v_s).tanh();
+        self.viscous[i] + self.coulomb[i] / self.v_s * (1.0 - t * t)
+    }
+
+    /// The layout of this plant's state vector.
+    pub fn layout(&self) -> StateLayout {
+        StateLayout { n: self.n, flexible: self.flexible }
+    }
+}
+
+// ---- state layout ----
+
+/// Named views of the state vector x = [q; q̇] (rigid joints) or [q; q̇; θ; θ̇] (flexible), so
+/// that no code indexes x by raw offsets. θ and θ̇ exist only for flexible joints (the views
+/// panic otherwise).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StateLayout {
+    /// Joints n.
+    pub n: usize,
+    /// Motor states present.
+    pub flexible: bool,
+}
+
+/// Names of the state blocks, in order.
+const BLOCK_NAMES: [&str; 4] = ["q", "qd", "theta", "theta_dot"];
+
+impl StateLayout {
+    /// Length of x: 2n or 4n.
+    pub fn dim(&self) -> usize {
+        if self.flexible { 4 * self.n } else { 2 * self.n }
+    }
+    fn block<'a>(&self, x: &'a DVector<f64>, b: usize) -> DVectorView<'a, f64> {
+        assert!(b < 2 || self.flexible, "rigid joints have no {} state", BLOCK_NAMES[b]);
+        x.rows(b * self.n, self.n)
+    }
+    fn block_mut<'a>(&self, x: &'a mut DVector<f64>, b: usize) -> DVectorViewMut<'a, f64> {
+        assert!(b < 2 || self.flexible, "rigid joints have no {} state", BLOCK_NAMES[b]);
+        x.rows_mut(b * self.n, self.n)
+    }
+    /// Link positions q.
+    pub fn q<'a>(&self, x: &'a DVector<f64>) -> DVectorView<'a, f64> {
+        self.block(x, 0)
+    }
+    /// Link velocities q̇.
+    pub fn qd<'a>(&self, x: &'a DVector<f64>) -> DVectorView<'a, f64> {
+        self.block(x, 1)
+    }
+    /// Motor positions θ (flexible joints).
+    pub fn theta<'a>(&self, x: &'a DVector<f64>) -> DVectorView<'a, f64> {
+        self.block(x, 2)
+    }
+    /// Motor velocities θ̇ (flexible joints).
+    pub fn theta_dot<'a>(&self, x: &'a DVector<f64>) -> DVectorView<'a, f64> {
+        self.block(x, 3)
+    }
+    /// Link positions q (mutable).
+    pub fn q_mut<'a>(&self, x: &'a mut DVector<f64>) -> DVectorViewMut<'a, f64> {
+        self.block_mut(x, 0)
+    }
+    /// Link velocities q̇ (mutable).
+    pub fn qd_mut<'a>(&self, x: &'a mut DVector<f64>) -> DVectorViewMut<'a, f64> {
+        self.block_mut(x, 1)
+    }
+    /// Motor positions θ (mutable, flexible joints).
+    pub fn theta_mut<'a>(&self, x: &'a mut DVector<f64>) -> DVectorViewMut<'a, f64> {
+        self.block_mut(x, 2)
+    }
+    /// Motor velocities θ̇ (mutable, flexible joints).
+    pub fn theta_dot_mut<'a>(&self, x: &'a mut DVector<f64>) -> DVectorViewMut<'a, f64> {
+        self.block_mut(x, 3)
+    }
+    /// Mutable slices (q, q̇, θ, θ̇) of x; θ and θ̇ are empty for rigid joints.
+    #[allow(clippy::type_complexity)]
+    pub fn blocks_mut<'a>(
+        &self,
+        x: &'a mut DVector<f64>,
+    ) -> (&'a mut [f64], &'a mut [f64], &'a mut [f64], &'a mut [f64]) {
+        let (q, rest) = x.as_mut_slice().split_at_mut(self.n);
+        let (qd, rest) = rest.split_at_mut(self.n);
+        let (th, thd) = if self.flexible { rest.split_at_mut(self.n) } else { rest.split_at_mut(0) };
+        (q, qd, th, thd)
+    }
+    /// The block name and joint of entry `i` of x (for error messages).
+    pub fn name_of(&self, i: usize) -> (&'static str, usize) {
+        (BLOCK_NAMES[i / self.n], i % self.n)
+    }
 }
 
 // ---- state ----
@@ -149,23 +247,23 @@ impl PlantState {
 
     /// Pack into x = [q; q̇] or [q; q̇; θ; θ̇].
     pub(crate) fn pack(&self, flexible: bool, x: &mut DVector<f64>) {
-        let n = self.q.len();
-        x.rows_mut(0, n).copy_from(&self.q);
-        x.rows_mut(n, n).copy_from(&self.qd);
+        let l = StateLayout { n: self.q.len(), flexible };
+        l.q_mut(x).copy_from(&self.q);
+        l.qd_mut(x).copy_from(&self.qd);
         if flexible {
-            x.rows_mut(2 * n, n).copy_from(&self.theta);
-            x.rows_mut(3 * n, n).copy_from(&self.theta_dot);
+            l.theta_mut(x).copy_from(&self.theta);
+            l.theta_dot_mut(x).copy_from(&self.theta_dot);
         }
     }
 
     /// Unpack from x (θ = q, θ̇ = q̇ for rigid joints).
     pub(crate) fn unpack(&mut self, flexible: bool, x: &DVector<f64>) {
-        let n = self.q.len();
-        self.q.copy_from(&x.rows(0, n));
-        self.qd.copy_from(&x.rows(n, n));
+        let l = StateLayout { n: self.q.len(), flexible };
+        self.q.copy_from(&l.q(x));
+        self.qd.copy_from(&l.qd(x));
         if flexible {
-            self.theta.copy_from(&x.rows(2 * n, n));
-            self.theta_dot.copy_from(&x.rows(3 * n, n));
+            self.theta.copy_from(&l.theta(x));
+            self.theta_dot.copy_from(&l.theta_dot(x));
         } else {
             self.theta.copy_from(&self.q);
             self.theta_dot.copy_from(&self.qd);
@@ -238,6 +336,13 @@ pub(crate) struct PlantWs {
     pub(crate) tau_j: DVector<f64>,
     pub(crate) tau_link: DVector<f64>,
     pub(crate) y: DVector<f64>,
+    /// τ^ext = J_pᵀ f of the compliant pad at the state of the last [`Plant::compute_terms`].
+    pub(crate) tau_c: DVector<f64>,
+    /// J_Φ = nᵀJ_p (1 × n) at the state of the last sensing pass.
+    pub(crate) j_phi: DMatrix<f64>,
+    /// Semi-implicit step: right-hand side / Δq̇, and the diagonal shift of M.
+    pub(crate) dv: DVector<f64>,
+    pub(crate) shift: DVector<f64>,
     pub(crate) out: ContactSample,
 }
 
@@ -267,6 +372,10 @@ impl<S: Surface> Plant<S> {
             tau_j: DVector::zeros(n),
             tau_link: DVector::zeros(n),
             y: DVector::zeros(n),
+            tau_c: DVector::zeros(n),
+            j_phi: DMatrix::zeros(1, n),
+            dv: DVector::zeros(n),
+            shift: DVector::zeros(n),
             out: ContactSample::default(),
         };
         Self { model, contact, params, ws }
@@ -274,21 +383,22 @@ impl<S: Surface> Plant<S> {
 
     /// Copy q, q̇ out of x.
     fn load(&mut self, x: &DVector<f64>) {
-        let n = self.params.n;
-        self.ws.q.copy_from(&x.rows(0, n));
-        self.ws.qd.copy_from(&x.rows(n, n));
+        let l = self.params.layout();
+        self.ws.q.copy_from(&l.q(x));
+        self.ws.qd.copy_from(&l.qd(x));
     }
 
     /// τ_J at x: K(θ − q) + D(θ̇ − q̇) (flexible) or the input τ (rigid), into `ws.tau_j`.
     fn joint_torque(&mut self, x: &DVector<f64>, tau: &DVector<f64>) {
-        let n = self.params.n;
         let p = &self.params;
-        for i in 0..n {
-            self.ws.tau_j[i] = if p.flexible {
-                p.k[i] * (x[2 * n + i] - x[i]) + p.d[i] * (x[3 * n + i] - x[n + i])
-            } else {
-                tau[i]
-            };
+        if !p.flexible {
+            self.ws.tau_j.copy_from(tau);
+            return;
+        }
+        let l = p.layout();
+        let (q, qd, th, thd) = (l.q(x), l.qd(x), l.theta(x), l.theta_dot(x));
+        for i in 0..p.n {
+            self.ws.tau_j[i] = p.k[i] * (th[i] - q[i]) + p.d[i] * (thd[i] - qd[i]);
         }
     }
 
@@ -395,10 +505,9 @@ impl<S: Surface> Plant<S> {
         } else {
             rbd::aba(model, rws, &self.ws.q, &self.ws.qd, &self.ws.tau_link)?
         };
-        for i in 0..n {
-            xdot[i] = x[n + i];
-            xdot[n + i] = qdd[i];
-        }
+        let l = self.params.layout();
+        l.q_mut(xdot).copy_from(&l.qd(x));
+        l.qd_mut(xdot).copy_from(qdd);
         // rigid contact: q̈ += M⁻¹ J_Φᵀ λ
         if rigid_active {
             let omega = match self.params.contact {
@@ -416,19 +525,21 @@ impl<S: Surface> Plant<S> {
                 self.ws.out.phi,
                 omega,
             );
+            let mut qdd = l.qd_mut(xdot);
             for i in 0..n {
-                xdot[n + i] += self.ws.y[i] * lambda;
+                qdd[i] += self.ws.y[i] * lambda;
             }
             self.ws.out.f_normal = lambda;
             self.ws.out.force = self.ws.out.normal * lambda;
         }
         // motor side: θ̈ = B⁻¹(τ_m − τ_f(θ̇) − τ_J)
         if self.params.flexible {
+            l.theta_mut(xdot).copy_from(&l.theta_dot(x));
+            let thd = l.theta_dot(x);
+            let mut thdd = l.theta_dot_mut(xdot);
             for i in 0..n {
-                let theta_dot = x[3 * n + i];
-                let tau_f = self.params.friction_torque(i, theta_dot);
-                xdot[2 * n + i] = theta_dot;
-                xdot[3 * n + i] = (tau[i] - tau_f - self.ws.tau_j[i]) / self.params.b[i];
+                let tau_f = self.params.friction_torque(i, thd[i]);
+                thdd[i] = (tau[i] - tau_f - self.ws.tau_j[i]) / self.params.b[i];
             }
         }
         Ok(())
@@ -453,10 +564,181 @@ impl<S: Surface> Plant<S> {
         let inv_lambda = contact::mobility(&self.model, &self.ws.rbd, self.ws.cws.j_phi(), &mut self.ws.y)?;
         // P = −Λ_Φ J_Φ q̇⁻, q̇⁺ = q̇⁻ + y P
         let impulse = -phi_dot / inv_lambda;
+        let mut qd = self.params.layout().qd_mut(x);
         for i in 0..n {
-            x[n + i] += self.ws.y[i] * impulse;
+            qd[i] += self.ws.y[i] * impulse;
         }
         Ok(Some((impulse, phi_dot)))
+    }
+
+    // ---- one fused pass: sensing and the semi-implicit step ----
+
+    /// The fused rbd pass at x's (q, q̇) (`rbd::compute_all_terms`): M, C q̇ + g, g, placements
+    /// and world axes in `ws.rbd`, read by the getters below without another tree pass.
+    pub(crate) fn compute_terms(&mut self, x: &DVector<f64>) -> Result<()> {
+        self.load(x);
+        rbd::compute_all_terms(&self.model, &mut self.ws.rbd, &self.ws.q, &self.ws.qd)?;
+        Ok(())
+    }
+
+    /// Contact at the state of the last [`Plant::compute_terms`], with the tool Jacobian already
+    /// in `ws.rbd` (`rbd::get_frame_jacobian` or `get_frame_motion`) and the tool point `p`:
+    /// surface query, Φ, n, J_Φ (`ws.j_phi`), Φ̇, and for the compliant pad its force (`ws.out`)
+    /// and τ^ext = J_pᵀ f (`ws.tau_c`). Returns false when the surface reports no contact.
+    pub(crate) fn contact_at_terms(&mut self, p: &Vector3<f64>) -> Result<bool> {
+        let n = self.params.n;
+        self.ws.out = ContactSample { phi: f64::INFINITY, ..ContactSample::default() };
+        self.ws.tau_c.fill(0.0);
+        if matches!(self.params.contact, ContactParams::None) {
+            return Ok(false);
+        }
+        match self.contact.surface().query(p, &mut self.ws.sp) {
+            Ok(()) => {}
+            Err(e) if no_contact(&e) => return Ok(false),
+            Err(e) => return Err(e.into()),
+        }
+        let j = self.ws.rbd.jacobian();
+        let n_w = self.ws.sp.normal;
+        // ṗ = J_p q̇ and J_Φ = nᵀJ_p
+        let mut p_dot = Vector3::zeros();
+        for k in 0..n {
+            let jp = Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]);
+            p_dot += jp * self.ws.qd[k];
+            self.ws.j_phi[(0, k)] = n_w.dot(&jp);
+        }
+        let phi = self.ws.sp.phi;
+        self.ws.out.valid = true;
+        self.ws.out.phi = phi;
+        self.ws.out.phi_dot = n_w.dot(&p_dot);
+        self.ws.out.normal = n_w;
+        if let ContactParams::Compliant(c) = self.params.contact
+            && phi < 0.0
+        {
+            let pf: PadForce = contact::pad_force(&c, phi, &n_w, &p_dot);
+            let f = pf.total(&n_w);
+            for k in 0..n {
+                self.ws.tau_c[k] = j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z;
+            }
+            self.ws.out.f_normal = pf.normal;
+            self.ws.out.force = f;
+            self.ws.out.f_tangential = pf.tangential;
+        }
+        Ok(true)
+    }
+
+    /// The rigid-contact multiplier λ at the state of the last [`Plant::compute_terms`] and
+    /// [`Plant::contact_at_terms`] (valid contact), with `jdot_qd` = J̇q̇ of the tool frame and the
+    /// input `tau` (τ_J, rigid joints): factors M, q̈_free = M⁻¹(τ_J + τ_dist − C q̇ − g),
+    /// J̇_Φq̇ = nᵀJ̇_pq̇ + ṗᵀHṗ, then λ as in [`Plant::derivative`]. Writes `ws.out`.
+    pub(crate) fn rigid_lambda_at_terms(
+        &mut self,
+        jdot_qd: &nalgebra::Vector6<f64>,
+        p_dot: &Vector3<f64>,
+        tau: &DVector<f64>,
+        tau_dist: &DVector<f64>,
+    ) -> Result<f64> {
+        let ContactParams::Rigid { omega, .. } = self.params.contact else { return Ok(0.0) };
+        let n = self.params.n;
+        rbd::cholesky::factor(&self.model, &mut self.ws.rbd)?;
+        // q̈_free into ws.dv
+        let nle = self.ws.rbd.nonlinear_effects();
+        for i in 0..n {
+            self.ws.dv[i] = tau[i] + tau_dist[i] - nle[i];
+        }
+        rbd::cholesky::solve(&self.model, &self.ws.rbd, &mut self.ws.dv)?;
+        let inv_lambda = contact::mobility(&self.model, &self.ws.rbd, &self.ws.j_phi, &mut self.ws.y)?;
+        let (n_w, h) = (self.ws.sp.normal, self.ws.sp.hessian);
+        let acc_lin = Vector3::new(jdot_qd[0], jdot_qd[1], jdot_qd[2]);
+        let j_phi_dot_qd = n_w.dot(&acc_lin) + p_dot.dot(&(h * p_dot));
+        let lambda = contact::rigid_lambda(
+            &self.ws.j_phi,
+            &self.ws.dv,
+            inv_lambda,
+            j_phi_dot_qd,
+            self.ws.out.phi_dot,
+            self.ws.out.phi,
+            omega,
+        );
+        self.ws.out.f_normal = lambda;
+        self.ws.out.force = n_w * lambda;
+        Ok(lambda)
+    }
+
+    /// One linearly implicit (semi-implicit) Euler step of length `h` from x into `x1` with the
+    /// input `tau` (rigid: τ_J; flexible: τ_m) and `tau_dist` held, in generalized velocities
+    /// u = (q̇, θ̇), positions updated with the new velocities (q⁺ = q + h q̇⁺, θ⁺ = θ + h θ̇⁺).
+    ///
+    /// Implicit: the joint spring and damper τ_J = K(θ − q) + D(θ̇ − q̇) at the end of the step
+    /// and the motor friction linearised at θ̇, τ_f(θ̇⁺) ≈ τ_f(θ̇) + τ_f'(θ̇) Δθ̇. Explicit (at
+    /// the start of the step): M, C q̇ + g and the pad force. With e = h²K + hD,
+    /// b = B + h τ_f', r = τ_J + hK(θ̇ − q̇) and the motor row
+    /// (b + e) Δθ̇ = h(τ_m − τ_f − r) + e Δq̇ eliminated,
+    /// (M + diag(e b/(b + e))) Δq̇ = h[r + τ_dist + τ^ext − C q̇ − g + e/(b + e)(τ_m − τ_f − r)],
+    /// which keeps the tree sparsity of M (`rbd::cholesky::factor_shifted`). Rigid joints:
+    /// M Δq̇ = h(τ + τ_dist + τ^ext − C q̇ − g).
+    ///
+    /// `terms_fresh`: the workspace already holds [`Plant::compute_terms`] and
+    /// [`Plant::contact_at_terms`] at x (the sensing pass of the tick), so the step reuses them.
+    pub(crate) fn semi_implicit_step(
+        &mut self,
+        x: &DVector<f64>,
+        tau: &DVector<f64>,
+        tau_dist: &DVector<f64>,
+        h: f64,
+        terms_fresh: bool,
+        x1: &mut DVector<f64>,
+    ) -> Result<()> {
+        let n = self.params.n;
+        if !terms_fresh {
+            self.compute_terms(x)?;
+            if !matches!(self.params.contact, ContactParams::None) {
+                let tool = self.contact.tool_frame();
+                rbd::get_frame_jacobian(&self.model, &mut self.ws.rbd, tool)?;
+                let p = rbd::get_frame_placement(&self.model, &self.ws.rbd, tool)?.translation;
+                self.contact_at_terms(&p)?;
+            } else {
+                self.ws.tau_c.fill(0.0);
+            }
+        }
+        let p = &self.params;
+        let l = p.layout();
+        let nle = self.ws.rbd.nonlinear_effects();
+        if p.flexible {
+            let (q, qd, th, thd) = (l.q(x), l.qd(x), l.theta(x), l.theta_dot(x));
+            for i in 0..n {
+                let e = h * (h * p.k[i] + p.d[i]);
+                let b = p.b[i] + h * p.friction_slope(i, thd[i]);
+                let r = p.k[i] * (th[i] - q[i]) + p.d[i] * (thd[i] - qd[i]) + h * p.k[i] * (thd[i] - qd[i]);
+                let motor = tau[i] - p.friction_torque(i, thd[i]) - r;
+                self.ws.shift[i] = e * b / (b + e);
+                self.ws.dv[i] = h * (r + tau_dist[i] + self.ws.tau_c[i] - nle[i] + e / (b + e) * motor);
+                // keep h(τ_m − τ_f − r) and e/(b + e) for the motor row
+                self.ws.y[i] = h * motor;
+            }
+            rbd::cholesky::factor_shifted(&self.model, &mut self.ws.rbd, &self.ws.shift)?;
+        } else {
+            for i in 0..n {
+                self.ws.dv[i] = h * (tau[i] + tau_dist[i] + self.ws.tau_c[i] - nle[i]);
+            }
+            rbd::cholesky::factor(&self.model, &mut self.ws.rbd)?;
+        }
+        rbd::cholesky::solve(&self.model, &self.ws.rbd, &mut self.ws.dv)?;
+        // velocities, then positions with the new velocities
+        x1.copy_from(x);
+        let (q1, v1, th1, w1) = l.blocks_mut(x1);
+        for i in 0..n {
+            v1[i] += self.ws.dv[i];
+            q1[i] += h * v1[i];
+        }
+        if p.flexible {
+            for i in 0..n {
+                let e = h * (h * p.k[i] + p.d[i]);
+                let b = p.b[i] + h * p.friction_slope(i, w1[i]);
+                w1[i] += (self.ws.y[i] + e * self.ws.dv[i]) / (b + e);
+                th1[i] += h * w1[i];
+            }
+        }
+        Ok(())
     }
 
     /// Energy at x.
@@ -469,8 +751,10 @@ impl<S: Surface> Plant<S> {
             ..Energy::default()
         };
         if self.params.flexible {
+            let l = self.params.layout();
+            let (q, th, thd) = (l.q(x), l.theta(x), l.theta_dot(x));
             for i in 0..n {
-                let (td, dq) = (x[3 * n + i], x[2 * n + i] - x[i]);
+                let (td, dq) = (thd[i], th[i] - q[i]);
                 e.motor_kinetic += 0.5 * self.params.b[i] * td * td;
                 e.elastic += 0.5 * self.params.k[i] * dq * dq;
             }
@@ -485,11 +769,10 @@ impl<S: Surface> Plant<S> {
 
     /// First non-finite state entry as a [`SimError::BlewUp`].
     pub(crate) fn check_finite(&self, x: &DVector<f64>, t: f64) -> Result<()> {
-        const NAMES: [&str; 4] = ["q", "qd", "theta", "theta_dot"];
-        let n = self.params.n;
         for (i, &v) in x.iter().enumerate() {
             if !v.is_finite() {
-                return Err(SimError::BlewUp { t, joint: i % n, what: NAMES[i / n], value: v });
+                let (what, joint) = self.params.layout().name_of(i);
+                return Err(SimError::BlewUp { t, joint, what, value: v });
             }
         }
         Ok(())

@@ -1,16 +1,20 @@
 //! The simulator: a controller at the control rate with zero-order hold, the joint torque loop
-//! at the torque-loop rate, RK4 at the integrator rate, rigid-contact events located inside the
-//! step, sensors and the per-tick log.
+//! at the torque-loop rate, the plant integrated by the semi-implicit Euler step or by RK4
+//! (`rates.integrator`), rigid-contact events located inside the RK4 step, sensors and the
+//! per-tick log.
 //!
-//! One control tick k (t_k = k / control_hz):
-//! 1. sense at x(t_k): contact force (true), tool pose and velocity, Φ, τ_J, the selected
-//!    force measurement (F/T model or observer);
-//! 2. controller → τ, clamped to the URDF effort (counted) → τ_d, held for the period;
-//!    velocity-limit violations counted;
-//! 3. log the row;
-//! 4. for each torque-loop tick: τ_m = torque loop(τ_d, x) (flexible joints; rigid: τ_J = τ_d),
-//!    held; for each integrator step: RK4, with touch-down / lift-off of the rigid contact
-//!    located by regula falsi on Φ or λ along the step and an inelastic impact at touch-down.
+//! One control tick k (t_k = k / control_hz) runs four named stages (as MuJoCo's `mj_step`):
+//! 1. [`sense`](Simulator::tick): one fused rbd pass (`rbd::compute_all_terms`) at x(t_k) gives
+//!    the tool pose and velocity, Φ and J_Φ, the contact force (pad force, or λ of the rigid
+//!    contact with the held input), τ_J and the selected force measurement (F/T model, or the
+//!    momentum observer from the same pass);
+//! 2. `command`: controller → τ, clamped to the URDF effort (counted) → τ_d, held for the
+//!    period; velocity-limit violations counted;
+//! 3. `log`: the row of tick k;
+//! 4. `integrate`: for each torque-loop tick, τ_m = torque loop(τ_d, x) (flexible joints; rigid:
+//!    τ_J = τ_d), held; for each integrator step, the semi-implicit step (the first one reuses
+//!    the sensing pass) or RK4 with touch-down / lift-off of the rigid contact located by
+//!    regula falsi on Φ or λ along the step and an inelastic impact at touch-down.
 //!
 //! Everything is allocated in [`Simulator::new`] and [`Log::with_capacity`]; a tick allocates
 //! nothing (impact events, which store their states, are the exception). The run is
@@ -21,7 +25,7 @@ use control::{ControlInput, Controller};
 use nalgebra::{DVector, Vector3};
 use rbd::Model;
 
-use crate::config::{PlantConfig, SensorConfig};
+use crate::config::{Integrator, PlantConfig, SensorConfig};
 use crate::error::{Result, SimError, finite_input};
 use crate::integrator::{OdeSystem, Rk4};
 use crate::log::{ImpactEvent, Log};
@@ -80,6 +84,23 @@ impl<S: Surface> OdeSystem for Step<'_, S> {
     }
 }
 
+/// The measurements of the sense stage at t_k.
+#[derive(Clone, Copy, Debug, Default)]
+struct Sensed {
+    t: f64,
+    /// Contact quantities (true force) at x(t_k) with the held input.
+    out: ContactSample,
+    /// Tool position and linear velocity (world).
+    tool_p: Vector3<f64>,
+    tool_v: Vector3<f64>,
+    /// Φ (+∞ when the surface reports no contact possible).
+    phi: f64,
+    in_contact: bool,
+    /// The pressing force fed to the controller, and the 3-D force on the surface.
+    f_meas: Option<f64>,
+    f_tool: Option<Vector3<f64>>,
+}
+
 /// The LWR simulator: a model with a tool frame in contact with a surface, a plant
 /// configuration, and the loop that runs a [`Controller`] on it.
 ///
@@ -101,7 +122,18 @@ pub struct Simulator<S: Surface> {
     cfg: PlantConfig,
     torque_loop: TorqueLoop,
     sensor: ForceSensor,
+    /// The resolved integration scheme, its step and steps per torque-loop tick.
+    scheme: Integrator,
+    h: f64,
+    substeps: u32,
     rk4: Rk4,
+    /// The workspace holds the sensing pass at x (reused by the first semi-implicit step).
+    terms_at_x: bool,
+    /// What the sense stage measured at t_k, read by command and log.
+    sensed: Sensed,
+    /// Counters of the command stage for the log row.
+    saturated: bool,
+    vel_exceeded: bool,
     // integration state and scratch
     x: DVector<f64>,
     x1: DVector<f64>,
@@ -145,12 +177,20 @@ impl<S: Surface> Simulator<S> {
         let zx = || DVector::zeros(dim);
         let state = PlantState::at_rest(&z());
         let plant = Plant::new(model, contact, params);
+        let scheme = config.integrator();
         Ok(Self {
             plant,
-            cfg: config,
             torque_loop,
             sensor,
+            scheme,
+            h: config.rates.dt_for(scheme),
+            substeps: config.rates.steps_per_torque_tick_for(scheme),
+            cfg: config,
             rk4: Rk4::new(dim),
+            terms_at_x: false,
+            sensed: Sensed::default(),
+            saturated: false,
+            vel_exceeded: false,
             x: zx(),
             x1: zx(),
             x_try: zx(),
@@ -190,6 +230,11 @@ impl<S: Surface> Simulator<S> {
     /// The resolved plant parameters.
     pub fn params(&self) -> &PlantParams {
         &self.plant.params
+    }
+
+    /// The integration scheme in use (`rates.integrator` with `auto` resolved) and its step \[s\].
+    pub fn integrator(&self) -> (Integrator, f64) {
+        (self.scheme, self.h)
     }
 
     /// The torque loop (gains, held τ_m).
@@ -345,10 +390,12 @@ impl<S: Surface> Simulator<S> {
         match &mut self.sensor {
             ForceSensor::ForceTorque(f) => f.reset(),
             ForceSensor::Observer(o, _) => {
-                o.reset(&self.plant.model, &mut self.plant.ws.rbd, &self.state.q, &self.state.qd)?
+                self.plant.compute_terms(&self.x)?;
+                o.reset_from_pass(&self.plant.model, &mut self.plant.ws.rbd, &self.state.qd)?
             }
             ForceSensor::True | ForceSensor::None => {}
         }
+        self.terms_at_x = false;
         let tj = self.plant.joint_torque_at(&self.x, &self.input);
         self.tau_j_prev.copy_from(tj);
         self.last_normal = Vector3::z();
@@ -356,37 +403,50 @@ impl<S: Surface> Simulator<S> {
         Ok(())
     }
 
-    /// One control tick: sense, control, log a row into `log`, integrate one control period.
+    /// One control tick: [sense](Self::sense), [command](Self::command) (controller and
+    /// limits), [log](Self::log_row) a row into `log`, [integrate](Self::integrate) one control
+    /// period.
     pub fn tick(&mut self, controller: &mut dyn Controller, log: &mut Log) -> Result<()> {
         if !self.started {
             return Err(SimError::NotStarted);
         }
-        let n = self.plant.params.n;
-        let t = self.time();
-        let flexible = self.plant.params.flexible;
-        self.state.unpack(flexible, &self.x);
+        self.sense()?;
+        self.command(controller, log)?;
+        self.log_row(controller, log);
+        self.integrate(log)?;
+        self.ticks += 1;
+        self.state.unpack(self.plant.params.flexible, &self.x);
+        Ok(())
+    }
 
-        // sense: contact force with the held input, tool kinematics, Φ and J_Φ
-        self.plant.derivative(&self.x, &self.input, &self.tau_dist, self.mode, &mut self.xdot)?;
+    /// Stage 1: everything measured at x(t_k), from one `rbd::compute_all_terms` at the tick's
+    /// state: tool pose and velocity (`get_frame_motion`), Φ and J_Φ, the true contact force
+    /// with the held input (pad force, or λ of the closed rigid contact), and the force fed to
+    /// the controller (true, F/T model, or the momentum observer, whose M, C and g come from the
+    /// same pass). Leaves the pass in the workspace for the first semi-implicit step.
+    fn sense(&mut self) -> Result<()> {
+        let flexible = self.plant.params.flexible;
+        let t = self.time();
+        self.state.unpack(flexible, &self.x);
+        // the one fused pass, then the tool frame (J, J̇, J̇q̇) and the contact
+        self.plant.compute_terms(&self.x)?;
+        let tool = self.plant.contact.tool_frame();
+        let fm = rbd::get_frame_motion(&self.plant.model, &mut self.plant.ws.rbd, tool)?;
+        let valid = self.plant.contact_at_terms(&fm.placement.translation)?;
+        if valid && self.mode == Mode::Constrained {
+            // rigid contact: λ with the held input (τ_J = the input for rigid joints)
+            self.plant.rigid_lambda_at_terms(&fm.jdot_qd, &fm.velocity.lin, &self.input, &self.tau_dist)?;
+        }
         let out = self.plant.ws.out;
-        let fm = rbd::frame_motion(
-            &self.plant.model,
-            &mut self.plant.ws.rbd,
-            &self.state.q,
-            &self.state.qd,
-            self.plant.contact.tool_frame(),
-        )?;
-        let valid = self.plant.update_constraint()?;
-        let phi = if valid { self.plant.ws.cws.phi()[0] } else { f64::INFINITY };
+        let phi = if valid { out.phi } else { f64::INFINITY };
         if valid {
-            self.last_normal = self.plant.ws.cws.surface_point().normal;
+            self.last_normal = out.normal;
         }
         let in_contact = match self.plant.params.contact {
             ContactParams::None => false,
             ContactParams::Rigid { .. } => self.mode == Mode::Constrained,
             ContactParams::Compliant(_) => out.f_normal > 0.0,
         };
-
         // measured force fed to the controller: the pressing force and, where the sensor gives
         // it, the 3-D force the tool exerts on the surface (−force of the surface on the tool)
         let mut f_tool = None;
@@ -406,15 +466,14 @@ impl<S: Surface> Simulator<S> {
                 let model = &self.plant.model;
                 let rbd_ws = &mut self.plant.ws.rbd;
                 if self.ticks > 0 {
-                    obs.update(model, rbd_ws, &self.state.q, &self.state.qd, &self.tau_int)?;
+                    obs.update_from_pass(model, rbd_ws, &self.state.qd, &self.tau_int)?;
                 }
                 if valid {
-                    Some(observer::constraint_force(
+                    Some(observer::constraint_force_from_pass(
                         *mapping,
                         model,
                         rbd_ws,
-                        &self.state.q,
-                        self.plant.ws.cws.j_phi(),
+                        &self.plant.ws.j_phi,
                         obs.residual(),
                         &mut self.y,
                     )?)
@@ -424,16 +483,33 @@ impl<S: Surface> Simulator<S> {
             }
         };
         self.tau_int.fill(0.0);
+        self.terms_at_x = true;
+        self.sensed = Sensed {
+            t,
+            out,
+            tool_p: fm.placement.translation,
+            tool_v: fm.velocity.lin,
+            phi,
+            in_contact,
+            f_meas,
+            f_tool,
+        };
+        Ok(())
+    }
 
-        // control: τ from the controller, then the URDF effort clamp
+    /// Stage 2: the controller's τ from the sensed state, clamped to the URDF effort → τ_d
+    /// (held for the period); torque clamps and joint-velocity violations counted in `log`.
+    fn command(&mut self, controller: &mut dyn Controller, log: &mut Log) -> Result<()> {
+        let n = self.plant.params.n;
+        let t = self.sensed.t;
         let input = ControlInput {
             t,
             q: &self.state.q,
             qd: &self.state.qd,
-            f_phi_ext: f_meas,
+            f_phi_ext: self.sensed.f_meas,
             f_x_ext: None,
             f_v_ext: None,
-            f_tool_ext: f_tool,
+            f_tool_ext: self.sensed.f_tool,
             // the observer's residual r ≈ τ^ext (generalized torque of all external forces)
             tau_ext: match &self.sensor {
                 ForceSensor::Observer(o, _) => Some(o.residual()),
@@ -448,7 +524,7 @@ impl<S: Surface> Simulator<S> {
                 got: self.tau_cmd.len(),
             });
         }
-        let mut saturated = false;
+        self.saturated = false;
         for i in 0..n {
             let v = self.tau_cmd[i];
             if !v.is_finite() {
@@ -461,52 +537,60 @@ impl<S: Surface> Simulator<S> {
             }
             let lim = self.plant.params.effort[i];
             self.tau_d[i] = if v.abs() > lim {
-                saturated = true;
+                self.saturated = true;
                 log.summary.torque_saturations[i] += 1;
                 if self.cfg.limits.clamp_torque { v.clamp(-lim, lim) } else { v }
             } else {
                 v
             };
         }
-        let mut vel_exceeded = false;
+        self.vel_exceeded = false;
         for i in 0..n {
             if self.state.qd[i].abs() > self.plant.params.velocity[i] {
-                vel_exceeded = true;
+                self.vel_exceeded = true;
                 log.summary.velocity_violations[i] += 1;
             }
         }
+        Ok(())
+    }
 
-        // log the row
+    /// Stage 3: the row of tick k (sensed values, command, controller diagnostics).
+    fn log_row(&mut self, controller: &dyn Controller, log: &mut Log) {
+        let s = self.sensed;
         let diag = controller.diagnostics();
-        log.t.push(t);
+        log.t.push(s.t);
         log.q.extend(self.state.q.iter());
         log.qd.extend(self.state.qd.iter());
         log.tau_d.extend(self.tau_d.iter());
-        if flexible {
+        if self.plant.params.flexible {
             let tj = self.plant.joint_torque_at(&self.x, &self.input);
             log.tau_j.extend(tj.iter());
         } else {
             log.tau_j.extend(self.tau_d.iter());
         }
-        log.f_true.push(out.f_normal);
-        log.f_tangential.push(out.f_tangential.norm());
-        log.f_meas.push(f_meas.unwrap_or(f64::NAN));
+        log.f_true.push(s.out.f_normal);
+        log.f_tangential.push(s.out.f_tangential.norm());
+        log.f_meas.push(s.f_meas.unwrap_or(f64::NAN));
         log.f_des.push(diag.f_des);
         log.f_phi_ctrl.push(diag.f_phi_ctrl);
         log.activation.push(diag.activation);
         log.p_des.push([diag.p_des.x, diag.p_des.y, diag.p_des.z]);
-        log.phi.push(phi);
-        let (p, v) = (fm.placement.translation, fm.velocity.lin);
+        log.phi.push(s.phi);
+        let (p, v) = (s.tool_p, s.tool_v);
         log.tool_p.push([p.x, p.y, p.z]);
         log.tool_v.push([v.x, v.y, v.z]);
-        log.in_contact.push(in_contact);
-        log.torque_saturated.push(saturated);
-        log.velocity_exceeded.push(vel_exceeded);
+        log.in_contact.push(s.in_contact);
+        log.torque_saturated.push(self.saturated);
+        log.velocity_exceeded.push(self.vel_exceeded);
+    }
 
-        // integrate one control period: torque-loop ticks, each with integrator steps
-        let h = self.cfg.rates.dt();
-        let substeps = self.cfg.rates.steps_per_torque_tick();
-        let mut t_step = t;
+    /// Stage 4: one control period: torque-loop ticks (τ_m held), each with `substeps`
+    /// integrator steps of the selected scheme, and ∫τ_J dt for the observer.
+    fn integrate(&mut self, log: &mut Log) -> Result<()> {
+        let n = self.plant.params.n;
+        let flexible = self.plant.params.flexible;
+        let h = self.h;
+        let mut t_step = self.sensed.t;
         for _ in 0..self.cfg.rates.torque_ticks_per_control() {
             if flexible {
                 let tau_m = self.torque_loop.update(&self.plant.params, &self.tau_d, &self.x);
@@ -514,8 +598,12 @@ impl<S: Surface> Simulator<S> {
             } else {
                 self.input.copy_from(&self.tau_d);
             }
-            for _ in 0..substeps {
-                self.step(h, t_step, log).map_err(|e| blew_up(e, t_step))?;
+            for _ in 0..self.substeps {
+                match self.scheme {
+                    Integrator::SemiImplicit => self.semi_implicit(h, t_step),
+                    _ => self.step(h, t_step, log),
+                }
+                .map_err(|e| blew_up(e, t_step))?;
                 t_step += h;
                 log.summary.steps += 1;
                 // ∫τ_J dt for the observer: exact for a held τ, trapezoid for the springs
@@ -532,9 +620,15 @@ impl<S: Surface> Simulator<S> {
                 }
             }
         }
-        self.ticks += 1;
-        self.state.unpack(flexible, &self.x);
         Ok(())
+    }
+
+    /// One semi-implicit step of `h` from x (the first of a tick reuses the sensing pass).
+    fn semi_implicit(&mut self, h: f64, t: f64) -> Result<()> {
+        let fresh = std::mem::replace(&mut self.terms_at_x, false);
+        self.plant.semi_implicit_step(&self.x, &self.input, &self.tau_dist, h, fresh, &mut self.x1)?;
+        std::mem::swap(&mut self.x, &mut self.x1);
+        self.plant.check_finite(&self.x, t + h)
     }
 
     // ---- integration with contact events ----
@@ -697,8 +791,8 @@ impl<S: Surface> Simulator<S> {
 
     /// Apply the inelastic impact at x and record it.
     fn impact_at(&mut self, t: f64, log: &mut Log) -> Result<()> {
-        let n = self.plant.params.n;
-        let before: Vec<f64> = self.x.rows(n, n).iter().copied().collect();
+        let l = self.plant.params.layout();
+        let before: Vec<f64> = l.qd(&self.x).iter().copied().collect();
         if let Some((impulse, phi_dot)) = self.plant.impact(&mut self.x)?
             && impulse > 0.0
         {
@@ -706,9 +800,9 @@ impl<S: Surface> Simulator<S> {
                 t,
                 impulse,
                 phi_dot_before: phi_dot,
-                q: self.x.rows(0, n).iter().copied().collect(),
+                q: l.q(&self.x).iter().copied().collect(),
                 qd_before: before,
-                qd_after: self.x.rows(n, n).iter().copied().collect(),
+                qd_after: l.qd(&self.x).iter().copied().collect(),
             });
         }
         Ok(())

@@ -91,8 +91,10 @@ impl TorqueLoop {
     /// result is held until the next tick.
     pub fn update(&mut self, params: &PlantParams, u: &DVector<f64>, x: &DVector<f64>) -> &DVector<f64> {
         let n = params.n;
+        let l = params.layout();
+        let (qv, qdv, thv, thdv) = (l.q(x), l.qd(x), l.theta(x), l.theta_dot(x));
         for i in 0..n {
-            let (q, qd, th, thd) = (x[i], x[n + i], x[2 * n + i], x[3 * n + i]);
+            let (q, qd, th, thd) = (qv[i], qdv[i], thv[i], thdv[i]);
             let mut tau_m = if self.enabled {
                 // sensor signals: τ_J and τ̇_J ≈ K(θ̇ − q̇)
                 let tau_j = params.k[i] * (th - q) + params.d[i] * (thd - qd);

@@ -8,7 +8,13 @@ use nalgebra::DVector;
 
 /// Rigid joints, no contact, no control.
 fn rigid_free() -> PlantConfig {
-    PlantConfig { joints: JointsConfig::Rigid {}, contact: ContactConfig::None {}, ..PlantConfig::default() }
+    let mut c = PlantConfig {
+        joints: JointsConfig::Rigid {},
+        contact: ContactConfig::None {},
+        ..PlantConfig::default()
+    };
+    c.rates.integrator = Integrator::Rk4;
+    c
 }
 
 /// Flexible joints without damping, friction or torque loop (τ_m = τ_d = 0), no contact.
@@ -19,6 +25,7 @@ fn flexible_free() -> PlantConfig {
     }
     c.friction.enabled = false;
     c.torque_loop.enabled = false;
+    c.rates.integrator = Integrator::Rk4;
     c
 }
 
@@ -66,7 +73,7 @@ fn final_state(cfg: &PlantConfig, hz: u32, ticks: usize) -> DVector<f64> {
     let m = lwr();
     let n = m.nv();
     let mut cfg = cfg.clone();
-    cfg.rates.integrator_hz = hz;
+    cfg.rates.integrator_hz = Some(hz);
     let mut sim = Simulator::new(m, TOOL, plane_at(-10.0), cfg).unwrap();
     let s = moving_state(&mut sim);
     let mut ctrl = Zero(n);
@@ -101,7 +108,12 @@ fn rk4_converges_at_fourth_order() {
     // rigid plant: smooth, so large steps keep the errors above round-off (control and torque
     // ticks lowered to 100 Hz, no control); 1 s from 400 Hz
     let mut rigid = rigid_free();
-    rigid.rates = RatesConfig { control_hz: 100, torque_loop_hz: 100, integrator_hz: 400 };
+    rigid.rates = RatesConfig {
+        control_hz: 100,
+        torque_loop_hz: 100,
+        integrator_hz: Some(400),
+        integrator: Integrator::Rk4,
+    };
     let (errs, orders) = observed_orders(&rigid, 400, 100);
     eprintln!("rigid 400-1600 Hz: errors {:?}, observed orders {:?}", errs[0], orders[0]);
     for p in &orders[0] {
