@@ -423,7 +423,7 @@ impl Default for ObserverConfig {
 /// The integration scheme of the plant (`rates.integrator`).
 ///
 /// - `semi_implicit`: a linearly implicit Euler step on the generalized velocities, one step
-///   per torque-loop tick by default. The stiff linear parts are implicit: the joint springs and
+///   per torque-loop tick by default (two with rigid joints, [`PlantConfig::integrator_hz`]). The stiff linear parts are implicit: the joint springs and
 ///   dampers K(θ − q) + D(θ̇ − q̇) and the slope of the motor friction at the current θ̇; the
 ///   Coriolis/gravity terms, the pad force and the held inputs are explicit. Eliminating the
 ///   (diagonal) motor block leaves (M + diag(e_i b_i/(b_i + e_i))) Δq̇ = rhs with
@@ -457,7 +457,7 @@ pub enum Integrator {
 /// stability region with a wide margin) at 4 ABA-sized evaluations per step; 3 kHz would put
 /// h·ω at 1.27 and the damped J7 pole near RK4's real-axis limit. The semi-implicit scheme is
 /// unconditionally stable on the joint springs and dampers, so it runs at the torque-loop rate
-/// (one step per 3 kHz tick) by default; its accuracy against RK4 on every scenario is measured
+/// (one step per 3 kHz tick) by default (6 kHz with rigid joints, [`PlantConfig::integrator_hz`]); its accuracy against RK4 on every scenario is measured
 /// by `examples/integrator_accuracy.rs` (crates/lwr-sim/README.md).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -466,8 +466,9 @@ pub struct RatesConfig {
     pub control_hz: u32,
     /// Joint torque loop rate. Default 3000 (paper Sec. IV).
     pub torque_loop_hz: u32,
-    /// Integrator rate (1/step). Default (`None`): 6000 for `rk4`, `torque_loop_hz` for
-    /// `semi_implicit`.
+    /// Integrator rate (1/step). Default (`None`): 6000 for `rk4`; for `semi_implicit`
+    /// `torque_loop_hz` with flexible joints and 2 × `torque_loop_hz` with rigid joints
+    /// ([`PlantConfig::integrator_hz`]).
     pub integrator_hz: Option<u32>,
     /// Integration scheme. Default `auto` (semi-implicit; RK4 with the rigid contact).
     pub integrator: Integrator,
@@ -483,21 +484,10 @@ impl Default for RatesConfig {
 pub const RK4_DEFAULT_HZ: u32 = 6000;
 
 impl RatesConfig {
-    /// Integrator step \[s\] of the scheme `scheme` (resolved, see [`PlantConfig::integrator`]).
-    pub fn dt_for(&self, scheme: Integrator) -> f64 {
-        1.0 / f64::from(self.integrator_hz_for(scheme))
-    }
-    /// Integrator step \[s\] of RK4 (the default scheme before `rates.integrator` existed).
+    /// RK4's step \[s\] (`integrator_hz`, default 6 kHz). The step of the scheme in use is
+    /// [`PlantConfig::integrator_dt`].
     pub fn dt(&self) -> f64 {
-        self.dt_for(Integrator::Rk4)
-    }
-    /// Integrator rate \[Hz\] of the scheme `scheme`: `integrator_hz`, or its default.
-    pub fn integrator_hz_for(&self, scheme: Integrator) -> u32 {
-        match (self.integrator_hz, scheme) {
-            (Some(hz), _) => hz,
-            (None, Integrator::SemiImplicit) => self.torque_loop_hz,
-            (None, _) => RK4_DEFAULT_HZ,
-        }
+        1.0 / f64::from(self.integrator_hz.unwrap_or(RK4_DEFAULT_HZ))
     }
     /// Control period \[s\].
     pub fn control_period(&self) -> f64 {
@@ -507,13 +497,10 @@ impl RatesConfig {
     pub fn torque_ticks_per_control(&self) -> u32 {
         self.torque_loop_hz / self.control_hz
     }
-    /// Integrator steps per torque-loop tick for the scheme `scheme`.
-    pub fn steps_per_torque_tick_for(&self, scheme: Integrator) -> u32 {
-        self.integrator_hz_for(scheme) / self.torque_loop_hz
-    }
-    /// Integrator steps per torque-loop tick of RK4.
+    /// RK4 steps per torque-loop tick. For the scheme in use see
+    /// [`PlantConfig::steps_per_torque_tick`].
     pub fn steps_per_torque_tick(&self) -> u32 {
-        self.steps_per_torque_tick_for(Integrator::Rk4)
+        self.integrator_hz.unwrap_or(RK4_DEFAULT_HZ) / self.torque_loop_hz
     }
 }
 
@@ -557,6 +544,32 @@ impl PlantConfig {
         }
     }
 
+    /// The step rate \[Hz\] of the scheme in use: `rates.integrator_hz`, or by default 6 kHz for
+    /// RK4, and for the semi-implicit scheme the torque-loop rate with flexible joints (one step
+    /// per torque tick) and twice it with rigid joints (no torque loop; measured: at one step
+    /// per 3 kHz tick the rigid-joint Exp. 3 sweep at 2.5× the path speed differs from RK4 by
+    /// 6 % (0.024 N) in the force-error max, at 6 kHz by 3 % (0.012 N)).
+    pub fn integrator_hz(&self) -> u32 {
+        match (self.rates.integrator_hz, self.integrator()) {
+            (Some(hz), _) => hz,
+            (None, Integrator::SemiImplicit) if matches!(self.joints, JointsConfig::Rigid {}) => {
+                2 * self.rates.torque_loop_hz
+            }
+            (None, Integrator::SemiImplicit) => self.rates.torque_loop_hz,
+            (None, _) => RK4_DEFAULT_HZ,
+        }
+    }
+
+    /// The integrator step \[s\] of the scheme in use (1 / [`PlantConfig::integrator_hz`]).
+    pub fn integrator_dt(&self) -> f64 {
+        1.0 / f64::from(self.integrator_hz())
+    }
+
+    /// Integrator steps per torque-loop tick of the scheme in use.
+    pub fn steps_per_torque_tick(&self) -> u32 {
+        self.integrator_hz() / self.rates.torque_loop_hz
+    }
+
     /// Check value ranges and combinations; the error names the key. Lengths of per-joint
     /// lists are checked against the model when the simulator is built.
     pub fn validate(&self) -> Result<()> {
@@ -574,8 +587,7 @@ impl PlantConfig {
                 ),
             ));
         }
-        let scheme = self.integrator();
-        let hz = r.integrator_hz_for(scheme);
+        let hz = self.integrator_hz();
         if hz == 0 || !hz.is_multiple_of(r.torque_loop_hz) {
             return Err(SimError::config(
                 "rates.integrator_hz",
