@@ -322,7 +322,10 @@ impl hfic::lwr_sim::Controller for GravityCompensation {
 
 #[test]
 fn sim_steps_do_not_allocate() {
-    use hfic::lwr_sim::{ForceTorqueSensor, Log, ObserverConfig, PlantConfig, SensorConfig, Simulator};
+    use hfic::lwr_sim::{
+        ForceTorqueSensor, Integrator, Log, ObserverConfig, ObserverMapping, PlantConfig, SensorConfig,
+        Simulator,
+    };
     let m = Model::from_urdf_file(root("models/lwr4plus.urdf")).unwrap();
     let q0 = DVector::from_vec(vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]);
     let mut rws = Workspace::new(&m);
@@ -334,10 +337,26 @@ fn sim_steps_do_not_allocate() {
         SensorConfig::True {},
         SensorConfig::ForceTorque(ForceTorqueSensor::default()),
         SensorConfig::Observer(ObserverConfig::default()),
+        SensorConfig::Observer(ObserverConfig {
+            mapping: ObserverMapping::PseudoInverse,
+            ..Default::default()
+        }),
     ];
-    for sensor in sensors {
+    // both integration schemes (the semi-implicit one is the default), rigid and flexible joints
+    let schemes = [Integrator::SemiImplicit, Integrator::Rk4];
+    let joints = [hfic::lwr_sim::JointsConfig::default(), hfic::lwr_sim::JointsConfig::Rigid {}];
+    let mut cases = Vec::new();
+    for s in &sensors {
+        for i in schemes {
+            for j in &joints {
+                cases.push((s.clone(), i, j.clone()));
+            }
+        }
+    }
+    for (sensor, integrator, joints) in cases {
         // default plant: flexible joints, 3 kHz torque loop, friction, compliant pad
-        let cfg = PlantConfig { sensor: sensor.clone(), ..PlantConfig::default() };
+        let mut cfg = PlantConfig { sensor: sensor.clone(), joints, ..PlantConfig::default() };
+        cfg.rates.integrator = integrator;
         let mut sim = Simulator::new(m.clone(), "lwr_tool_tip", plane.clone(), cfg).unwrap();
         let mut ctrl = GravityCompensation { model: m.clone(), ws: Workspace::new(&m) };
         let state = sim.equilibrium_state(&q0).unwrap();
@@ -347,13 +366,16 @@ fn sim_steps_do_not_allocate() {
         for _ in 0..warm {
             sim.tick(&mut ctrl, &mut log).unwrap();
         }
+        let steps0 = log.summary.steps;
         let count = allocations(|| {
             for _ in 0..n {
                 sim.tick(&mut ctrl, &mut log).unwrap();
             }
         });
-        assert!(log.in_contact[warm..].iter().filter(|&&c| c).count() > 10, "{sensor:?}: no contact");
+        let steps = log.summary.steps - steps0;
+        let what = format!("{sensor:?}, {integrator:?}, flexible {}", sim.params().flexible);
+        assert!(log.in_contact[warm..].iter().filter(|&&c| c).count() > 10, "{what}: no contact");
         assert!(log.f_true.iter().all(|f| f.is_finite()));
-        assert_eq!(count, 0, "{sensor:?}: {count} heap allocations in {n} sim ticks ({} steps)", n * 6);
+        assert_eq!(count, 0, "{what}: {count} heap allocations in {n} sim ticks ({steps} steps)");
     }
 }

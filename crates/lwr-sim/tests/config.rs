@@ -102,6 +102,11 @@ fn out_of_range_values_are_errors_that_name_the_key() {
         ("[contact]\nmodel = \"rigid\"", "contact.model"),
         ("[joints]\nmodel = \"rigid\"\n[contact]\nmodel = \"rigid\"\nbaumgarte = -1.0", "contact.baumgarte"),
         ("[torque_loop]\nk_t = -1.0", "torque_loop.k_t"),
+        (
+            "[rates]\nintegrator = \"semi_implicit\"\n[joints]\nmodel = \"rigid\"\n[contact]\nmodel = \"rigid\"",
+            "rates.integrator",
+        ),
+        ("[rates]\nintegrator = \"semi_implicit\"\nintegrator_hz = 4000", "rates.integrator_hz"),
     ];
     for (toml, key) in cases {
         let cfg = parse(toml).unwrap();
@@ -127,4 +132,24 @@ fn per_joint_lists_must_match_the_model() {
     let JointsConfig::Flexible(f) = sel.joints else { panic!() };
     assert_eq!(f.b, PerJoint::Each(vec![3.0, 3.0, 1.92]));
     assert_eq!(PlantConfig::default().select_joints(&[9]).unwrap_err().key(), Some("joints.k"));
+}
+
+#[test]
+fn the_integrator_is_selectable_and_auto_resolves_by_contact() {
+    let d = PlantConfig::default();
+    assert_eq!(d.rates.integrator, Integrator::Auto);
+    assert_eq!((d.integrator(), d.integrator_hz()), (Integrator::SemiImplicit, 3000));
+    let s1 = PlantConfig::simulation1();
+    assert_eq!((s1.integrator(), s1.integrator_hz()), (Integrator::Rk4, 6000));
+    let rigid_joints = parse("[joints]\nmodel = \"rigid\"").unwrap();
+    assert_eq!(rigid_joints.integrator_hz(), 6000);
+    let rk = parse("[rates]\nintegrator = \"rk4\"").unwrap();
+    assert_eq!((rk.integrator(), rk.integrator_hz(), rk.steps_per_torque_tick()), (Integrator::Rk4, 6000, 2));
+    let semi = parse("[rates]\nintegrator = \"semi_implicit\"\nintegrator_hz = 6000").unwrap();
+    assert_eq!((semi.integrator(), semi.steps_per_torque_tick()), (Integrator::SemiImplicit, 2));
+    let sim = Simulator::new(lwr(), TOOL, plane_at(0.0), semi).unwrap();
+    assert_eq!(sim.integrator(), (Integrator::SemiImplicit, 1.0 / 6000.0));
+    // an unknown scheme is refused by the parser, naming the key
+    let e = parse("[rates]\nintegrator = \"euler\"").unwrap_err();
+    assert!(e.contains("integrator") && e.contains("euler"), "{e}");
 }

@@ -1,5 +1,5 @@
 //! Integrator invariants: energy conservation of the rigid and flexible plants with control and
-//! damping off, and the observed convergence order of RK4.
+//! damping off, and the observed convergence orders of RK4 and of the semi-implicit scheme.
 
 mod common;
 use common::*;
@@ -134,5 +134,71 @@ fn rk4_converges_at_fourth_order() {
     eprintln!("flexible 24-96 kHz: errors {:?}, observed orders {:?}", errs[0], orders[0]);
     for p in &orders[0] {
         assert!((*p - 4.0).abs() < 0.2, "flexible observed order {p}");
+    }
+}
+
+// ---- the semi-implicit scheme ----
+
+fn semi(mut c: PlantConfig) -> PlantConfig {
+    c.rates.integrator = Integrator::SemiImplicit;
+    c.rates.integrator_hz = None;
+    c
+}
+
+#[test]
+fn semi_implicit_energy_drift_over_one_second() {
+    // rigid joints: symplectic Euler in (q, q̇) with M and C q̇ + g explicit (6 kHz default):
+    // the energy error oscillates, it does not grow
+    let (drift, e0) = energy_drift(semi(rigid_free()), 1000);
+    eprintln!("semi-implicit rigid (6 kHz): E0 = {e0} J, relative drift over 1 s = {drift:e}");
+    assert!(drift < 2e-2, "relative energy drift {drift:e}");
+    // flexible joints without damping: the implicit springs dissipate the modes that one 3 kHz
+    // step does not resolve (J7's link mode, h·ω ≈ 1.2), so the energy decays a little
+    let (drift, e0) = energy_drift(semi(flexible_free()), 1000);
+    eprintln!("semi-implicit flexible (3 kHz): E0 = {e0} J, relative drift over 1 s = {drift:e}");
+    assert!(drift < 2e-3, "relative energy drift {drift:e}");
+}
+
+/// Errors of the semi-implicit scheme at `base_hz` × 1, 2, 4, 8 against RK4 at 32 × `base_hz`
+/// (all states, and q only), and the observed orders.
+fn semi_orders(cfg: &PlantConfig, base_hz: u32, ticks: usize) -> ([Vec<f64>; 2], [Vec<f64>; 2]) {
+    let mut rk = cfg.clone();
+    rk.rates.integrator = Integrator::Rk4;
+    let reference = final_state(&rk, base_hz * 32, ticks);
+    let sc = semi(cfg.clone());
+    let diffs: Vec<DVector<f64>> =
+        [1, 2, 4, 8].iter().map(|&f| final_state(&sc, base_hz * f, ticks) - &reference).collect();
+    let all: Vec<f64> = diffs.iter().map(|d| d.amax()).collect();
+    let q_only: Vec<f64> = diffs.iter().map(|d| d.rows(0, 7).amax()).collect();
+    let order = |e: &Vec<f64>| e.windows(2).map(|w| (w[0] / w[1]).log2()).collect::<Vec<f64>>();
+    let orders = [order(&all), order(&q_only)];
+    ([all, q_only], orders)
+}
+
+#[test]
+fn semi_implicit_converges_at_first_order() {
+    // rigid plant, 1 kHz control and torque ticks (no control), 0.1 s from 6 kHz (the free
+    // 7-link pendulum is chaotic: over 1 s a first-order error is amplified out of the
+    // asymptotic range)
+    let mut rigid = rigid_free();
+    rigid.rates = RatesConfig {
+        control_hz: 1000,
+        torque_loop_hz: 1000,
+        integrator_hz: None,
+        integrator: Integrator::SemiImplicit,
+    };
+    let (errs, orders) = semi_orders(&rigid, 6000, 100);
+    eprintln!("semi-implicit rigid 6-48 kHz: errors {:?}, observed orders {:?}", errs[0], orders[0]);
+    for p in &orders[0] {
+        assert!((*p - 1.0).abs() < 0.15, "rigid observed order {p}");
+    }
+    // flexible plant from the default 3 kHz, 50 ms
+    let (errs, orders) = semi_orders(&flexible_free(), 3000, 50);
+    eprintln!(
+        "semi-implicit flexible 3-24 kHz: errors {:?} (q only {:?}), orders {:?} (q only {:?})",
+        errs[0], errs[1], orders[0], orders[1]
+    );
+    for p in &orders[1] {
+        assert!((*p - 1.0).abs() < 0.3, "flexible (q) observed order {p}");
     }
 }

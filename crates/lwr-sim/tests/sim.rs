@@ -5,15 +5,20 @@ use common::*;
 use lwr_sim::*;
 use nalgebra::DVector;
 
-/// Flexible joints, compliant pad, noisy F/T sensor: a short pressing run.
+/// Flexible joints, compliant pad, noisy F/T sensor: a short pressing run (default scheme).
 fn flexible_run(seed: u64) -> Log {
+    flexible_run_with(seed, Integrator::Auto)
+}
+
+fn flexible_run_with(seed: u64, integrator: Integrator) -> Log {
     let m = lwr();
     let q0 = q_work();
     let p = tool_point(&m, &q0);
-    let cfg = PlantConfig {
+    let mut cfg = PlantConfig {
         sensor: SensorConfig::ForceTorque(ForceTorqueSensor { seed, ..ForceTorqueSensor::default() }),
         ..PlantConfig::default()
     };
+    cfg.rates.integrator = integrator;
     let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z - 0.002), cfg).unwrap();
     let mut ctrl = Push::new(&m, 20.0, |t| 5.0 + 3.0 * (10.0 * t).sin());
     sim.run(&mut ctrl, &q0, 0.3).unwrap()
@@ -42,6 +47,11 @@ fn same_inputs_and_seed_give_a_bit_identical_log() {
     assert_eq!(a.len(), 300);
     assert_eq!(a.bits(), b.bits());
     assert_ne!(flexible_run(12).bits(), a.bits());
+    // both schemes
+    let (e, f) = (flexible_run_with(11, Integrator::Rk4), flexible_run_with(11, Integrator::Rk4));
+    assert_eq!(e.bits(), f.bits());
+    assert_eq!(e.summary.steps, 300 * 6);
+    assert_eq!(a.summary.steps, 300 * 3);
     let (c, d) = (rigid_run(), rigid_run());
     assert!(!c.impacts.is_empty());
     assert_eq!(c.bits(), d.bits());
@@ -130,6 +140,7 @@ fn a_blown_up_simulation_reports_time_and_joint() {
     // a joint far too stiff for the 6 kHz step: RK4 goes unstable
     let m = lwr();
     let mut cfg = PlantConfig { contact: ContactConfig::None {}, ..PlantConfig::default() };
+    cfg.rates.integrator = Integrator::Rk4;
     cfg.joints =
         JointsConfig::Flexible(FlexibleJoints { k: PerJoint::All(1e10), ..FlexibleJoints::default() });
     let mut sim = Simulator::new(m.clone(), TOOL, plane_at(-10.0), cfg).unwrap();
