@@ -262,29 +262,75 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
     g.finish();
 }
 
+/// A controller that times its inner controller's `step` (for the plant-only cost of a tick).
+struct Timed {
+    inner: Box<dyn hfic::control::Controller>,
+    spent: std::time::Duration,
+}
+
+impl hfic::control::Controller for Timed {
+    fn nv(&self) -> usize {
+        self.inner.nv()
+    }
+    fn step(
+        &mut self,
+        input: &hfic::control::ControlInput<'_>,
+        tau: &mut DVector<f64>,
+    ) -> hfic::control::Result<()> {
+        let t0 = std::time::Instant::now();
+        let r = self.inner.step(input, tau);
+        self.spent += t0.elapsed();
+        r
+    }
+    fn diagnostics(&self) -> hfic::control::Diagnostics {
+        self.inner.diagnostics()
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+}
+
 /// `sim_step`: one 1 ms control period of Experiment 1 (flexible joints, 3 kHz torque loop,
-/// compliant pad, F/T sensor, the proposed law): 6 RK4 steps and one control tick.
+/// compliant pad, momentum observer, the proposed law) with the scenario's plant (the default
+/// integrator: three semi-implicit steps) and one control tick. `sim_step_rk4`: the same with
+/// the RK4 reference (6 RK4 steps). `sim_plant` / `sim_plant_rk4`: the same tick minus the time
+/// spent in the controller's `step` (the simulator's own cost per 1 ms).
 fn bench_sim(c: &mut Criterion) {
     let s = hfic::scenario::Scenario::load(std::path::Path::new(&root("scenarios/exp1_eight.toml")))
         .expect("scenario");
     let b = s.build().expect("build");
     let mut g = c.benchmark_group("lwr4plus");
-    g.bench_function("sim_step", |bench| {
-        bench.iter_custom(|iters| {
-            let mut ctrl = s.make_controller(&b, &s.laws[0], 1.0).expect("controller");
-            let surface = s.make_surface(&b).expect("surface");
-            let mut sim = lwr_sim::Simulator::new(b.plant_model.clone(), &b.tool, surface, s.plant.clone())
-                .expect("sim");
-            let x0 = sim.equilibrium_state(&b.q0).expect("equilibrium");
-            let mut log = lwr_sim::Log::with_capacity(b.plant_model.nv(), iters as usize + 1);
-            sim.start(ctrl.as_mut(), &x0).expect("start");
-            let t0 = std::time::Instant::now();
-            for _ in 0..iters {
-                sim.tick(ctrl.as_mut(), &mut log).expect("tick");
-            }
-            t0.elapsed()
-        })
-    });
+    let mut rk4 = s.plant.clone();
+    rk4.rates.integrator = lwr_sim::Integrator::Rk4;
+    for (name, plant, plant_only) in [
+        ("sim_step", &s.plant, false),
+        ("sim_step_rk4", &rk4, false),
+        ("sim_plant", &s.plant, true),
+        ("sim_plant_rk4", &rk4, true),
+    ] {
+        g.bench_function(name, |bench| {
+            bench.iter_custom(|iters| {
+                let inner = s.make_controller(&b, &s.laws[0], 1.0).expect("controller");
+                let mut ctrl = Timed { inner, spent: std::time::Duration::ZERO };
+                let surface = s.make_surface(&b).expect("surface");
+                let mut sim = lwr_sim::Simulator::new(b.plant_model.clone(), &b.tool, surface, plant.clone())
+                    .expect("sim");
+                let x0 = sim.equilibrium_state(&b.q0).expect("equilibrium");
+                let mut log = lwr_sim::Log::with_capacity(b.plant_model.nv(), iters as usize + 1);
+                sim.start(&mut ctrl, &x0).expect("start");
+                ctrl.spent = std::time::Duration::ZERO;
+                let t0 = std::time::Instant::now();
+                for _ in 0..iters {
+                    sim.tick(&mut ctrl, &mut log).expect("tick");
+                }
+                let total = t0.elapsed();
+                if plant_only { total.saturating_sub(ctrl.spent) } else { total }
+            })
+        });
+    }
     g.finish();
 }
 

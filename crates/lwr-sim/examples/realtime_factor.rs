@@ -1,5 +1,6 @@
 //! Real-time factor of a 10 s flexible-joint, compliant-contact run (the default plant: elastic
-//! joints, 3 kHz torque loop, motor friction, wool-pad contact, RK4 at 6 kHz).
+//! joints, 3 kHz torque loop, motor friction, wool-pad contact, the semi-implicit integrator at
+//! 3 kHz; pass `rk4` to integrate with the RK4 reference at 6 kHz instead).
 //!
 //! The controller is a small Cartesian impedance in the surface tangents with a constant
 //! pressing force (defined here, so the benchmark depends only on the `Controller` trait): the
@@ -7,7 +8,7 @@
 //! release:
 //!
 //! ```text
-//! cargo run -p lwr-sim --release --example realtime_factor
+//! cargo run -p lwr-sim --release --example realtime_factor [-- rk4]
 //! ```
 
 use std::time::Instant;
@@ -115,7 +116,11 @@ fn main() -> lwr_sim::Result<()> {
         r0: None,
         p_des: p0,
     };
-    let mut sim = Simulator::new(model, "lwr_tool_tip", plane, PlantConfig::default())?;
+    let mut cfg = PlantConfig::default();
+    if std::env::args().any(|a| a == "rk4") {
+        cfg.rates.integrator = lwr_sim::Integrator::Rk4;
+    }
+    let mut sim = Simulator::new(model, "lwr_tool_tip", plane, cfg)?;
     let duration = 10.0;
     let mut best = f64::INFINITY;
     let mut last = None;
@@ -132,7 +137,8 @@ fn main() -> lwr_sim::Result<()> {
     let worst = f.iter().map(|x| (x - 10.0).abs()).fold(0.0, f64::max);
     let contact = log.in_contact[from..].iter().filter(|&&c| c).count() as f64 / f.len() as f64;
     println!(
-        "{duration} s simulated in {best:.3} s (best of 3): {:.1}× faster than real time",
+        "{duration} s simulated in {best:.3} s (best of 3, {:?}): {:.1}× faster than real time",
+        sim.integrator().0,
         duration / best
     );
     println!(
