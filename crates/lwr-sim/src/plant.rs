@@ -139,6 +139,18 @@ impl PlantParams {
         self.viscous[i] + self.coulomb[i] / self.v_s * (1.0 - t * t)
     }
 
+    /// (τ_f, ∂τ_f/∂θ̇) of joint i at θ̇ with one tanh (0, 0 when friction is off).
+    pub fn friction_and_slope(&self, i: usize, theta_dot: f64) -> (f64, f64) {
+        if !self.friction {
+            return (0.0, 0.0);
+        }
+        let t = (theta_dot / self.v_s).tanh();
+        (
+            self.viscous[i] * theta_dot + self.coulomb[i] * t,
+            self.viscous[i] + self.coulomb[i] / self.v_s * (1.0 - t * t),
+        )
+    }
+
     /// The layout of this plant's state vector.
     pub fn layout(&self) -> StateLayout {
         StateLayout { n: self.n, flexible: self.flexible }
@@ -343,6 +355,9 @@ pub(crate) struct PlantWs {
     /// Semi-implicit step: right-hand side / Δq̇, and the diagonal shift of M.
     pub(crate) dv: DVector<f64>,
     pub(crate) shift: DVector<f64>,
+    pub(crate) inv_be: DVector<f64>,
+    /// Tool-point velocity J_p q̇ of the last [`Plant::contact_at_terms`].
+    pub(crate) p_dot: Vector3<f64>,
     pub(crate) out: ContactSample,
 }
 
@@ -376,6 +391,8 @@ impl<S: Surface> Plant<S> {
             j_phi: DMatrix::zeros(1, n),
             dv: DVector::zeros(n),
             shift: DVector::zeros(n),
+            inv_be: DVector::zeros(n),
+            p_dot: Vector3::zeros(),
             out: ContactSample::default(),
         };
         Self { model, contact, params, ws }
@@ -583,12 +600,20 @@ impl<S: Surface> Plant<S> {
 
     /// Contact at the state of the last [`Plant::compute_terms`], with the tool Jacobian already
     /// in `ws.rbd` (`rbd::get_frame_jacobian` or `get_frame_motion`) and the tool point `p`:
-    /// surface query, Φ, n, J_Φ (`ws.j_phi`), Φ̇, and for the compliant pad its force (`ws.out`)
-    /// and τ^ext = J_pᵀ f (`ws.tau_c`). Returns false when the surface reports no contact.
+    /// ṗ = J_p q̇ (`ws.p_dot`), surface query, Φ, n, J_Φ (`ws.j_phi`), Φ̇, and for the compliant
+    /// pad its force (`ws.out`) and τ^ext = J_pᵀ f (`ws.tau_c`). Returns false when the surface
+    /// reports no contact.
     pub(crate) fn contact_at_terms(&mut self, p: &Vector3<f64>) -> Result<bool> {
         let n = self.params.n;
         self.ws.out = ContactSample { phi: f64::INFINITY, ..ContactSample::default() };
         self.ws.tau_c.fill(0.0);
+        // ṗ = J_p q̇
+        let j = self.ws.rbd.jacobian();
+        let mut p_dot = Vector3::zeros();
+        for k in 0..n {
+            p_dot += Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]) * self.ws.qd[k];
+        }
+        self.ws.p_dot = p_dot;
         if matches!(self.params.contact, ContactParams::None) {
             return Ok(false);
         }
@@ -597,14 +622,10 @@ impl<S: Surface> Plant<S> {
             Err(e) if no_contact(&e) => return Ok(false),
             Err(e) => return Err(e.into()),
         }
-        let j = self.ws.rbd.jacobian();
         let n_w = self.ws.sp.normal;
-        // ṗ = J_p q̇ and J_Φ = nᵀJ_p
-        let mut p_dot = Vector3::zeros();
+        // J_Φ = nᵀJ_p
         for k in 0..n {
-            let jp = Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]);
-            p_dot += jp * self.ws.qd[k];
-            self.ws.j_phi[(0, k)] = n_w.dot(&jp);
+            self.ws.j_phi[(0, k)] = n_w.dot(&Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]));
         }
         let phi = self.ws.sp.phi;
         self.ws.out.valid = true;
@@ -707,13 +728,15 @@ impl<S: Surface> Plant<S> {
             let (q, qd, th, thd) = (l.q(x), l.qd(x), l.theta(x), l.theta_dot(x));
             for i in 0..n {
                 let e = h * (h * p.k[i] + p.d[i]);
-                let b = p.b[i] + h * p.friction_slope(i, thd[i]);
+                let (tau_f, slope) = p.friction_and_slope(i, thd[i]);
+                let b = p.b[i] + h * slope;
                 let r = p.k[i] * (th[i] - q[i]) + p.d[i] * (thd[i] - qd[i]) + h * p.k[i] * (thd[i] - qd[i]);
-                let motor = tau[i] - p.friction_torque(i, thd[i]) - r;
+                let motor = tau[i] - tau_f - r;
                 self.ws.shift[i] = e * b / (b + e);
                 self.ws.dv[i] = h * (r + tau_dist[i] + self.ws.tau_c[i] - nle[i] + e / (b + e) * motor);
-                // keep h(τ_m − τ_f − r) and e/(b + e) for the motor row
+                // keep h(τ_m − τ_f − r) and 1/(b + e) for the motor row
                 self.ws.y[i] = h * motor;
+                self.ws.inv_be[i] = 1.0 / (b + e);
             }
             rbd::cholesky::factor_shifted(&self.model, &mut self.ws.rbd, &self.ws.shift)?;
         } else {
@@ -732,9 +755,9 @@ impl<S: Surface> Plant<S> {
         }
         if p.flexible {
             for i in 0..n {
+                // Δθ̇ = (h(τ_m − τ_f − r) + e Δq̇)/(b + e)
                 let e = h * (h * p.k[i] + p.d[i]);
-                let b = p.b[i] + h * p.friction_slope(i, w1[i]);
-                w1[i] += (self.ws.y[i] + e * self.ws.dv[i]) / (b + e);
+                w1[i] += (self.ws.y[i] + e * self.ws.dv[i]) * self.ws.inv_be[i];
                 th1[i] += h * w1[i];
             }
         }

@@ -428,14 +428,24 @@ impl<S: Surface> Simulator<S> {
         let flexible = self.plant.params.flexible;
         let t = self.time();
         self.state.unpack(flexible, &self.x);
-        // the one fused pass, then the tool frame (J, J̇, J̇q̇) and the contact
+        // the one fused pass, then the tool frame (placement and J; J̇q̇ only for the closed
+        // rigid contact) and the contact
         self.plant.compute_terms(&self.x)?;
         let tool = self.plant.contact.tool_frame();
-        let fm = rbd::get_frame_motion(&self.plant.model, &mut self.plant.ws.rbd, tool)?;
-        let valid = self.plant.contact_at_terms(&fm.placement.translation)?;
-        if valid && self.mode == Mode::Constrained {
+        let (model, rws) = (&self.plant.model, &mut self.plant.ws.rbd);
+        let rigid = self.mode == Mode::Constrained;
+        let (placement, jdot_qd) = if rigid {
+            let fm = rbd::get_frame_motion(model, rws, tool)?;
+            (fm.placement, fm.jdot_qd)
+        } else {
+            rbd::get_frame_jacobian(model, rws, tool)?;
+            (rbd::get_frame_placement(model, rws, tool)?, nalgebra::Vector6::zeros())
+        };
+        let valid = self.plant.contact_at_terms(&placement.translation)?;
+        let tool_v = self.plant.ws.p_dot;
+        if valid && rigid {
             // rigid contact: λ with the held input (τ_J = the input for rigid joints)
-            self.plant.rigid_lambda_at_terms(&fm.jdot_qd, &fm.velocity.lin, &self.input, &self.tau_dist)?;
+            self.plant.rigid_lambda_at_terms(&jdot_qd, &tool_v, &self.input, &self.tau_dist)?;
         }
         let out = self.plant.ws.out;
         let phi = if valid { out.phi } else { f64::INFINITY };
@@ -457,8 +467,8 @@ impl<S: Surface> Simulator<S> {
             }
             ForceSensor::None => None,
             ForceSensor::ForceTorque(ft) => {
-                let y = ft.sample(&out.force, &fm.placement.rotation);
-                let w = fm.placement.rotation * y;
+                let y = ft.sample(&out.force, &placement.rotation);
+                let w = placement.rotation * y;
                 f_tool = Some(-w);
                 Some(self.last_normal.dot(&w))
             }
@@ -484,16 +494,8 @@ impl<S: Surface> Simulator<S> {
         };
         self.tau_int.fill(0.0);
         self.terms_at_x = true;
-        self.sensed = Sensed {
-            t,
-            out,
-            tool_p: fm.placement.translation,
-            tool_v: fm.velocity.lin,
-            phi,
-            in_contact,
-            f_meas,
-            f_tool,
-        };
+        self.sensed =
+            Sensed { t, out, tool_p: placement.translation, tool_v, phi, in_contact, f_meas, f_tool };
         Ok(())
     }
 
