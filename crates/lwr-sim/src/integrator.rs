@@ -8,6 +8,11 @@
 //! a step never straddles a torque-loop tick. Because [`Rk4::step`] maps x₀ to x(h) without
 //! touching x₀, RK4 with a shorter h is also a continuous extension of the step, used to locate
 //! touch-down and lift-off inside a step.
+//!
+//! RK4 is the reference scheme (`rates.integrator = "rk4"`) and the one used with the rigid
+//! contact. The default for the compliant pad is the semi-implicit step of
+//! `Plant::semi_implicit_step` (see [`crate::config::Integrator`]): first order, one fused rbd
+//! pass per step, stable on the joint springs at one step per 3 kHz torque tick.
 
 use nalgebra::DVector;
 

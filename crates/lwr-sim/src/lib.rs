@@ -17,7 +17,7 @@
 //! |---|---|
 //! | [`plant`] | link dynamics (rbd), elastic joints, motor friction, energy |
 //! | [`torque_loop`] | DLR joint torque controller τ_m = u + K_T(u − τ_J) − K_Sτ̇_J (+ τ̂_f) |
-//! | [`integrator`] | fixed-step RK4 |
+//! | [`integrator`] | fixed-step RK4 (the reference); the semi-implicit step is [`plant`]'s, selected by `rates.integrator` |
 //! | [`contact`] | compliant pad force, rigid contact λ, impact |
 //! | [`sensors`] | F/T sensor model, joint torque sensor |
 //! | [`observer`] | generalized-momentum observer and its mapping to F_Φ |
@@ -51,8 +51,9 @@
 //!   the environment (positive normal component = pressing), τ^ext = −Jᵀ F^ext (eq. 2). The
 //!   force passed to the controller as `ControlInput::f_phi_ext` is the pressing force
 //!   (λ or f_n, ≥ 0); `f_x_ext` and `f_v_ext` are not provided (`None`).
-//! - Rates: control 1 kHz, torque loop 3 kHz (paper Sec. IV), RK4 at 6 kHz by default
-//!   ([`config::RatesConfig`]).
+//! - Rates: control 1 kHz, torque loop 3 kHz (paper Sec. IV); the plant is integrated by the
+//!   semi-implicit step at 3 kHz (6 kHz with rigid joints), or by RK4 at 6 kHz with the rigid
+//!   contact or when selected ([`config::RatesConfig`], [`config::Integrator`]).
 //!
 //! Sources of numbers: P1..P20 are the keys of `shared/reference/lwr4plus.md` §0; every
 //! default is listed with its source in [`config`].

@@ -11,9 +11,9 @@
 //! τ_m (flexible).
 //!
 //! Two integration schemes step the plant (`rates.integrator`): RK4 through
-//! [`Plant::derivative`] (one ABA per stage), and the linearly implicit Euler step
-//! [`Plant::semi_implicit_step`], which reads one fused rbd pass
-//! ([`Plant::compute_terms`], `rbd::compute_all_terms`) per step.
+//! `Plant::derivative` (one ABA per stage), and the linearly implicit Euler step
+//! `Plant::semi_implicit_step`, which reads one fused rbd pass
+//! (`Plant::compute_terms`, i.e. `rbd::compute_all_terms`) per step.
 
 use constraints::{ConstraintError, ConstraintWorkspace, ContactConstraint, Surface, SurfacePoint};
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut, Vector3};

@@ -4,7 +4,7 @@
 //! per-tick log.
 //!
 //! One control tick k (t_k = k / control_hz) runs four named stages (as MuJoCo's `mj_step`):
-//! 1. [`sense`](Simulator::tick): one fused rbd pass (`rbd::compute_all_terms`) at x(t_k) gives
+//! 1. `sense`: one fused rbd pass (`rbd::compute_all_terms`) at x(t_k) gives
 //!    the tool pose and velocity, Φ and J_Φ, the contact force (pad force, or λ of the rigid
 //!    contact with the held input), τ_J and the selected force measurement (F/T model, or the
 //!    momentum observer from the same pass);
@@ -403,9 +403,9 @@ impl<S: Surface> Simulator<S> {
         Ok(())
     }
 
-    /// One control tick: [sense](Self::sense), [command](Self::command) (controller and
-    /// limits), [log](Self::log_row) a row into `log`, [integrate](Self::integrate) one control
-    /// period.
+    /// One control tick in four stages: `sense` (one fused rbd pass at the tick's state: tool
+    /// kinematics, contact force, force measurement), `command` (controller and limits), `log`
+    /// (a row into `log`), `integrate` (one control period of the selected scheme).
     pub fn tick(&mut self, controller: &mut dyn Controller, log: &mut Log) -> Result<()> {
         if !self.started {
             return Err(SimError::NotStarted);
