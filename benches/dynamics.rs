@@ -303,6 +303,30 @@ fn bench_sim(c: &mut Criterion) {
         .expect("scenario");
     let b = s.build().expect("build");
     let mut g = c.benchmark_group("lwr4plus");
+    // the primitives of one semi-implicit step: the fused pass, the shifted tree Cholesky with
+    // one solve, and (once per tick, for the observer) the Coriolis pass over the fused data
+    {
+        let m = &b.plant_model;
+        let mut ws = Workspace::new(m);
+        let q = b.q0.clone();
+        let qd = DVector::from_fn(m.nv(), |i, _| 0.3 - 0.07 * i as f64);
+        let d = DVector::from_element(m.nv(), 0.01);
+        let mut x = DVector::from_element(m.nv(), 1.0);
+        g.bench_function("compute_all_terms", |bench| {
+            bench.iter(|| {
+                rbd::compute_all_terms(m, &mut ws, black_box(&q), &qd).map(|_| ws.nonlinear_effects()[0])
+            })
+        });
+        g.bench_function("factor_shifted_solve", |bench| {
+            bench.iter(|| {
+                rbd::cholesky::factor_shifted(m, &mut ws, black_box(&d))?;
+                rbd::cholesky::solve(m, &ws, &mut x).map(|_| x[0])
+            })
+        });
+        g.bench_function("compute_coriolis", |bench| {
+            bench.iter(|| rbd::compute_coriolis(m, &mut ws).map(|c| c[(0, 0)]))
+        });
+    }
     let mut rk4 = s.plant.clone();
     rk4.rates.integrator = lwr_sim::Integrator::Rk4;
     for (name, plant, plant_only) in [
