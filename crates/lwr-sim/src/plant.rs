@@ -614,9 +614,7 @@ impl<S: Surface> Plant<S> {
             p_dot += Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]) * self.ws.qd[k];
         }
         self.ws.p_dot = p_dot;
-        if matches!(self.params.contact, ContactParams::None) {
-            return Ok(false);
-        }
+        // Φ is evaluated for every contact model (logged also without contact forces)
         match self.contact.surface().query(p, &mut self.ws.sp) {
             Ok(()) => {}
             Err(e) if no_contact(&e) => return Ok(false),

@@ -181,3 +181,19 @@ fn bad_inputs_are_typed_errors() {
     let e = sim.run(&mut nan, &q_work(), 0.1).unwrap_err();
     assert!(matches!(e, SimError::NonFiniteCommand { joint: 0, .. }), "{e}");
 }
+
+#[test]
+fn phi_is_logged_without_a_contact_model() {
+    // contact "none": no forces, but Φ is still evaluated at every tick (both schemes)
+    let m = lwr();
+    let p = tool_point(&m, &q_work());
+    for integrator in [Integrator::SemiImplicit, Integrator::Rk4] {
+        let mut cfg = PlantConfig { contact: ContactConfig::None {}, ..PlantConfig::default() };
+        cfg.rates.integrator = integrator;
+        let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z - 0.05), cfg).unwrap();
+        let log = sim.run(&mut Zero(7), &q_work(), 0.01).unwrap();
+        assert!((log.phi[0] - 0.05).abs() < 1e-9, "{integrator:?}: Φ = {}", log.phi[0]);
+        assert!(log.phi.iter().all(|f| f.is_finite()));
+        assert!(log.f_true.iter().all(|&f| f == 0.0) && !log.in_contact.iter().any(|&c| c));
+    }
+}
