@@ -5,9 +5,11 @@
 //! (contact-lost time), whichever is larger. Also the wall time of each scheme.
 //!
 //! ```text
-//! cargo run --release --example integrator_accuracy [-- --only exp1_eight] [--semi-hz 3000,6000] [--sweeps]
+//! cargo run --release --example integrator_accuracy [-- --only exp1_eight] [--semi-hz 3000,6000] [--sweeps] [--pad-stiffness 30000]
 //! ```
 //!
+//! `--pad-stiffness K` sets the compliant pad's stiffness in every case (the pad force is
+//! explicit in the semi-implicit step; this probes where that stops being accurate).
 //! `--sweeps` adds every point of the scenarios' speed sweeps (where the laws lose contact).
 //! A law that stops early (e.g. a singular J̄ at a high speed) must stop with both schemes.
 //!
@@ -41,6 +43,10 @@ struct Args {
     /// Also compare every point of the speed sweeps.
     #[arg(long)]
     sweeps: bool,
+    /// Override the compliant pad's stiffness \[N/m\] in every case (the pad force is explicit
+    /// in the semi-implicit step: this probes its limit).
+    #[arg(long)]
+    pad_stiffness: Option<f64>,
 }
 
 /// Metrics (or the error that stopped it) of every law of `s` at path speed factor `speed`,
@@ -99,13 +105,16 @@ fn main() -> ExitCode {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut walls = Vec::new();
     for f in files {
-        let s = match Scenario::load(&f) {
+        let mut s = match Scenario::load(&f) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("{}: {e}", f.display());
                 return ExitCode::FAILURE;
             }
         };
+        if let (Some(k), ContactConfig::Compliant(c)) = (a.pad_stiffness, &mut s.plant.contact) {
+            c.stiffness = k;
+        }
         if only.as_ref().is_some_and(|o| !o.contains(&s.name.as_str())) {
             continue;
         }
