@@ -39,7 +39,7 @@
 //! | `friction.v_s` | 0.01 rad/s | \[U\] tanh regularisation |
 //! | `contact.stiffness` | 3000 N/m | \[U\] wool pad, see [`CompliantContact::stiffness`] |
 //! | `sensor.gain` (observer) | 100 1/s | P4 (sheet §6) |
-//! | `rates` | 1000 / 3000 / 6000 Hz | paper Sec. IV (1 kHz, 3 kHz); integrator: see [`RatesConfig`] |
+//! | `rates` | 1000 / 3000 Hz; integrator `auto` (semi-implicit at 3 kHz; RK4 at 6 kHz with the rigid contact) | paper Sec. IV (1 kHz, 3 kHz); integrator: see [`RatesConfig`], [`Integrator`] |
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -420,13 +420,45 @@ impl Default for ObserverConfig {
     }
 }
 
-/// Loop rates \[Hz\]; the integrator rate must be a multiple of the torque-loop rate, which must
-/// be a multiple of the control rate, so that the step divides both periods.
+/// The integration scheme of the plant (`rates.integrator`).
 ///
-/// The default integrator rate of 6 kHz (two RK4 steps per torque tick) resolves the fastest
-/// mode of the default flexible plant (J7's link side, ≈ 3.8e3 rad/s, h·ω ≈ 0.63, inside RK4's
+/// - `semi_implicit`: a linearly implicit Euler step on the generalized velocities, one step
+///   per torque-loop tick by default (two with rigid joints, [`PlantConfig::integrator_hz`]). The stiff linear parts are implicit: the joint springs and
+///   dampers K(θ − q) + D(θ̇ − q̇) and the slope of the motor friction at the current θ̇; the
+///   Coriolis/gravity terms, the pad force and the held inputs are explicit. Eliminating the
+///   (diagonal) motor block leaves (M + diag(e_i b_i/(b_i + e_i))) Δq̇ = rhs with
+///   e = h²K + hD, b = B + h ∂τ_f/∂θ̇, factored with the tree-sparse Cholesky of `rbd`. First
+///   order (measured, `tests/integrator.rs`); one fused rbd pass (`rbd::compute_all_terms`) per
+///   step. Not available with the rigid contact.
+/// - `rk4`: classical RK4 at `integrator_hz` (6 kHz by default), with touch-down and lift-off
+///   of the rigid contact located inside the step; the reference scheme.
+/// - `auto` (default): `semi_implicit`, except with the rigid contact (`contact.model =
+///   "rigid"`), which takes `rk4`: the rigid unilateral constraint needs its events located
+///   inside the step and λ from the constrained dynamics at every stage, and Simulation #1's
+///   claim (force error at numerical/ZOH level) needs a high-order scheme there.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// `semi_implicit`, or `rk4` with the rigid contact.
+    #[default]
+    Auto,
+    /// Linearly implicit Euler at the torque-loop rate (see the enum docs).
+    SemiImplicit,
+    /// Classical RK4 with contact-event location (the reference).
+    Rk4,
+}
+
+/// Loop rates \[Hz\] and the integration scheme; the integrator rate must be a multiple of the
+/// torque-loop rate, which must be a multiple of the control rate, so that the step divides
+/// both periods.
+///
+/// The default RK4 rate of 6 kHz (two RK4 steps per torque tick) resolves the fastest mode of
+/// the default flexible plant (J7's link side, ≈ 3.8e3 rad/s, h·ω ≈ 0.63, inside RK4's
 /// stability region with a wide margin) at 4 ABA-sized evaluations per step; 3 kHz would put
-/// h·ω at 1.27 and the damped J7 pole near RK4's real-axis limit.
+/// h·ω at 1.27 and the damped J7 pole near RK4's real-axis limit. The semi-implicit scheme is
+/// unconditionally stable on the joint springs and dampers, so it runs at the torque-loop rate
+/// (one step per 3 kHz tick) by default (6 kHz with rigid joints, [`PlantConfig::integrator_hz`]); its accuracy against RK4 on every scenario is measured
+/// by `examples/integrator_accuracy.rs` (crates/lwr-sim/README.md).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RatesConfig {
@@ -434,20 +466,28 @@ pub struct RatesConfig {
     pub control_hz: u32,
     /// Joint torque loop rate. Default 3000 (paper Sec. IV).
     pub torque_loop_hz: u32,
-    /// Integrator rate (1/step). Default 6000.
-    pub integrator_hz: u32,
+    /// Integrator rate (1/step). Default (`None`): 6000 for `rk4`; for `semi_implicit`
+    /// `torque_loop_hz` with flexible joints and 2 × `torque_loop_hz` with rigid joints
+    /// ([`PlantConfig::integrator_hz`]).
+    pub integrator_hz: Option<u32>,
+    /// Integration scheme. Default `auto` (semi-implicit; RK4 with the rigid contact).
+    pub integrator: Integrator,
 }
 
 impl Default for RatesConfig {
     fn default() -> Self {
-        Self { control_hz: 1000, torque_loop_hz: 3000, integrator_hz: 6000 }
+        Self { control_hz: 1000, torque_loop_hz: 3000, integrator_hz: None, integrator: Integrator::Auto }
     }
 }
 
+/// RK4's default step rate \[Hz\].
+pub const RK4_DEFAULT_HZ: u32 = 6000;
+
 impl RatesConfig {
-    /// Integrator step \[s\].
+    /// RK4's step \[s\] (`integrator_hz`, default 6 kHz). The step of the scheme in use is
+    /// [`PlantConfig::integrator_dt`].
     pub fn dt(&self) -> f64 {
-        1.0 / f64::from(self.integrator_hz)
+        1.0 / f64::from(self.integrator_hz.unwrap_or(RK4_DEFAULT_HZ))
     }
     /// Control period \[s\].
     pub fn control_period(&self) -> f64 {
@@ -457,9 +497,10 @@ impl RatesConfig {
     pub fn torque_ticks_per_control(&self) -> u32 {
         self.torque_loop_hz / self.control_hz
     }
-    /// Integrator steps per torque-loop tick.
+    /// RK4 steps per torque-loop tick. For the scheme in use see
+    /// [`PlantConfig::steps_per_torque_tick`].
     pub fn steps_per_torque_tick(&self) -> u32 {
-        self.integrator_hz / self.torque_loop_hz
+        self.integrator_hz.unwrap_or(RK4_DEFAULT_HZ) / self.torque_loop_hz
     }
 }
 
@@ -493,6 +534,42 @@ impl PlantConfig {
         }
     }
 
+    /// The integration scheme used: `rates.integrator` with `auto` resolved (RK4 with the rigid
+    /// contact, semi-implicit otherwise). Never returns [`Integrator::Auto`].
+    pub fn integrator(&self) -> Integrator {
+        match self.rates.integrator {
+            Integrator::Auto if matches!(self.contact, ContactConfig::Rigid(_)) => Integrator::Rk4,
+            Integrator::Auto => Integrator::SemiImplicit,
+            s => s,
+        }
+    }
+
+    /// The step rate \[Hz\] of the scheme in use: `rates.integrator_hz`, or by default 6 kHz for
+    /// RK4, and for the semi-implicit scheme the torque-loop rate with flexible joints (one step
+    /// per torque tick) and twice it with rigid joints (no torque loop; measured: at one step
+    /// per 3 kHz tick the rigid-joint Exp. 3 sweep at 2.5× the path speed differs from RK4 by
+    /// 6 % (0.024 N) in the force-error max, at 6 kHz by 3 % (0.012 N)).
+    pub fn integrator_hz(&self) -> u32 {
+        match (self.rates.integrator_hz, self.integrator()) {
+            (Some(hz), _) => hz,
+            (None, Integrator::SemiImplicit) if matches!(self.joints, JointsConfig::Rigid {}) => {
+                2 * self.rates.torque_loop_hz
+            }
+            (None, Integrator::SemiImplicit) => self.rates.torque_loop_hz,
+            (None, _) => RK4_DEFAULT_HZ,
+        }
+    }
+
+    /// The integrator step \[s\] of the scheme in use (1 / [`PlantConfig::integrator_hz`]).
+    pub fn integrator_dt(&self) -> f64 {
+        1.0 / f64::from(self.integrator_hz())
+    }
+
+    /// Integrator steps per torque-loop tick of the scheme in use.
+    pub fn steps_per_torque_tick(&self) -> u32 {
+        self.integrator_hz() / self.rates.torque_loop_hz
+    }
+
     /// Check value ranges and combinations; the error names the key. Lengths of per-joint
     /// lists are checked against the model when the simulator is built.
     pub fn validate(&self) -> Result<()> {
@@ -510,13 +587,19 @@ impl PlantConfig {
                 ),
             ));
         }
-        if r.integrator_hz == 0 || !r.integrator_hz.is_multiple_of(r.torque_loop_hz) {
+        let hz = self.integrator_hz();
+        if hz == 0 || !hz.is_multiple_of(r.torque_loop_hz) {
             return Err(SimError::config(
                 "rates.integrator_hz",
-                format!(
-                    "{} must be a positive multiple of rates.torque_loop_hz = {}",
-                    r.integrator_hz, r.torque_loop_hz
-                ),
+                format!("{hz} must be a positive multiple of rates.torque_loop_hz = {}", r.torque_loop_hz),
+            ));
+        }
+        if r.integrator == Integrator::SemiImplicit && matches!(self.contact, ContactConfig::Rigid(_)) {
+            return Err(SimError::config(
+                "rates.integrator",
+                "\"semi_implicit\" does not handle the rigid contact (contact.model = \"rigid\"); \
+                 use \"rk4\" or \"auto\""
+                    .into(),
             ));
         }
         // joints

@@ -1,5 +1,5 @@
 //! Integrator invariants: energy conservation of the rigid and flexible plants with control and
-//! damping off, and the observed convergence order of RK4.
+//! damping off, and the observed convergence orders of RK4 and of the semi-implicit scheme.
 
 mod common;
 use common::*;
@@ -8,7 +8,13 @@ use nalgebra::DVector;
 
 /// Rigid joints, no contact, no control.
 fn rigid_free() -> PlantConfig {
-    PlantConfig { joints: JointsConfig::Rigid {}, contact: ContactConfig::None {}, ..PlantConfig::default() }
+    let mut c = PlantConfig {
+        joints: JointsConfig::Rigid {},
+        contact: ContactConfig::None {},
+        ..PlantConfig::default()
+    };
+    c.rates.integrator = Integrator::Rk4;
+    c
 }
 
 /// Flexible joints without damping, friction or torque loop (τ_m = τ_d = 0), no contact.
@@ -19,6 +25,7 @@ fn flexible_free() -> PlantConfig {
     }
     c.friction.enabled = false;
     c.torque_loop.enabled = false;
+    c.rates.integrator = Integrator::Rk4;
     c
 }
 
@@ -66,7 +73,7 @@ fn final_state(cfg: &PlantConfig, hz: u32, ticks: usize) -> DVector<f64> {
     let m = lwr();
     let n = m.nv();
     let mut cfg = cfg.clone();
-    cfg.rates.integrator_hz = hz;
+    cfg.rates.integrator_hz = Some(hz);
     let mut sim = Simulator::new(m, TOOL, plane_at(-10.0), cfg).unwrap();
     let s = moving_state(&mut sim);
     let mut ctrl = Zero(n);
@@ -101,7 +108,12 @@ fn rk4_converges_at_fourth_order() {
     // rigid plant: smooth, so large steps keep the errors above round-off (control and torque
     // ticks lowered to 100 Hz, no control); 1 s from 400 Hz
     let mut rigid = rigid_free();
-    rigid.rates = RatesConfig { control_hz: 100, torque_loop_hz: 100, integrator_hz: 400 };
+    rigid.rates = RatesConfig {
+        control_hz: 100,
+        torque_loop_hz: 100,
+        integrator_hz: Some(400),
+        integrator: Integrator::Rk4,
+    };
     let (errs, orders) = observed_orders(&rigid, 400, 100);
     eprintln!("rigid 400-1600 Hz: errors {:?}, observed orders {:?}", errs[0], orders[0]);
     for p in &orders[0] {
@@ -122,5 +134,71 @@ fn rk4_converges_at_fourth_order() {
     eprintln!("flexible 24-96 kHz: errors {:?}, observed orders {:?}", errs[0], orders[0]);
     for p in &orders[0] {
         assert!((*p - 4.0).abs() < 0.2, "flexible observed order {p}");
+    }
+}
+
+// ---- the semi-implicit scheme ----
+
+fn semi(mut c: PlantConfig) -> PlantConfig {
+    c.rates.integrator = Integrator::SemiImplicit;
+    c.rates.integrator_hz = None;
+    c
+}
+
+#[test]
+fn semi_implicit_energy_drift_over_one_second() {
+    // rigid joints: symplectic Euler in (q, q̇) with M and C q̇ + g explicit (6 kHz default):
+    // the energy error oscillates, it does not grow
+    let (drift, e0) = energy_drift(semi(rigid_free()), 1000);
+    eprintln!("semi-implicit rigid (6 kHz): E0 = {e0} J, relative drift over 1 s = {drift:e}");
+    assert!(drift < 2e-2, "relative energy drift {drift:e}");
+    // flexible joints without damping: the implicit springs dissipate the modes that one 3 kHz
+    // step does not resolve (J7's link mode, h·ω ≈ 1.2), so the energy decays a little
+    let (drift, e0) = energy_drift(semi(flexible_free()), 1000);
+    eprintln!("semi-implicit flexible (3 kHz): E0 = {e0} J, relative drift over 1 s = {drift:e}");
+    assert!(drift < 2e-3, "relative energy drift {drift:e}");
+}
+
+/// Errors of the semi-implicit scheme at `base_hz` × 1, 2, 4, 8 against RK4 at 32 × `base_hz`
+/// (all states, and q only), and the observed orders.
+fn semi_orders(cfg: &PlantConfig, base_hz: u32, ticks: usize) -> ([Vec<f64>; 2], [Vec<f64>; 2]) {
+    let mut rk = cfg.clone();
+    rk.rates.integrator = Integrator::Rk4;
+    let reference = final_state(&rk, base_hz * 32, ticks);
+    let sc = semi(cfg.clone());
+    let diffs: Vec<DVector<f64>> =
+        [1, 2, 4, 8].iter().map(|&f| final_state(&sc, base_hz * f, ticks) - &reference).collect();
+    let all: Vec<f64> = diffs.iter().map(|d| d.amax()).collect();
+    let q_only: Vec<f64> = diffs.iter().map(|d| d.rows(0, 7).amax()).collect();
+    let order = |e: &Vec<f64>| e.windows(2).map(|w| (w[0] / w[1]).log2()).collect::<Vec<f64>>();
+    let orders = [order(&all), order(&q_only)];
+    ([all, q_only], orders)
+}
+
+#[test]
+fn semi_implicit_converges_at_first_order() {
+    // rigid plant, 1 kHz control and torque ticks (no control), 0.1 s from 6 kHz (the free
+    // 7-link pendulum is chaotic: over 1 s a first-order error is amplified out of the
+    // asymptotic range)
+    let mut rigid = rigid_free();
+    rigid.rates = RatesConfig {
+        control_hz: 1000,
+        torque_loop_hz: 1000,
+        integrator_hz: None,
+        integrator: Integrator::SemiImplicit,
+    };
+    let (errs, orders) = semi_orders(&rigid, 6000, 100);
+    eprintln!("semi-implicit rigid 6-48 kHz: errors {:?}, observed orders {:?}", errs[0], orders[0]);
+    for p in &orders[0] {
+        assert!((*p - 1.0).abs() < 0.15, "rigid observed order {p}");
+    }
+    // flexible plant from the default 3 kHz, 50 ms
+    let (errs, orders) = semi_orders(&flexible_free(), 3000, 50);
+    eprintln!(
+        "semi-implicit flexible 3-24 kHz: errors {:?} (q only {:?}), orders {:?} (q only {:?})",
+        errs[0], errs[1], orders[0], orders[1]
+    );
+    for p in &orders[1] {
+        assert!((*p - 1.0).abs() < 0.3, "flexible (q) observed order {p}");
     }
 }
