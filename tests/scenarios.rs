@@ -142,3 +142,32 @@ from = 0.1
     );
     assert!(p.force_max < 0.05 && c.force_max > p.force_max, "{p:?} {c:?}");
 }
+
+/// The logged eq. 19 terms add up to the logged F_Φ^ctrl, the velocity term is what the
+/// ablation drops, and the conventional law has only F_des and its force feedback.
+#[test]
+fn logged_force_terms_add_up_and_name_the_ablation() {
+    let s = Scenario::from_toml(&base().replace("duration = 4.0", "duration = 2.0"), "terms.toml").unwrap();
+    let case = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    let log_of = |name: &str| {
+        let run = case.runs.iter().find(|r| r.law == name).unwrap_or_else(|| panic!("no law {name}"));
+        run.log.as_ref().unwrap_or_else(|| panic!("{name}: {:?}", run.error))
+    };
+    for name in ["proposed", "proposed, q̇ = 0 in eq. 19", "conventional", "conventional + PI"] {
+        let log = log_of(name);
+        for k in 0..log.len() {
+            let sum = log.f_des[k] + log.f_phi_terms[k].iter().sum::<f64>();
+            assert!((sum - log.f_phi_ctrl[k]).abs() < 1e-9 * (1.0 + sum.abs()), "{name} at tick {k}");
+        }
+    }
+    let max_abs =
+        |log: &hfic::lwr_sim::Log, i: usize| log.f_phi_terms.iter().map(|t| t[i].abs()).fold(0.0, f64::max);
+    // 2 s of the circle: a velocity term of ≈ 0.7 N (measured); the ablation drops exactly it
+    assert!(max_abs(log_of("proposed"), 2) > 0.1);
+    assert_eq!(max_abs(log_of("proposed, q̇ = 0 in eq. 19"), 2), 0.0);
+    assert!(max_abs(log_of("proposed, q̇ = 0 in eq. 19"), 0) > 0.1, "the coupling term stays");
+    for i in 0..3 {
+        assert_eq!(max_abs(log_of("conventional"), i), 0.0, "conventional: term {i}");
+    }
+    assert!(max_abs(log_of("conventional + PI"), 3) > 0.0);
+}

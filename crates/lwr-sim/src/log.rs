@@ -70,8 +70,12 @@ pub struct Log {
     pub f_meas: Vec<f64>,
     /// Desired force F_des from the controller's diagnostics \[N\].
     pub f_des: Vec<f64>,
-    /// F_Φ^ctrl from the controller's diagnostics \[N\].
+    /// F_Φ^ctrl from the controller's diagnostics, pressing positive \[N\].
     pub f_phi_ctrl: Vec<f64>,
+    /// The named terms of eq. 19 besides F_des (`control::ForceTerms`, pressing positive): the
+    /// control coupling, the external-force term, the velocity term and the force feedback
+    /// (zero for a law without them) \[N\].
+    pub f_phi_terms: Vec<[f64; 4]>,
     /// Activation of the force controller from the diagnostics.
     pub activation: Vec<f64>,
     /// Desired tool position from the diagnostics (world) \[m\].
@@ -94,6 +98,9 @@ pub struct Log {
     pub summary: RunSummary,
 }
 
+/// CSV columns of [`Log::f_phi_terms`], in order (eq. 19's terms besides F_des).
+pub const FORCE_TERM_COLUMNS: [&str; 4] = ["f_phi_coupling", "f_phi_external", "f_phi_velocity", "f_phi_pi"];
+
 impl Log {
     /// An empty log for `n` joints with room for `ticks` rows.
     pub fn with_capacity(n: usize, ticks: usize) -> Self {
@@ -112,6 +119,7 @@ impl Log {
             f_meas: v(1),
             f_des: v(1),
             f_phi_ctrl: v(1),
+            f_phi_terms: Vec::with_capacity(ticks),
             activation: v(1),
             p_des: Vec::with_capacity(ticks),
             phi: v(1),
@@ -170,6 +178,7 @@ impl Log {
         for a in [&self.p_des, &self.tool_p, &self.tool_v] {
             out.extend(a.iter().flat_map(|v| v.iter().map(|x| x.to_bits())));
         }
+        out.extend(self.f_phi_terms.iter().flat_map(|v| v.iter().map(|x| x.to_bits())));
         for a in [&self.in_contact, &self.torque_saturated, &self.velocity_exceeded] {
             out.extend(a.iter().map(|&b| u64::from(b)));
         }
@@ -193,6 +202,9 @@ impl Log {
             h.extend(["x", "y", "z"].iter().map(|a| format!("{name}_{a}")));
         }
         for name in ["phi", "in_contact", "torque_saturated", "velocity_exceeded"] {
+            h.push(name.to_string());
+        }
+        for name in FORCE_TERM_COLUMNS {
             h.push(name.to_string());
         }
         h
@@ -227,6 +239,7 @@ impl Log {
             for a in [&self.in_contact, &self.torque_saturated, &self.velocity_exceeded] {
                 row.push(u8::from(a[k]).to_string());
             }
+            row.extend(self.f_phi_terms[k].iter().map(f64::to_string));
             wr.write_record(&row)?;
         }
         wr.flush()?;

@@ -575,6 +575,8 @@ impl<S: Surface> Simulator<S> {
         log.f_meas.push(s.f_meas.unwrap_or(f64::NAN));
         log.f_des.push(diag.f_des);
         log.f_phi_ctrl.push(diag.f_phi_ctrl);
+        let terms = diag.terms;
+        log.f_phi_terms.push([terms.coupling, terms.external, terms.velocity, terms.pi]);
         log.activation.push(diag.activation);
         log.p_des.push([diag.p_des.x, diag.p_des.y, diag.p_des.z]);
         log.phi.push(s.phi);

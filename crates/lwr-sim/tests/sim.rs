@@ -67,7 +67,8 @@ fn csv_export_has_one_row_per_tick() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), log.len() + 1);
     let header: Vec<&str> = lines[0].split(',').collect();
-    assert_eq!(header.len(), 1 + 4 * 7 + 6 + 9 + 4);
+    assert_eq!(header.len(), 1 + 4 * 7 + 6 + 9 + 4 + 4);
+    assert_eq!(&header[header.len() - 4..], &lwr_sim::log::FORCE_TERM_COLUMNS);
     assert_eq!(header[0], "t");
     assert_eq!(header[1], "q0");
     let row: Vec<&str> = lines[5].split(',').collect();
