@@ -90,6 +90,7 @@ pub fn aba<'w>(
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "tau", tau)?;
     pass(model, ws, q, qd, tau)?;
+    check::output("joint accelerations (ABA)", ws.qdd.iter())?;
     Ok(&ws.qdd)
 }
 
@@ -113,6 +114,7 @@ pub fn mass_matrix_inverse<'w>(
     kinematics::placements_and_axes(model, ws, q);
     kinematics::world_inertias(model, ws);
     minverse_pass(model, ws)?;
+    check::output("M⁻¹", ws.minv.iter())?;
     Ok(&ws.minv)
 }
 

@@ -46,3 +46,79 @@ pub(crate) fn workspace(model: &Model, ws: &Workspace) -> Result<()> {
 pub(crate) fn frame(model: &Model, id: FrameId) -> Result<()> {
     model.frame(id).map(|_| ())
 }
+
+// ---- physical ranges of model parameters (see crate::limits) ----
+
+/// `|x| <= limit` for every entry, or [`RbdError::OutOfRange`] with the first bad value.
+pub(crate) fn bounded(
+    element: &'static str,
+    name: &str,
+    quantity: &'static str,
+    v: &[f64],
+    limit: f64,
+    bound: &'static str,
+) -> Result<()> {
+    match v.iter().find(|x| x.is_nan() || x.abs() > limit) {
+        Some(&value) => Err(RbdError::OutOfRange { element, name: name.to_owned(), quantity, value, bound }),
+        None => Ok(()),
+    }
+}
+
+/// No subnormal entry (0 < |x| < f64::MIN_POSITIVE): such values make pivots underflow.
+pub(crate) fn not_subnormal(
+    element: &'static str,
+    name: &str,
+    quantity: &'static str,
+    v: &[f64],
+) -> Result<()> {
+    match v.iter().find(|x| x.is_subnormal()) {
+        Some(&value) => Err(RbdError::OutOfRange {
+            element,
+            name: name.to_owned(),
+            quantity,
+            value,
+            bound: "subnormal: 0 or |x| >= 2.2e-308",
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A proper rotation: finite, `max |RᵀR − I| <= ROTATION_TOL`, `|det R − 1| <= ROTATION_TOL`.
+pub(crate) fn rotation(what: &'static str, r: &nalgebra::Matrix3<f64>) -> Result<()> {
+    finite(what, r.iter().copied())?;
+    let deviation = (r.transpose() * r - nalgebra::Matrix3::identity()).amax();
+    let det = r.determinant();
+    if !(deviation <= crate::limits::ROTATION_TOL && (det - 1.0).abs() <= crate::limits::ROTATION_TOL) {
+        return Err(RbdError::NotARotation { what, deviation, det });
+    }
+    Ok(())
+}
+
+// ---- finiteness of results (finite inputs may still overflow) ----
+
+/// Every entry finite, or [`RbdError::Overflow`] naming the result. One pass over the output,
+/// no allocation.
+#[inline]
+pub(crate) fn output<'a>(what: &'static str, v: impl IntoIterator<Item = &'a f64>) -> Result<()> {
+    // a branch-free fold (vectorises); no early exit needed on the rare error path
+    if v.into_iter().fold(true, |ok, x| ok & x.is_finite()) {
+        Ok(())
+    } else {
+        Err(RbdError::Overflow { what })
+    }
+}
+
+/// A placement with finite entries.
+#[inline]
+pub(crate) fn output_se3(what: &'static str, x: &crate::spatial::Se3) -> Result<()> {
+    output(what, x.rotation.iter().chain(x.translation.iter()))
+}
+
+/// Workspace nv check for `Workspace::try_new`.
+pub(crate) fn dense_size(nv: usize) -> Result<()> {
+    if nv > crate::limits::MAX_DENSE_NV {
+        let mib = nv.saturating_mul(nv).saturating_mul(80) >> 20;
+        return Err(RbdError::ModelTooLarge { nv, limit: crate::limits::MAX_DENSE_NV, mib });
+    }
+    Ok(())
+}

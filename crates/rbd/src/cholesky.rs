@@ -27,6 +27,9 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
     let h = ws.l.as_mut_slice();
     for k in (0..n).rev() {
         let hkk = h[k * n + k];
+        if hkk == f64::INFINITY {
+            return Err(RbdError::Overflow { what: "mass matrix (Cholesky pivot)" });
+        }
         if hkk.is_nan() || hkk <= 0.0 {
             return Err(RbdError::NotPositiveDefinite {
                 joint: model.bodies[k].joint.name.clone(),
@@ -57,6 +60,7 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
     for j in 1..n {
         h[j * n..j * n + j].fill(0.0);
     }
+    check::output("Cholesky factor", ws.l.iter())?;
     ws.stages.factor = true;
     Ok(())
 }
@@ -118,6 +122,7 @@ pub fn solve(model: &Model, ws: &Workspace, b: &mut DVector<f64>) -> Result<()> 
         return Err(RbdError::NotComputed { what: "the Cholesky factor of M", needs: "cholesky::factor" });
     }
     solve_in_place(model, &ws.l, b);
+    check::output("solution of M x = b", b.iter())?;
     Ok(())
 }
 
@@ -143,6 +148,7 @@ pub fn forward_dynamics<'w>(
     ws.qdd.copy_from(tau);
     ws.qdd -= &ws.nle;
     solve_in_place(model, &ws.l, &mut ws.qdd);
+    check::output("joint accelerations", ws.qdd.iter())?;
     Ok(&ws.qdd)
 }
 
@@ -161,6 +167,7 @@ pub fn mass_matrix_inverse<'w>(
     crate::crba::pass(model, ws);
     factor_in_place(model, ws, None)?;
     inverse_from_factor(model, ws);
+    check::output("M⁻¹", ws.minv.iter())?;
     Ok(&ws.minv)
 }
 

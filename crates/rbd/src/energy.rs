@@ -15,7 +15,9 @@ pub fn kinetic_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &
     check::joint_vector(model, "qd", qd)?;
     kinematics::velocities(model, ws, q, qd);
     kinematics::world_inertias(model, ws);
-    Ok((0..model.bodies.len()).map(|i| 0.5 * ws.ov[i].dot(&ws.oi[i].mul_motion(&ws.ov[i]))).sum())
+    let t: f64 = (0..model.bodies.len()).map(|i| 0.5 * ws.ov[i].dot(&ws.oi[i].mul_motion(&ws.ov[i]))).sum();
+    check::output("kinetic energy", [t].iter())?;
+    Ok(t)
 }
 
 /// Potential energy of gravity `V = −Σ_i m_i gᵀ c_i` \[J\] (zero at the world origin), so that
@@ -24,7 +26,7 @@ pub fn potential_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -> 
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     kinematics::placements(model, ws, q);
-    Ok(model
+    let v: f64 = model
         .bodies
         .iter()
         .enumerate()
@@ -34,5 +36,7 @@ pub fn potential_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -> 
             let h_w = x.rotation * b.inertia.h + b.inertia.mass * x.translation;
             -model.gravity.dot(&h_w)
         })
-        .sum())
+        .sum();
+    check::output("potential energy", [v].iter())?;
+    Ok(v)
 }

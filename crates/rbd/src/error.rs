@@ -1,4 +1,36 @@
 //! The crate's error type: every entry point returns [`Result`] instead of panicking.
+//!
+//! Numbers in messages are printed with [`Num`]: plain decimals for ordinary magnitudes,
+//! scientific notation (`-1e300`) otherwise, never hundreds of digits.
+
+use std::fmt;
+
+/// A number as printed in error and warning messages: the shortest round-trip decimal for
+/// magnitudes in \[1e-4, 1e7) (and 0), otherwise scientific notation (`1e300`, `1e-320`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if !x.is_finite() || a == 0.0 || (1e-4..1e7).contains(&a) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
+/// Three numbers as `[a, b, c]` with [`Num`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num3(pub [f64; 3]);
+
+impl fmt::Display for Num3 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{}, {}, {}]", Num(self.0[0]), Num(self.0[1]), Num(self.0[2]))
+    }
+}
 
 /// Errors of model loading and of the algorithms' input validation.
 #[derive(Debug, thiserror::Error)]
@@ -44,7 +76,7 @@ pub enum RbdError {
         what: String,
     },
     /// A link with negative mass.
-    #[error("link '{link}': negative mass {mass} kg")]
+    #[error("link '{link}': negative mass {} kg", Num(*.mass))]
     NegativeMass {
         /// Name of the link.
         link: String,
@@ -53,7 +85,7 @@ pub enum RbdError {
     },
     /// A rotational inertia that is not positive semi-definite.
     #[error(
-        "link '{link}': inertia tensor about the CoM is not positive semi-definite (eigenvalues {eigenvalues:?} kg m²)"
+        "link '{link}': inertia tensor about the CoM is not positive semi-definite (eigenvalues {} kg m²)", Num3(*.eigenvalues)
     )]
     InertiaNotPsd {
         /// Name of the link.
@@ -64,7 +96,7 @@ pub enum RbdError {
     /// Principal moments that violate the triangle inequality (strict loading only; otherwise a
     /// [`crate::ModelWarning`]).
     #[error(
-        "link '{link}': principal moments {moments:?} kg m² violate the triangle inequality I1 + I2 >= I3"
+        "link '{link}': principal moments {} kg m² violate the triangle inequality I1 + I2 >= I3", Num3(*.moments)
     )]
     TriangleInequality {
         /// Name of the link.
@@ -93,10 +125,12 @@ pub enum RbdError {
         value: f64,
     },
     /// No frame of that name in the model.
-    #[error("unknown frame '{name}'")]
+    #[error("unknown frame '{name}' (frames: {known})")]
     UnknownFrame {
         /// The name asked for.
         name: String,
+        /// The model's frames, comma separated (the first 20, then "… and N more").
+        known: String,
     },
     /// A frame id out of range for this model.
     #[error("frame id {id} out of range (model has {nframes} frames)")]
@@ -123,7 +157,7 @@ pub enum RbdError {
     /// The mass matrix (or an articulated inertia) is not positive definite: usually a movable
     /// joint whose subtree has no mass or inertia about its axis.
     #[error(
-        "mass matrix not positive definite: pivot {pivot} at joint '{joint}' (does its subtree have mass/inertia about the axis?)"
+        "mass matrix not positive definite: pivot {} at joint '{joint}' (does its subtree have mass/inertia about the axis?)", Num(*.pivot)
     )]
     NotPositiveDefinite {
         /// Movable joint where the factorisation failed.
@@ -154,6 +188,68 @@ pub enum RbdError {
         nv: usize,
         /// Frames of the model.
         nframes: usize,
+    },
+    /// The URDF text is larger than [`crate::limits::MAX_URDF_BYTES`] (checked before parsing).
+    #[error("URDF is {bytes} bytes; the limit is {limit} bytes")]
+    UrdfTooLarge {
+        /// Size of the text.
+        bytes: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The URDF nests elements deeper than [`crate::limits::MAX_URDF_DEPTH`] (checked by a scan
+    /// of the text before the XML parser, whose recursion would otherwise overflow the stack).
+    #[error("URDF nests elements deeper than {limit} levels (line {line})")]
+    UrdfTooDeep {
+        /// The limit.
+        limit: usize,
+        /// Line (1-based) of the element that exceeds it.
+        line: usize,
+    },
+    /// A model parameter outside its documented physical range (see [`crate::limits`]).
+    #[error("{element} '{name}': {quantity} {} is out of range ({bound})", Num(*.value))]
+    OutOfRange {
+        /// "link", "joint", "frame" or "model".
+        element: &'static str,
+        /// Name of the element.
+        name: String,
+        /// The quantity with its unit (e.g. `mass [kg]`, `origin xyz [m]`).
+        quantity: &'static str,
+        /// The value found.
+        value: f64,
+        /// The bound it violates, in words (e.g. "|x| <= 1e6").
+        bound: &'static str,
+    },
+    /// A rotation matrix that is not orthonormal with determinant +1 (within
+    /// [`crate::limits::ROTATION_TOL`]).
+    #[error("{what}: not a rotation matrix (max |RᵀR − I| = {}, det = {})", Num(*.deviation), Num(*.det))]
+    NotARotation {
+        /// Which argument.
+        what: &'static str,
+        /// Largest entry of |RᵀR − I|.
+        deviation: f64,
+        /// Determinant.
+        det: f64,
+    },
+    /// An algorithm's result overflowed to a non-finite value although its inputs were finite
+    /// (e.g. q̇ ~ 1e155 squares past f64::MAX, or a near-zero articulated inertia). No result is
+    /// returned; the workspace stage is marked not computed.
+    #[error(
+        "{what} overflowed (non-finite result from finite inputs: velocities, torques or forces too large for the model?)"
+    )]
+    Overflow {
+        /// The result that overflowed.
+        what: &'static str,
+    },
+    /// A model too large for the workspace's dense n × n buffers ([`crate::Workspace::try_new`]).
+    #[error("model has nv = {nv}; dense workspaces are limited to nv <= {limit} (about {mib} MiB)")]
+    ModelTooLarge {
+        /// nv of the model.
+        nv: usize,
+        /// The limit ([`crate::limits::MAX_DENSE_NV`]).
+        limit: usize,
+        /// Memory the workspace would need \[MiB\].
+        mib: usize,
     },
 }
 

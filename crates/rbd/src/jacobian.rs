@@ -55,6 +55,7 @@ pub fn frame_jacobian<'w>(
     check::frame(model, id)?;
     kinematics::placements_and_axes(model, ws, q);
     fill_jacobian(model, ws, id);
+    check::output("frame Jacobian", ws.j.iter())?;
     Ok(&ws.j)
 }
 
@@ -78,6 +79,7 @@ pub fn frame_jacobian_local<'w>(
         col.fixed_rows_mut::<3>(0).copy_from(&lin);
         col.fixed_rows_mut::<3>(3).copy_from(&ang);
     }
+    check::output("frame Jacobian", ws.j.iter())?;
     Ok(&ws.j)
 }
 
@@ -101,6 +103,8 @@ pub fn frame_jacobian_dot<'w>(
     check::frame(model, id)?;
     kinematics::velocities(model, ws, q, qd);
     fill_jacobian_dot(model, ws, id);
+    check::output("frame Jacobian", ws.j.iter())?;
+    check::output("frame Jacobian derivative", ws.jdot.iter())?;
     Ok(&ws.jdot)
 }
 
@@ -142,6 +146,7 @@ pub fn frame_jdot_qd(
 ) -> Result<Vector6<f64>> {
     frame_jacobian_dot(model, ws, q, qd, id)?;
     ws.jdot_qd = &ws.jdot * qd;
+    check::output("J̇ q̇", ws.jdot_qd.iter())?;
     Ok(ws.jdot_qd)
 }
 
@@ -171,5 +176,8 @@ pub fn frame_motion(
     let placement = kinematics::frame(model, ws, id);
     let twist = &ws.j * qd;
     ws.jdot_qd = &ws.jdot * qd;
+    check::output_se3("frame placement", &placement)?;
+    check::output("frame twist", twist.iter())?;
+    check::output("J̇ q̇", ws.jdot_qd.iter())?;
     Ok(FrameMotion { placement, velocity: Motion::from_vector(&twist), jdot_qd: ws.jdot_qd })
 }

@@ -124,6 +124,9 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -
     check::joint_vector(model, "q", q)?;
     placements(model, ws, q);
     frames(model, ws);
+    for x in &ws.o_m_f {
+        check::output_se3("frame placements", x)?;
+    }
     Ok(())
 }
 
@@ -133,7 +136,9 @@ pub fn frame_placement(model: &Model, ws: &mut Workspace, q: &DVector<f64>, id: 
     check::joint_vector(model, "q", q)?;
     check::frame(model, id)?;
     placements(model, ws, q);
-    Ok(frame(model, ws, id))
+    let x = frame(model, ws, id);
+    check::output_se3("frame placement", &x)?;
+    Ok(x)
 }
 
 /// Spatial velocity of a frame, [linear; angular] in world axes at the frame origin (Pinocchio's
@@ -151,5 +156,7 @@ pub fn frame_velocity(
     check::frame(model, id)?;
     velocities(model, ws, q, qd);
     let p = frame(model, ws, id).translation;
-    Ok(frame_twist(model, ws, id, &p))
+    let v = frame_twist(model, ws, id, &p);
+    check::output("frame velocity", v.lin.iter().chain(v.ang.iter()))?;
+    Ok(v)
 }

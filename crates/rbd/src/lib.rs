@@ -57,7 +57,10 @@
 //!
 //! ## Errors
 //! Every entry point returns [`Result`]: wrong vector lengths, non-finite inputs, unknown frames,
-//! a workspace of another model, and every URDF problem are typed [`RbdError`]s.
+//! a workspace of another model, and every URDF problem are typed [`RbdError`]s. The bounds that
+//! make this hold for any input (URDF size and nesting, physical ranges of model parameters,
+//! workspace size) are listed in [`limits`]; finite inputs whose results overflow (e.g.
+//! q̇ ~ 1e155) are [`RbdError::Overflow`], never `Ok` with NaN.
 
 pub mod aba;
 mod check;
@@ -68,6 +71,7 @@ pub mod energy;
 pub mod error;
 pub mod jacobian;
 pub mod kinematics;
+pub mod limits;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
@@ -79,7 +83,7 @@ pub use aba::{aba, mass_matrix_inverse};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, potential_energy};
-pub use error::{RbdError, Result};
+pub use error::{Num, RbdError, Result};
 pub use jacobian::{
     FrameMotion, frame_jacobian, frame_jacobian_dot, frame_jacobian_local, frame_jdot_qd, frame_motion,
 };

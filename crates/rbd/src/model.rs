@@ -319,13 +319,24 @@ impl Model {
         })
     }
 
-    /// Id of a frame by name.
+    /// Id of a frame by name; [`RbdError::UnknownFrame`] lists the frames that exist (the first
+    /// 20).
     pub fn frame_id(&self, name: &str) -> Result<FrameId> {
         self.frames
             .iter()
             .position(|f| f.name == name)
             .map(FrameId)
-            .ok_or_else(|| RbdError::UnknownFrame { name: name.to_owned() })
+            .ok_or_else(|| RbdError::UnknownFrame { name: name.to_owned(), known: self.known_frames() })
+    }
+
+    /// The frame names for an error message: the first 20, then how many more.
+    fn known_frames(&self) -> String {
+        const SHOWN: usize = 20;
+        let mut s = self.frames.iter().take(SHOWN).map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ");
+        if self.frames.len() > SHOWN {
+            s.push_str(&format!(", … and {} more", self.frames.len() - SHOWN));
+        }
+        s
     }
 
     /// The frame with this id.
@@ -338,9 +349,18 @@ impl Model {
         self.gravity
     }
 
-    /// Set the gravity acceleration (world frame) \[m/s²\].
+    /// Set the gravity acceleration (world frame) \[m/s²\]. Each component must be finite and
+    /// at most [`crate::limits::MAX_GRAVITY`] in magnitude ([`RbdError::OutOfRange`]).
     pub fn set_gravity(&mut self, gravity: Vector3<f64>) -> Result<()> {
         crate::check::finite3("gravity", &gravity)?;
+        crate::check::bounded(
+            "model",
+            &self.name,
+            "gravity [m/s²]",
+            gravity.as_slice(),
+            crate::limits::MAX_GRAVITY,
+            "|g_i| <= 1e4 m/s²",
+        )?;
         self.gravity = gravity;
         Ok(())
     }
@@ -378,8 +398,21 @@ impl Model {
     /// Add a frame rigidly attached to the frame `parent_frame` at `offset` (placement of the new
     /// frame in the parent frame), e.g. a tool point on the flange. Build workspaces after adding
     /// frames: a workspace built before is rejected with [`RbdError::WorkspaceMismatch`].
+    ///
+    /// The offset must be finite with `|translation_i| <=` [`crate::limits::MAX_LENGTH`]
+    /// ([`RbdError::OutOfRange`]) and a proper rotation within [`crate::limits::ROTATION_TOL`]
+    /// ([`RbdError::NotARotation`]).
     pub fn add_frame(&mut self, name: &str, parent_frame: &str, offset: Se3) -> Result<FrameId> {
         crate::check::finite3("frame offset translation", &offset.translation)?;
+        crate::check::bounded(
+            "frame",
+            name,
+            "offset translation [m]",
+            offset.translation.as_slice(),
+            crate::limits::MAX_LENGTH,
+            "|x| <= 1e6 m",
+        )?;
+        crate::check::rotation("frame offset rotation", &offset.rotation)?;
         if self.frames.iter().any(|f| f.name == name) {
             return Err(RbdError::DuplicateFrame { name: name.to_owned() });
         }
@@ -402,12 +435,18 @@ impl Model {
     /// A copy with every link's mass, first moment and rotational inertia multiplied by
     /// `factor` (kinematics unchanged): the model a controller believes in when studying model
     /// errors (e.g. ±10 % mass).
+    ///
+    /// `factor` must lie in \[[`crate::limits::MIN_INERTIA_SCALE`],
+    /// [`crate::limits::MAX_INERTIA_SCALE`]\] and the scaled links must stay within the load
+    /// limits of masses and inertias ([`RbdError::OutOfRange`]).
     pub fn with_inertia_scale(&self, factor: f64) -> Result<Model> {
-        if !(factor.is_finite() && factor > 0.0) {
-            return Err(RbdError::InvalidValue {
+        if !(crate::limits::MIN_INERTIA_SCALE..=crate::limits::MAX_INERTIA_SCALE).contains(&factor) {
+            return Err(RbdError::OutOfRange {
                 element: "model",
                 name: self.name.clone(),
-                what: format!("inertia scale {factor} must be positive"),
+                quantity: "inertia scale",
+                value: factor,
+                bound: "1e-6 <= factor <= 1e6",
             });
         }
         let mut m = self.clone();
@@ -418,12 +457,34 @@ impl Model {
         };
         m.bodies.iter_mut().for_each(|b| scale(&mut b.inertia));
         m.tree.links.iter_mut().for_each(|l| scale(&mut l.inertia));
+        for l in &m.tree.links {
+            let i = &l.inertia;
+            crate::check::bounded(
+                "link",
+                &l.name,
+                "scaled mass [kg]",
+                &[i.mass],
+                crate::limits::MAX_MASS,
+                "<= 1e9 kg",
+            )?;
+            crate::check::bounded(
+                "link",
+                &l.name,
+                "scaled inertia entry [kg m²]",
+                i.i_o.as_slice(),
+                crate::limits::MAX_INERTIA,
+                "|I_ij| <= 1e12 kg m²",
+            )?;
+            crate::check::not_subnormal("link", &l.name, "scaled mass [kg]", &[i.mass])?;
+            crate::check::not_subnormal("link", &l.name, "scaled inertia entry [kg m²]", i.i_o.as_slice())?;
+        }
         Ok(m)
     }
 
     /// A model with the named joints locked at the given positions and turned into fixed joints
     /// (their bodies merged into the parents), as Pinocchio's `buildReducedModel`. Gravity and
-    /// user frames carry over; every link and joint keeps its frame.
+    /// user frames carry over; every link and joint keeps its frame. Locked values must be
+    /// finite and at most [`crate::limits::MAX_LENGTH`] in magnitude.
     pub fn reduced(&self, joints: &[&str], values: &[f64]) -> Result<Model> {
         if joints.len() != values.len() {
             return Err(RbdError::DimensionMismatch {
@@ -433,6 +494,14 @@ impl Model {
             });
         }
         crate::check::finite("locked joint values", values.iter().copied())?;
+        crate::check::bounded(
+            "model",
+            &self.name,
+            "locked joint value",
+            values,
+            crate::limits::MAX_LENGTH,
+            "|q| <= 1e6",
+        )?;
         let mut tree = self.tree.clone();
         for (name, &value) in joints.iter().zip(values) {
             self.joint_index(name)?;

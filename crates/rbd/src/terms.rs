@@ -55,6 +55,14 @@ pub fn compute_all_terms(
         ws.g[i] = Motion::from_vector(&ws.s_o[i]).dot(&ws.ic[i].mul_motion(&a0));
     }
     ws.nle.copy_from(&ws.tau);
+    check::output("mass matrix", ws.m.iter())?;
+    check::output("nonlinear effects", ws.nle.iter())?;
+    check::output("generalized gravity", ws.g.iter())?;
+    check::output("body velocities", ws.ov.iter().flat_map(|v| v.lin.iter().chain(v.ang.iter())))?;
+    check::output("body bias accelerations", ws.oa.iter().flat_map(|v| v.lin.iter().chain(v.ang.iter())))?;
+    for x in &ws.o_m_i {
+        check::output_se3("body placements", x)?;
+    }
     ws.stages.terms = true;
     Ok(())
 }
@@ -70,6 +78,7 @@ pub fn compute_coriolis<'w>(model: &Model, ws: &'w mut Workspace) -> Result<&'w 
     check::workspace(model, ws)?;
     require_terms(ws, "the Coriolis matrix")?;
     crate::coriolis::pass(model, ws);
+    check::output("Coriolis matrix", ws.c.iter())?;
     ws.stages.coriolis = true;
     Ok(&ws.c)
 }
@@ -79,7 +88,9 @@ pub fn get_frame_placement(model: &Model, ws: &Workspace, id: FrameId) -> Result
     check::workspace(model, ws)?;
     check::frame(model, id)?;
     require_terms(ws, "the frame placement")?;
-    Ok(kinematics::frame(model, ws, id))
+    let x = kinematics::frame(model, ws, id);
+    check::output_se3("frame placement", &x)?;
+    Ok(x)
 }
 
 /// Frame Jacobian of `id` (6 × nv, [linear; angular], world axes at the frame origin) from the
@@ -93,6 +104,7 @@ pub fn get_frame_jacobian<'w>(
     check::frame(model, id)?;
     require_terms(ws, "the frame Jacobian")?;
     jacobian::fill_jacobian(model, ws, id);
+    check::output("frame Jacobian", ws.j.iter())?;
     Ok(&ws.j)
 }
 
@@ -118,6 +130,10 @@ pub fn get_frame_motion(model: &Model, ws: &mut Workspace, id: FrameId) -> Resul
         None => Vector6::zeros(),
     };
     ws.jdot_qd = jdot_qd;
+    check::output_se3("frame placement", &placement)?;
+    check::output("frame twist", velocity.lin.iter().chain(velocity.ang.iter()))?;
+    check::output("frame Jacobian derivative", ws.jdot.iter())?;
+    check::output("J̇ q̇", jdot_qd.iter())?;
     Ok(FrameMotion { placement, velocity, jdot_qd })
 }
 
@@ -129,6 +145,7 @@ pub fn get_mass_matrix_inverse<'w>(model: &Model, ws: &'w mut Workspace) -> Resu
         return Err(RbdError::NotComputed { what: "M⁻¹", needs: "cholesky::factor" });
     }
     crate::cholesky::inverse_from_factor(model, ws);
+    check::output("M⁻¹", ws.minv.iter())?;
     Ok(&ws.minv)
 }
 

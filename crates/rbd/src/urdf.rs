@@ -20,12 +20,23 @@
 //!   positive semi-definite is an error naming the link; a triangle-inequality violation is a
 //!   [`ModelWarning::TriangleInequality`] (an error with [`LoadOptions::strict`]).
 //! - Joint order is depth first from the root, children in URDF order (`Model::joint_names`).
+//! - Bounds ([`crate::limits`]): the text is scanned before the XML parser sees it (at most
+//!   [`MAX_URDF_BYTES`] bytes and [`MAX_URDF_DEPTH`] levels of nesting, counted past comments,
+//!   CDATA, processing instructions, self-closing tags and quoted `>`); lengths `<=`
+//!   [`MAX_LENGTH`], masses `<=` [`MAX_MASS`], inertia entries `<=` [`MAX_INERTIA`], no
+//!   subnormal mass or inertia entry ([`RbdError::OutOfRange`] naming the link or joint). An axis
+//!   is normalised with a scaled norm (so `1e300 1e300 0` is the unit diagonal); an axis shorter
+//!   than 1e-12 is an error. Negative velocity or effort limits and `lower >= upper` position
+//!   limits are [`RbdError::InvalidValue`] errors (`lower = upper = 0`, what a missing `<limit>`
+//!   reads as, is "no limit").
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::{DVector, Matrix3, SymmetricEigen, Vector3};
 
-use crate::error::{RbdError, Result};
+use crate::check;
+use crate::error::{Num, RbdError, Result};
+use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_URDF_BYTES, MAX_URDF_DEPTH};
 use crate::model::{Body, Frame, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning};
 use crate::spatial::{Inertia, Se3};
 
@@ -92,8 +103,77 @@ fn finite_or(element: &'static str, name: &str, what: &str, v: &[f64]) -> Result
     Ok(())
 }
 
+/// Index just past the first `pat` at or after `from` (or the end of the text).
+fn skip_past(b: &[u8], from: usize, pat: &[u8]) -> usize {
+    let from = from.min(b.len());
+    b[from..].windows(pat.len()).position(|w| w == pat).map_or(b.len(), |p| from + p + pat.len())
+}
+
+/// The bounds checked before the XML parser sees the text: size and element nesting depth
+/// (serde-xml-rs recurses per level, so deep nesting would overflow the stack). One linear
+/// scan; comments, CDATA sections, `<?…?>`, `<!DOCTYPE …>`, self-closing tags and quoted
+/// attribute values (which may contain `>` or `/`) do not count as levels.
+pub(crate) fn prescan(text: &str) -> Result<()> {
+    let b = text.as_bytes();
+    let n = b.len();
+    if n > MAX_URDF_BYTES {
+        return Err(RbdError::UrdfTooLarge { bytes: n, limit: MAX_URDF_BYTES });
+    }
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(p) = b[i..].iter().position(|&c| c == b'<') {
+        i += p;
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = skip_past(b, i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_past(b, i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_past(b, i + 2, b"?>");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_past(b, i + 2, b">");
+        } else {
+            // a start tag or a declaration: up to the '>' outside quotes (and, for <!…>, outside [ ])
+            let decl = rest.starts_with(b"<!");
+            let (mut j, mut quote, mut bracket, mut prev) = (i + 1, 0u8, 0usize, 0u8);
+            while j < n {
+                let c = b[j];
+                if quote != 0 {
+                    if c == quote {
+                        quote = 0;
+                    }
+                } else if c == b'"' || c == b'\'' {
+                    quote = c;
+                } else if decl && c == b'[' {
+                    bracket += 1;
+                } else if decl && c == b']' {
+                    bracket = bracket.saturating_sub(1);
+                } else if c == b'>' && bracket == 0 {
+                    break;
+                }
+                prev = c;
+                j += 1;
+            }
+            if !decl && prev != b'/' {
+                depth += 1;
+                if depth > MAX_URDF_DEPTH {
+                    let line = 1 + b[..i].iter().filter(|&&c| c == b'\n').count();
+                    return Err(RbdError::UrdfTooDeep { limit: MAX_URDF_DEPTH, line });
+                }
+            }
+            i = (j + 1).min(n);
+        }
+        if i >= n {
+            break;
+        }
+    }
+    Ok(())
+}
+
 /// Parse and validate URDF text into a tree description.
 pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
+    prescan(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| RbdError::Urdf { message: e.to_string() })?;
     let mut warnings = Vec::new();
     let mut inertia_issues = Vec::new();
@@ -114,6 +194,19 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
         if m < 0.0 {
             return Err(RbdError::NegativeMass { link: l.name.clone(), mass: m });
         }
+        check::bounded("link", &l.name, "mass [kg]", &[m], MAX_MASS, "<= 1e9 kg")?;
+        let entries = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
+        check::bounded(
+            "link",
+            &l.name,
+            "inertia entry [kg m²]",
+            &entries,
+            MAX_INERTIA,
+            "|I_ij| <= 1e12 kg m²",
+        )?;
+        check::not_subnormal("link", &l.name, "mass [kg]", &[m])?;
+        check::not_subnormal("link", &l.name, "inertia entry [kg m²]", &entries)?;
+        check::bounded("link", &l.name, "CoM offset [m]", &inr.origin.xyz.0, MAX_LENGTH, "|x| <= 1e6 m")?;
         let i_com = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
         let mut ev = SymmetricEigen::new(i_com).eigenvalues;
         ev.as_mut_slice().sort_by(f64::total_cmp);
@@ -176,17 +269,20 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
         parent_of[child] = Some(joints.len());
         children[parent].push(joints.len());
         finite_or("joint", &j.name, "origin", &[j.origin.xyz.0, j.origin.rpy.0].concat())?;
+        check::bounded("joint", &j.name, "origin xyz [m]", &j.origin.xyz.0, MAX_LENGTH, "|x| <= 1e6 m")?;
         finite_or("joint", &j.name, "axis", &j.axis.xyz.0)?;
+        // scaled norm: no overflow for 1e300 components, no underflow for tiny ones
         let axis = Vector3::from(j.axis.xyz.0);
-        let norm = axis.norm();
+        let scale = axis.amax();
+        let norm = if scale > 0.0 { (axis / scale).norm() * scale } else { 0.0 };
         if matches!(kind, JointDescKind::Movable(_)) && norm < 1e-12 {
             return Err(RbdError::InvalidValue {
                 element: "joint",
                 name: j.name.clone(),
-                what: "axis has zero length".into(),
+                what: format!("axis has zero length (|axis| = {}, must be >= 1e-12)", Num(norm)),
             });
         }
-        let axis = if norm > 0.0 { axis / norm } else { Vector3::x() };
+        let axis = if scale > 0.0 { (axis / scale).normalize() } else { Vector3::x() };
         let limits = read_limits(j, kind, &mut warnings)?;
         joints.push(JointDesc {
             name: j.name.clone(),
@@ -199,6 +295,9 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
     }
 
     // exactly one root, and every link reachable from it (no cycles)
+    if links.is_empty() {
+        return Err(RbdError::Topology { message: "no links (a URDF needs at least a root <link>)".into() });
+    }
     let roots: Vec<usize> = (0..links.len()).filter(|&l| parent_of[l].is_none()).collect();
     let root = match roots.as_slice() {
         [r] => *r,
@@ -255,13 +354,35 @@ fn read_limits(
     } else if l.upper == l.lower && l.lower == 0.0 {
         missing("position");
         (-inf, inf)
+    } else if l.upper == l.lower {
+        return Err(RbdError::InvalidValue {
+            element: "joint",
+            name: j.name.clone(),
+            what: format!(
+                "position limits lower = upper = {}: lower must be < upper (a joint that cannot move is type=\"fixed\")",
+                Num(l.lower)
+            ),
+        });
     } else {
         return Err(RbdError::InvalidValue {
             element: "joint",
             name: j.name.clone(),
-            what: format!("position limits lower {} > upper {}", l.lower, l.upper),
+            what: format!(
+                "position limits lower {} > upper {}: lower must be < upper",
+                Num(l.lower),
+                Num(l.upper)
+            ),
         });
     };
+    for (which, v) in [("velocity", l.velocity), ("effort", l.effort)] {
+        if v < 0.0 {
+            return Err(RbdError::InvalidValue {
+                element: "joint",
+                name: j.name.clone(),
+                what: format!("limit {which} = {} is negative (must be >= 0; 0 means no limit)", Num(v)),
+            });
+        }
+    }
     let mut positive = |v: f64, which| {
         if v > 0.0 {
             v
@@ -270,8 +391,8 @@ fn read_limits(
             inf
         }
     };
-    let velocity = positive(l.velocity.abs(), "velocity");
-    let effort = positive(l.effort.abs(), "effort");
+    let velocity = positive(l.velocity, "velocity");
+    let effort = positive(l.effort, "effort");
     Ok(JointLimits { lower, upper, velocity, effort })
 }
 
@@ -297,6 +418,8 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
     });
 
     // stack entries: (joint index, parent body, placement of the joint's parent link in that body)
+    let mut frame_names: HashSet<String> = HashSet::with_capacity(2 * tree.links.len());
+    frame_names.insert(root.name.clone());
     let mut stack: Vec<(usize, Option<usize>, Se3)> =
         tree.children[tree.root].iter().rev().map(|&j| (j, None, Se3::identity())).collect();
     while let Some((ji, parent_body, x_parent_link)) = stack.pop() {
@@ -323,7 +446,8 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
             }
         };
         frames.push(Frame { name: child.name.clone(), body, placement: x_child, kind: FrameKind::Link });
-        if !frames.iter().any(|f| f.name == j.name) {
+        frame_names.insert(child.name.clone());
+        if frame_names.insert(j.name.clone()) {
             frames.push(Frame { name: j.name.clone(), body, placement: x_child, kind: FrameKind::Joint });
         }
         stack.extend(tree.children[j.child].iter().rev().map(|&c| (c, body, x_child)));

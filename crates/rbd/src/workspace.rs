@@ -6,6 +6,9 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
 
+#[cfg(doc)]
+use crate::error::RbdError;
+use crate::error::Result;
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Motion, Se3};
 
@@ -105,7 +108,22 @@ fn subtree_sizes(model: &Model) -> Vec<usize> {
 }
 
 impl Workspace {
-    /// Allocate every buffer for `model`.
+    /// Allocate every buffer for `model`, refusing models whose dense buffers would be too
+    /// large: [`RbdError::ModelTooLarge`] when `model.nv()` > [`crate::limits::MAX_DENSE_NV`].
+    ///
+    /// The workspace holds four dense nv × nv matrices (M, C, L, M⁻¹) and the nv blocks of
+    /// 6 × nv of the M⁻¹ recursion: about 80 · nv² bytes (4 MB at nv = 200, 320 MB at 2,000),
+    /// plus O(nv + frames) for the rest. Use this for models from untrusted URDFs.
+    pub fn try_new(model: &Model) -> Result<Self> {
+        crate::check::dense_size(model.nv())?;
+        Ok(Self::new(model))
+    }
+
+    /// Allocate every buffer for `model` (about 80 · nv² bytes, see [`Workspace::try_new`]).
+    ///
+    /// Infallible for the models of a robot arm or hand (nv of tens); for a model of unknown
+    /// size prefer [`Workspace::try_new`], which refuses nv > [`crate::limits::MAX_DENSE_NV`]
+    /// instead of attempting a multi-gigabyte allocation.
     pub fn new(model: &Model) -> Self {
         let n = model.nv();
         let nf = model.frames().len();

@@ -211,7 +211,7 @@ fn algorithm_inputs_are_validated() {
     assert!(matches!(e, RbdError::NonFinite { what: "tau", index: 0, .. }), "{e}");
     let e = rbd::frame_jacobian(&m, &mut ws, &ok, FrameId(99)).unwrap_err();
     assert!(matches!(e, RbdError::FrameIdOutOfRange { id: 99, .. }), "{e}");
-    assert!(matches!(m.frame_id("nope").unwrap_err(), RbdError::UnknownFrame { name } if name == "nope"));
+    assert!(matches!(m.frame_id("nope").unwrap_err(), RbdError::UnknownFrame { name, .. } if name == "nope"));
     let e = rbd::rnea_with_external_forces(&m, &mut ws, &ok, &ok, &ok, &[rbd::Force::zero()]).unwrap_err();
     assert!(matches!(e, RbdError::DimensionMismatch { what: "f_ext", expected: 2, got: 1 }), "{e}");
     let mut bad_b = DVector::zeros(1);
@@ -234,7 +234,7 @@ fn model_edits_are_validated() {
     let e = m.add_frame("l1", "l2", Se3::identity()).unwrap_err();
     assert!(matches!(e, RbdError::DuplicateFrame { name } if name == "l1"));
     let e = m.add_frame("tool", "missing", Se3::identity()).unwrap_err();
-    assert!(matches!(e, RbdError::UnknownFrame { name } if name == "missing"));
+    assert!(matches!(e, RbdError::UnknownFrame { name, .. } if name == "missing"));
     let e = m.reduced(&["j7"], &[0.0]).unwrap_err();
     assert!(
         matches!(&e, RbdError::UnknownJoint { name, known } if name == "j7" && known.contains("j1")),
