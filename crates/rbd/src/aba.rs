@@ -90,7 +90,7 @@ pub fn aba<'w>(
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "tau", tau)?;
     pass(model, ws, q, qd, tau)?;
-    check::output("joint accelerations (ABA)", ws.qdd.iter())?;
+    check::output("joint accelerations (ABA)", ws.qdd.as_slice())?;
     Ok(&ws.qdd)
 }
 
@@ -114,7 +114,7 @@ pub fn mass_matrix_inverse<'w>(
     kinematics::placements_and_axes(model, ws, q);
     kinematics::world_inertias(model, ws);
     minverse_pass(model, ws)?;
-    check::output("M⁻¹", ws.minv.iter())?;
+    check::output("M⁻¹", ws.minv.as_slice())?;
     Ok(&ws.minv)
 }
 

@@ -96,22 +96,43 @@ pub(crate) fn rotation(what: &'static str, r: &nalgebra::Matrix3<f64>) -> Result
 
 // ---- finiteness of results (finite inputs may still overflow) ----
 
-/// Every entry finite, or [`RbdError::Overflow`] naming the result. One pass over the output,
-/// no allocation.
+/// Whether every entry is finite: `x − x` is 0 for finite x and NaN for ±∞ and NaN, so the
+/// sum is 0 exactly when all are finite. Four independent accumulators let it vectorise; no
+/// branch per entry.
 #[inline]
-pub(crate) fn output<'a>(what: &'static str, v: impl IntoIterator<Item = &'a f64>) -> Result<()> {
-    // a branch-free fold (vectorises); no early exit needed on the rare error path
-    if v.into_iter().fold(true, |ok, x| ok & x.is_finite()) {
-        Ok(())
-    } else {
-        Err(RbdError::Overflow { what })
+#[allow(clippy::eq_op)] // x − x is the point: 0 for finite x, NaN otherwise
+fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let mut s = chunks.remainder().iter().fold(0.0, |s, x| s + (x - x));
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k] - c[k];
+        }
     }
+    s += (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    s == 0.0
+}
+
+/// Every entry of a result finite, or [`RbdError::Overflow`] naming it. One pass over the
+/// output, no allocation.
+#[inline]
+pub(crate) fn output(what: &'static str, v: &[f64]) -> Result<()> {
+    if all_finite(v) { Ok(()) } else { Err(RbdError::Overflow { what }) }
 }
 
 /// A placement with finite entries.
 #[inline]
 pub(crate) fn output_se3(what: &'static str, x: &crate::spatial::Se3) -> Result<()> {
-    output(what, x.rotation.iter().chain(x.translation.iter()))
+    output(what, x.rotation.as_slice())?;
+    output(what, x.translation.as_slice())
+}
+
+/// A spatial motion with finite entries.
+#[inline]
+pub(crate) fn output_motion(what: &'static str, v: &crate::spatial::Motion) -> Result<()> {
+    output(what, v.lin.as_slice())?;
+    output(what, v.ang.as_slice())
 }
 
 /// Workspace nv check for `Workspace::try_new`.

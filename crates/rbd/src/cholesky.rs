@@ -60,7 +60,7 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
     for j in 1..n {
         h[j * n..j * n + j].fill(0.0);
     }
-    check::output("Cholesky factor", ws.l.iter())?;
+    check::output("Cholesky factor", ws.l.as_slice())?;
     ws.stages.factor = true;
     Ok(())
 }
@@ -122,7 +122,7 @@ pub fn solve(model: &Model, ws: &Workspace, b: &mut DVector<f64>) -> Result<()> 
         return Err(RbdError::NotComputed { what: "the Cholesky factor of M", needs: "cholesky::factor" });
     }
     solve_in_place(model, &ws.l, b);
-    check::output("solution of M x = b", b.iter())?;
+    check::output("solution of M x = b", b.as_slice())?;
     Ok(())
 }
 
@@ -148,7 +148,7 @@ pub fn forward_dynamics<'w>(
     ws.qdd.copy_from(tau);
     ws.qdd -= &ws.nle;
     solve_in_place(model, &ws.l, &mut ws.qdd);
-    check::output("joint accelerations", ws.qdd.iter())?;
+    check::output("joint accelerations", ws.qdd.as_slice())?;
     Ok(&ws.qdd)
 }
 
@@ -167,7 +167,7 @@ pub fn mass_matrix_inverse<'w>(
     crate::crba::pass(model, ws);
     factor_in_place(model, ws, None)?;
     inverse_from_factor(model, ws);
-    check::output("M⁻¹", ws.minv.iter())?;
+    check::output("M⁻¹", ws.minv.as_slice())?;
     Ok(&ws.minv)
 }
 

@@ -89,6 +89,6 @@ pub fn coriolis_matrix<'w>(
     kinematics::world_inertias(model, ws);
     crate::crba::composite_inertias(model, ws);
     pass(model, ws);
-    check::output("Coriolis matrix", ws.c.iter())?;
+    check::output("Coriolis matrix", ws.c.as_slice())?;
     Ok(&ws.c)
 }

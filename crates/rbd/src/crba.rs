@@ -59,6 +59,6 @@ pub fn crba<'w>(model: &Model, ws: &'w mut Workspace, q: &DVector<f64>) -> Resul
     kinematics::placements_and_axes(model, ws, q);
     kinematics::world_inertias(model, ws);
     pass(model, ws);
-    check::output("mass matrix", ws.m.iter())?;
+    check::output("mass matrix", ws.m.as_slice())?;
     Ok(&ws.m)
 }

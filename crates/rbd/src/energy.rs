@@ -16,7 +16,7 @@ pub fn kinetic_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &
     kinematics::velocities(model, ws, q, qd);
     kinematics::world_inertias(model, ws);
     let t: f64 = (0..model.bodies.len()).map(|i| 0.5 * ws.ov[i].dot(&ws.oi[i].mul_motion(&ws.ov[i]))).sum();
-    check::output("kinetic energy", [t].iter())?;
+    check::output("kinetic energy", &[t])?;
     Ok(t)
 }
 
@@ -37,6 +37,6 @@ pub fn potential_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -> 
             -model.gravity.dot(&h_w)
         })
         .sum();
-    check::output("potential energy", [v].iter())?;
+    check::output("potential energy", &[v])?;
     Ok(v)
 }

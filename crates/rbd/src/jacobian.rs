@@ -55,7 +55,7 @@ pub fn frame_jacobian<'w>(
     check::frame(model, id)?;
     kinematics::placements_and_axes(model, ws, q);
     fill_jacobian(model, ws, id);
-    check::output("frame Jacobian", ws.j.iter())?;
+    check::output("frame Jacobian", ws.j.as_slice())?;
     Ok(&ws.j)
 }
 
@@ -79,7 +79,7 @@ pub fn frame_jacobian_local<'w>(
         col.fixed_rows_mut::<3>(0).copy_from(&lin);
         col.fixed_rows_mut::<3>(3).copy_from(&ang);
     }
-    check::output("frame Jacobian", ws.j.iter())?;
+    check::output("frame Jacobian", ws.j.as_slice())?;
     Ok(&ws.j)
 }
 
@@ -103,8 +103,8 @@ pub fn frame_jacobian_dot<'w>(
     check::frame(model, id)?;
     kinematics::velocities(model, ws, q, qd);
     fill_jacobian_dot(model, ws, id);
-    check::output("frame Jacobian", ws.j.iter())?;
-    check::output("frame Jacobian derivative", ws.jdot.iter())?;
+    check::output("frame Jacobian", ws.j.as_slice())?;
+    check::output("frame Jacobian derivative", ws.jdot.as_slice())?;
     Ok(&ws.jdot)
 }
 
@@ -146,7 +146,7 @@ pub fn frame_jdot_qd(
 ) -> Result<Vector6<f64>> {
     frame_jacobian_dot(model, ws, q, qd, id)?;
     ws.jdot_qd = &ws.jdot * qd;
-    check::output("J̇ q̇", ws.jdot_qd.iter())?;
+    check::output("J̇ q̇", ws.jdot_qd.as_slice())?;
     Ok(ws.jdot_qd)
 }
 
@@ -177,7 +177,7 @@ pub fn frame_motion(
     let twist = &ws.j * qd;
     ws.jdot_qd = &ws.jdot * qd;
     check::output_se3("frame placement", &placement)?;
-    check::output("frame twist", twist.iter())?;
-    check::output("J̇ q̇", ws.jdot_qd.iter())?;
+    check::output("frame twist", twist.as_slice())?;
+    check::output("J̇ q̇", ws.jdot_qd.as_slice())?;
     Ok(FrameMotion { placement, velocity: Motion::from_vector(&twist), jdot_qd: ws.jdot_qd })
 }

@@ -157,6 +157,6 @@ pub fn frame_velocity(
     velocities(model, ws, q, qd);
     let p = frame(model, ws, id).translation;
     let v = frame_twist(model, ws, id, &p);
-    check::output("frame velocity", v.lin.iter().chain(v.ang.iter()))?;
+    check::output_motion("frame velocity", &v)?;
     Ok(v)
 }

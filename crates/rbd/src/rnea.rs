@@ -91,7 +91,7 @@ pub fn rnea<'w>(
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "qdd", qdd)?;
     pass(model, ws, q, Some(qd), Some(qdd), true, None);
-    check::output("RNEA torques", ws.tau.iter())?;
+    check::output("RNEA torques", ws.tau.as_slice())?;
     Ok(&ws.tau)
 }
 
@@ -117,7 +117,7 @@ pub fn rnea_with_external_forces<'w>(
     }
     check::finite("f_ext", f_ext.iter().flat_map(|f| f.lin.iter().chain(f.ang.iter()).copied()))?;
     pass(model, ws, q, Some(qd), Some(qdd), true, Some(f_ext));
-    check::output("RNEA torques", ws.tau.iter())?;
+    check::output("RNEA torques", ws.tau.as_slice())?;
     Ok(&ws.tau)
 }
 
@@ -131,7 +131,7 @@ pub fn generalized_gravity<'w>(
     check::joint_vector(model, "q", q)?;
     pass(model, ws, q, None, None, true, None);
     ws.g.copy_from(&ws.tau);
-    check::output("generalized gravity", ws.g.iter())?;
+    check::output("generalized gravity", ws.g.as_slice())?;
     Ok(&ws.g)
 }
 
@@ -148,6 +148,6 @@ pub fn nonlinear_effects<'w>(
     check::joint_vector(model, "qd", qd)?;
     pass(model, ws, q, Some(qd), None, true, None);
     ws.nle.copy_from(&ws.tau);
-    check::output("nonlinear effects", ws.nle.iter())?;
+    check::output("nonlinear effects", ws.nle.as_slice())?;
     Ok(&ws.nle)
 }

@@ -55,14 +55,10 @@ pub fn compute_all_terms(
         ws.g[i] = Motion::from_vector(&ws.s_o[i]).dot(&ws.ic[i].mul_motion(&a0));
     }
     ws.nle.copy_from(&ws.tau);
-    check::output("mass matrix", ws.m.iter())?;
-    check::output("nonlinear effects", ws.nle.iter())?;
-    check::output("generalized gravity", ws.g.iter())?;
-    check::output("body velocities", ws.ov.iter().flat_map(|v| v.lin.iter().chain(v.ang.iter())))?;
-    check::output("body bias accelerations", ws.oa.iter().flat_map(|v| v.lin.iter().chain(v.ang.iter())))?;
-    for x in &ws.o_m_i {
-        check::output_se3("body placements", x)?;
-    }
+    check::output("mass matrix", ws.m.as_slice())?;
+    check::output("nonlinear effects", ws.nle.as_slice())?;
+    check::output("generalized gravity", ws.g.as_slice())?;
+    // non-finite placements, twists or bias accelerations make M or C q̇ + g non-finite too
     ws.stages.terms = true;
     Ok(())
 }
@@ -78,7 +74,7 @@ pub fn compute_coriolis<'w>(model: &Model, ws: &'w mut Workspace) -> Result<&'w 
     check::workspace(model, ws)?;
     require_terms(ws, "the Coriolis matrix")?;
     crate::coriolis::pass(model, ws);
-    check::output("Coriolis matrix", ws.c.iter())?;
+    check::output("Coriolis matrix", ws.c.as_slice())?;
     ws.stages.coriolis = true;
     Ok(&ws.c)
 }
@@ -104,7 +100,7 @@ pub fn get_frame_jacobian<'w>(
     check::frame(model, id)?;
     require_terms(ws, "the frame Jacobian")?;
     jacobian::fill_jacobian(model, ws, id);
-    check::output("frame Jacobian", ws.j.iter())?;
+    check::output("frame Jacobian", ws.j.as_slice())?;
     Ok(&ws.j)
 }
 
@@ -131,9 +127,9 @@ pub fn get_frame_motion(model: &Model, ws: &mut Workspace, id: FrameId) -> Resul
     };
     ws.jdot_qd = jdot_qd;
     check::output_se3("frame placement", &placement)?;
-    check::output("frame twist", velocity.lin.iter().chain(velocity.ang.iter()))?;
-    check::output("frame Jacobian derivative", ws.jdot.iter())?;
-    check::output("J̇ q̇", jdot_qd.iter())?;
+    check::output_motion("frame twist", &velocity)?;
+    check::output("frame Jacobian derivative", ws.jdot.as_slice())?;
+    check::output("J̇ q̇", jdot_qd.as_slice())?;
     Ok(FrameMotion { placement, velocity, jdot_qd })
 }
 
@@ -145,7 +141,7 @@ pub fn get_mass_matrix_inverse<'w>(model: &Model, ws: &'w mut Workspace) -> Resu
         return Err(RbdError::NotComputed { what: "M⁻¹", needs: "cholesky::factor" });
     }
     crate::cholesky::inverse_from_factor(model, ws);
-    check::output("M⁻¹", ws.minv.iter())?;
+    check::output("M⁻¹", ws.minv.as_slice())?;
     Ok(&ws.minv)
 }
 
