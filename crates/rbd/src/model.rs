@@ -257,11 +257,24 @@ impl Model {
         Self::from_urdf_file_with(path, LoadOptions::default())
     }
 
-    /// Load a model from a URDF file with options.
+    /// Load a model from a URDF file with options. A file larger than
+    /// [`crate::limits::MAX_URDF_BYTES`] is [`RbdError::UrdfTooLarge`] without being read whole.
     pub fn from_urdf_file_with(path: impl AsRef<std::path::Path>, options: LoadOptions) -> Result<Self> {
+        use std::io::Read;
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| RbdError::Io { path: path.display().to_string(), source })?;
+        let io = |source| RbdError::Io { path: path.display().to_string(), source };
+        let limit = crate::limits::MAX_URDF_BYTES;
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .map_err(io)?
+            .take(limit as u64 + 1)
+            .read_to_string(&mut text)
+            .map_err(io)?;
+        if text.len() > limit {
+            let bytes = std::fs::metadata(path)
+                .map_or(text.len(), |m| usize::try_from(m.len()).unwrap_or(usize::MAX));
+            return Err(RbdError::UrdfTooLarge { bytes, limit });
+        }
         Self::from_urdf_str_with(&text, options)
     }
 

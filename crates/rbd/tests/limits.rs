@@ -93,6 +93,12 @@ fn oversized_text_is_refused() {
     let s = format!("{}<!--{}-->", ok_robot(), " ".repeat(MAX_URDF_BYTES));
     let e = Model::from_urdf_str(&s).unwrap_err();
     assert!(matches!(e, RbdError::UrdfTooLarge { limit: MAX_URDF_BYTES, .. }), "{e:?}");
+    // a file is not read past the limit
+    let path = std::env::temp_dir().join(format!("rbd_too_large_{}.urdf", std::process::id()));
+    std::fs::write(&path, &s).unwrap();
+    let e = Model::from_urdf_file(&path).unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    assert!(matches!(e, RbdError::UrdfTooLarge { bytes, .. } if bytes == s.len()), "{e:?}");
 }
 
 fn out_of_range(s: &str) -> (&'static str, String, &'static str, f64) {
