@@ -145,7 +145,7 @@ pub enum RbdError {
     UnknownJoint {
         /// The name asked for.
         name: String,
-        /// The model's movable joints, comma separated.
+        /// The model's movable joints, comma separated (the first 20, then "… and N more").
         known: String,
     },
     /// A frame name that is already taken.

@@ -196,7 +196,8 @@ impl fmt::Display for ModelWarning {
         match self {
             Self::TriangleInequality { link, moments } => write!(
                 f,
-                "link '{link}': principal moments {moments:?} kg m² violate the triangle inequality (accepted; physically inconsistent)"
+                "link '{link}': principal moments {} kg m² violate the triangle inequality (accepted; physically inconsistent)",
+                crate::error::Num3(*moments)
             ),
             Self::Massless { link } => {
                 write!(f, "link '{link}' has zero mass and inertia (no <inertial> in the URDF?)")
@@ -221,6 +222,17 @@ pub struct LoadOptions {
     /// listed as [`ModelWarning::MimicIgnored`]. By default a mimic joint is
     /// [`RbdError::Unsupported`].
     pub mimic_as_independent: bool,
+}
+
+/// Names for an error message: the first 20, comma separated, then "… and N more".
+fn name_list<'a>(names: impl ExactSizeIterator<Item = &'a str>) -> String {
+    const SHOWN: usize = 20;
+    let total = names.len();
+    let mut s = names.take(SHOWN).collect::<Vec<_>>().join(", ");
+    if total > SHOWN {
+        s.push_str(&format!(", … and {} more", total - SHOWN));
+    }
+    s
 }
 
 /// A frame added by the user, kept so that [`Model::reduced`] can re-create it.
@@ -328,7 +340,7 @@ impl Model {
     pub fn joint_index(&self, name: &str) -> Result<usize> {
         self.bodies.iter().position(|b| b.joint.name == name).ok_or_else(|| RbdError::UnknownJoint {
             name: name.to_owned(),
-            known: self.joint_names().collect::<Vec<_>>().join(", "),
+            known: name_list(self.joint_names()),
         })
     }
 
@@ -344,12 +356,7 @@ impl Model {
 
     /// The frame names for an error message: the first 20, then how many more.
     fn known_frames(&self) -> String {
-        const SHOWN: usize = 20;
-        let mut s = self.frames.iter().take(SHOWN).map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ");
-        if self.frames.len() > SHOWN {
-            s.push_str(&format!(", … and {} more", self.frames.len() - SHOWN));
-        }
-        s
+        name_list(self.frames.iter().map(|f| f.name.as_str()))
     }
 
     /// The frame with this id.

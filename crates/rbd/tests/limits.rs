@@ -334,5 +334,13 @@ fn ten_thousand_links_load_in_near_linear_time() {
         assert_eq!(m.nv(), 10_000);
         eprintln!("10,000-link {}: {dt:?}", if star { "star" } else { "chain" });
         assert!(dt < Duration::from_secs(2), "{dt:?}");
+        // name lists in errors stay short
+        let e = m.joint_index("nope").unwrap_err();
+        assert!(
+            matches!(&e, RbdError::UnknownJoint { known, .. } if known.ends_with("… and 9980 more")),
+            "{e}"
+        );
+        let e = m.frame_id("nope").unwrap_err();
+        assert!(e.to_string().len() < 300, "{e}");
     }
 }
