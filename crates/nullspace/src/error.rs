@@ -38,6 +38,16 @@ pub enum NullspaceError {
         /// Columns given.
         cols: usize,
     },
+    /// A size beyond the documented bound (e.g. [`crate::extended::MAX_JOINTS`]).
+    #[error("{what} = {value} exceeds the limit {limit}")]
+    TooLarge {
+        /// Which size.
+        what: &'static str,
+        /// The size given.
+        value: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// A NaN or infinite entry.
     #[error("{what}[{index}] is not finite ({value})")]
     NonFinite {

@@ -35,6 +35,10 @@ use crate::dense::{Dense, gemm, power_sigma_max};
 use crate::error::{NullspaceError, Result, check};
 use crate::projector::TaskProjector;
 
+/// Most joints (and task coordinates) of an [`ExtendedJacobian`]: 512 (≈ 25 dense n × n
+/// buffers, 50 MB at the limit).
+pub const MAX_JOINTS: usize = 512;
+
 /// The task Jacobians and their derivatives for one update.
 #[derive(Clone, Copy, Debug)]
 pub struct TaskJacobians<'a> {
@@ -124,7 +128,18 @@ pub struct ExtendedJacobian {
 impl ExtendedJacobian {
     /// Buffers for n joints, c constrained and `m_free` = m − c free task coordinates; the null
     /// space has p = n − c − m_free coordinates. σ_min threshold 1e-6 by default.
+    ///
+    /// Errors: [`NullspaceError::TooLarge`] when n exceeds [`MAX_JOINTS`] (the buffers hold
+    /// about 25 dense n × n matrices), [`NullspaceError::DimensionMismatch`] when c + m_free > n
+    /// or c = 0.
     pub fn new(n: usize, c: usize, m_free: usize) -> Result<Self> {
+        for (what, value) in
+            [("joints n", n), ("constrained coordinates c", c), ("free coordinates m_free", m_free)]
+        {
+            if value > MAX_JOINTS {
+                return Err(NullspaceError::TooLarge { what, value, limit: MAX_JOINTS });
+            }
+        }
         if c + m_free > n || c == 0 {
             return Err(NullspaceError::DimensionMismatch {
                 what: "task (c + m_free must be ≤ n, c ≥ 1)",
