@@ -44,7 +44,7 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError};
+use crate::error::{Result, SimError, num};
 
 // ---- per-joint values ----
 
@@ -101,7 +101,7 @@ impl PerJoint {
             if !ok(v) {
                 let at =
                     if matches!(self, PerJoint::Each(_)) { format!(" (entry {i})") } else { String::new() };
-                return Err(SimError::config(key, format!("value {v}{at} must be {what}")));
+                return Err(SimError::config(key, format!("value {}{at} must be {what}", num(v))));
             }
         }
         Ok(())
@@ -480,6 +480,16 @@ impl Default for RatesConfig {
     }
 }
 
+/// Highest accepted rate \[Hz\] of `rates.control_hz`, `torque_loop_hz` and `integrator_hz`.
+pub const MAX_RATE_HZ: u32 = 1_000_000;
+/// Lowest accepted integrator rate \[Hz\] with flexible joints (rigid joints: no minimum
+/// beyond integrator ≥ torque loop ≥ control rate).
+pub const MIN_INTEGRATOR_HZ: u32 = 1000;
+/// Lowest accepted RK4 rate \[Hz\] with flexible joints (h·ω of the stiffest joint mode ≤ 1.3).
+pub const MIN_RK4_FLEXIBLE_HZ: u32 = 3000;
+/// Lowest accepted torque-loop rate \[Hz\] with flexible joints and the torque loop on.
+pub const MIN_TORQUE_LOOP_HZ: u32 = 1000;
+
 /// RK4's default step rate \[Hz\].
 pub const RK4_DEFAULT_HZ: u32 = 6000;
 
@@ -553,7 +563,7 @@ impl PlantConfig {
         match (self.rates.integrator_hz, self.integrator()) {
             (Some(hz), _) => hz,
             (None, Integrator::SemiImplicit) if matches!(self.joints, JointsConfig::Rigid {}) => {
-                2 * self.rates.torque_loop_hz
+                self.rates.torque_loop_hz.saturating_mul(2)
             }
             (None, Integrator::SemiImplicit) => self.rates.torque_loop_hz,
             (None, _) => RK4_DEFAULT_HZ,
@@ -578,6 +588,18 @@ impl PlantConfig {
         if r.control_hz == 0 {
             return Err(SimError::config("rates.control_hz", "must be positive".into()));
         }
+        for (key, hz) in [
+            ("rates.control_hz", r.control_hz),
+            ("rates.torque_loop_hz", r.torque_loop_hz),
+            ("rates.integrator_hz", self.integrator_hz()),
+        ] {
+            if hz > MAX_RATE_HZ {
+                return Err(SimError::config(
+                    key,
+                    format!("{hz} Hz exceeds the limit of {MAX_RATE_HZ} Hz (a step below 1 µs)"),
+                ));
+            }
+        }
         if r.torque_loop_hz == 0 || !r.torque_loop_hz.is_multiple_of(r.control_hz) {
             return Err(SimError::config(
                 "rates.torque_loop_hz",
@@ -592,6 +614,38 @@ impl PlantConfig {
             return Err(SimError::config(
                 "rates.integrator_hz",
                 format!("{hz} must be a positive multiple of rates.torque_loop_hz = {}", r.torque_loop_hz),
+            ));
+        }
+        // the plant's stiff modes need a fine enough step (J7's link mode ≈ 3.8e3 rad/s with
+        // the default flexible joints; RK4 is stable for h·ω ≲ 2.8) and the discrete torque
+        // loop (60–80 Hz bandwidth) a fast enough sampling
+        let flexible = matches!(self.joints, JointsConfig::Flexible(_));
+        if flexible && hz < MIN_INTEGRATOR_HZ {
+            return Err(SimError::config(
+                "rates.integrator_hz",
+                format!(
+                    "{hz} Hz is below the minimum of {MIN_INTEGRATOR_HZ} Hz for the flexible joints \
+                     (too coarse a step for the joint springs)"
+                ),
+            ));
+        }
+        if flexible && self.integrator() == Integrator::Rk4 && hz < MIN_RK4_FLEXIBLE_HZ {
+            return Err(SimError::config(
+                "rates.integrator_hz",
+                format!(
+                    "{hz} Hz: RK4 on the flexible joints needs at least {MIN_RK4_FLEXIBLE_HZ} Hz \
+                     (the stiffest joint mode is unstable at a coarser step)"
+                ),
+            ));
+        }
+        if flexible && self.torque_loop.enabled && r.torque_loop_hz < MIN_TORQUE_LOOP_HZ {
+            return Err(SimError::config(
+                "rates.torque_loop_hz",
+                format!(
+                    "{} Hz: the joint torque loop of the flexible joints needs at least \
+                     {MIN_TORQUE_LOOP_HZ} Hz (unstable at a coarser sampling)",
+                    r.torque_loop_hz
+                ),
             ));
         }
         if r.integrator == Integrator::SemiImplicit && matches!(self.contact, ContactConfig::Rigid(_)) {
@@ -617,7 +671,7 @@ impl PlantConfig {
         if !non_negative(t.damping_ratio) {
             return Err(SimError::config(
                 "torque_loop.damping_ratio",
-                format!("value {} must be non-negative and finite", t.damping_ratio),
+                format!("value {} must be non-negative and finite", num(t.damping_ratio)),
             ));
         }
         // friction
@@ -627,7 +681,7 @@ impl PlantConfig {
         if !positive(f.v_s) {
             return Err(SimError::config(
                 "friction.v_s",
-                format!("value {} must be positive and finite", f.v_s),
+                format!("value {} must be positive and finite", num(f.v_s)),
             ));
         }
         // contact
@@ -643,13 +697,13 @@ impl PlantConfig {
                 if !non_negative(c.baumgarte) {
                     return Err(SimError::config(
                         "contact.baumgarte",
-                        format!("value {} must be non-negative and finite", c.baumgarte),
+                        format!("value {} must be non-negative and finite", num(c.baumgarte)),
                     ));
                 }
                 if !non_negative(c.tolerance) {
                     return Err(SimError::config(
                         "contact.tolerance",
-                        format!("value {} must be non-negative and finite", c.tolerance),
+                        format!("value {} must be non-negative and finite", num(c.tolerance)),
                     ));
                 }
             }
@@ -669,7 +723,7 @@ impl PlantConfig {
                             "contact.stiffness" | "contact.v_s" => "positive and finite",
                             _ => "non-negative and finite",
                         };
-                        return Err(SimError::config(key, format!("value {v} must be {what}")));
+                        return Err(SimError::config(key, format!("value {} must be {what}", num(v))));
                     }
                 }
             }
@@ -680,16 +734,16 @@ impl PlantConfig {
                 if !non_negative(s.noise) {
                     return Err(SimError::config(
                         "sensor.noise",
-                        format!("value {} must be non-negative and finite", s.noise),
+                        format!("value {} must be non-negative and finite", num(s.noise)),
                     ));
                 }
                 if let Some(b) = s.bias.iter().find(|b| !b.is_finite()) {
-                    return Err(SimError::config("sensor.bias", format!("value {b} must be finite")));
+                    return Err(SimError::config("sensor.bias", format!("value {} must be finite", num(*b))));
                 }
                 if !positive(s.cutoff) {
                     return Err(SimError::config(
                         "sensor.cutoff",
-                        format!("value {} must be positive and finite", s.cutoff),
+                        format!("value {} must be positive and finite", num(s.cutoff)),
                     ));
                 }
             }
@@ -697,7 +751,7 @@ impl PlantConfig {
                 if !positive(o.gain) {
                     return Err(SimError::config(
                         "sensor.gain",
-                        format!("value {} must be positive and finite", o.gain),
+                        format!("value {} must be positive and finite", num(o.gain)),
                     ));
                 }
             }

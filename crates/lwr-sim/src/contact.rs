@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use rbd::Model;
 
 use crate::config::{CompliantContact, ContactLaw};
-use crate::error::Result;
+use crate::error::{Result, SINGULAR_MOBILITY, SimError};
 
 /// The contact force of the compliant pad on the tool (world axes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -72,7 +72,28 @@ pub fn pad_energy(c: &CompliantContact, phi: f64) -> f64 {
 
 /// Constraint mobility: `y = M⁻¹ J_Φᵀ` from the Cholesky factor left in `rbd_ws` (by
 /// `rbd::cholesky::forward_dynamics` or `factor`), and returns Λ_Φ⁻¹ = J_Φ M⁻¹ J_Φᵀ (c = 1).
+/// A mobility below [`SINGULAR_MOBILITY`] (or not finite) at the configuration `q` is a
+/// [`SimError::SingularContact`] (its time is set by the caller, `SimError::at_time`).
 pub(crate) fn mobility(
+    model: &Model,
+    rbd_ws: &rbd::Workspace,
+    j_phi: &DMatrix<f64>,
+    q: &DVector<f64>,
+    y: &mut DVector<f64>,
+) -> Result<f64> {
+    let inv_lambda = mobility_unchecked(model, rbd_ws, j_phi, y)?;
+    if !(inv_lambda.is_finite() && inv_lambda >= SINGULAR_MOBILITY) {
+        return Err(SimError::SingularContact {
+            t: f64::NAN,
+            mobility: inv_lambda,
+            q: q.iter().copied().collect(),
+        });
+    }
+    Ok(inv_lambda)
+}
+
+/// [`mobility`] without the singularity check (the caller handles a zero mobility).
+pub(crate) fn mobility_unchecked(
     model: &Model,
     rbd_ws: &rbd::Workspace,
     j_phi: &DMatrix<f64>,

@@ -25,7 +25,7 @@ pub enum SimError {
         got: usize,
     },
     /// A non-finite input given by the caller (initial state, disturbance).
-    #[error("{what}[{index}] is not finite ({value})")]
+    #[error("{what}[{index}] is not finite ({value})", value = num(*value))]
     NonFiniteInput {
         /// Which input.
         what: &'static str,
@@ -35,19 +35,54 @@ pub enum SimError {
         value: f64,
     },
     /// The simulation blew up: a state entry became non-finite.
-    #[error("simulation blew up at t = {t} s: {what}[{joint}] = {value}")]
+    #[error(
+        "simulation blew up at t = {t} s: the {} of joint '{joint_name}' became {} \
+         (the plant diverged: check the rates, gains and force and path magnitudes)",
+        quantity(what), num(*value)
+    )]
     BlewUp {
         /// Simulation time \[s\].
         t: f64,
         /// Joint index.
         joint: usize,
+        /// The joint's name in the model.
+        joint_name: String,
         /// Which state ("q", "qd", "theta", "theta_dot", or an rbd argument name).
         what: &'static str,
         /// The value found.
         value: f64,
     },
+    /// The rigid contact is singular: the tool cannot move along the surface normal
+    /// (J_Φ M⁻¹ J_Φᵀ ≈ 0, e.g. the stretched arm pressing along its own axis), so the contact
+    /// force λ = −Λ_Φ(…) with Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ is undefined.
+    #[error(
+        "singular rigid contact at t = {} s: the tool cannot move along the surface normal \
+         (J_Φ M⁻¹ J_Φᵀ = {} 1/kg, below {:e}) at q = {}; move q0 or the surface away from this \
+         configuration (e.g. the stretched arm)",
+        num(*t), num(*mobility), SINGULAR_MOBILITY, list(q)
+    )]
+    SingularContact {
+        /// Simulation time \[s\].
+        t: f64,
+        /// J_Φ M⁻¹ J_Φᵀ \[1/kg\].
+        mobility: f64,
+        /// The configuration q \[rad\].
+        q: Vec<f64>,
+    },
+    /// A run longer than the documented bounds ([`MAX_RUN_STEPS`], [`MAX_LOG_VALUES`]).
+    #[error("{what} = {value} exceeds the limit {limit} ({why})")]
+    TooLarge {
+        /// Which quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+        /// Which key to change.
+        why: String,
+    },
     /// The controller returned a non-finite torque.
-    #[error("controller '{controller}' returned a non-finite torque at t = {t} s: tau[{joint}] = {value}")]
+    #[error("controller '{controller}' returned a non-finite torque at t = {t} s: tau[{joint}] = {value}", value = num(*value))]
     NonFiniteCommand {
         /// The controller's name.
         controller: String,
@@ -68,7 +103,10 @@ pub enum SimError {
         source: control::ControlError,
     },
     /// The initial configuration penetrates the rigid surface.
-    #[error("initial configuration penetrates the surface: Φ(q0) = {phi} m (tolerance {tolerance} m)")]
+    #[error(
+        "initial configuration penetrates the surface: Φ(q0) = {} m (tolerance {} m)",
+        num(*phi), num(*tolerance)
+    )]
     InitialPenetration {
         /// Φ(q0) \[m\].
         phi: f64,
@@ -76,7 +114,7 @@ pub enum SimError {
         tolerance: f64,
     },
     /// The run duration is not a positive finite number.
-    #[error("duration {duration} s must be positive and finite")]
+    #[error("duration {} s must be positive and finite", num(*duration))]
     BadDuration {
         /// The duration given.
         duration: f64,
@@ -110,6 +148,55 @@ impl SimError {
             SimError::Config { key, .. } => Some(key),
             _ => None,
         }
+    }
+}
+
+/// Below this J_Φ M⁻¹ J_Φᵀ \[1/kg\] (an effective mass along the normal above 10⁹ kg) the rigid
+/// contact is reported as [`SimError::SingularContact`].
+pub const SINGULAR_MOBILITY: f64 = 1e-9;
+
+/// Most integrator steps in one run (duration × integrator rate): 5·10⁷, minutes of wall time.
+pub const MAX_RUN_STEPS: f64 = 5e7;
+
+/// Most joint values in one log (control ticks × joints): 10⁷, ≈ 0.7 GB of log for 7 joints.
+pub const MAX_LOG_VALUES: f64 = 1e7;
+
+/// A number for a message: plain when of ordinary magnitude, else in scientific notation (so
+/// that 1e300 is not printed with 300 digits).
+pub fn num(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| format!("{x:.3}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn quantity(what: &str) -> &str {
+    match what {
+        "q" => "position",
+        "qd" => "velocity",
+        "theta" => "motor position",
+        "theta_dot" => "motor velocity",
+        "tau" => "torque",
+        other => other,
+    }
+}
+
+impl SimError {
+    /// The error with its simulation time set, for errors raised below the time-keeping layer
+    /// (a singular contact found inside a step).
+    pub(crate) fn at_time(mut self, time: f64) -> Self {
+        if let SimError::SingularContact { t, .. } = &mut self
+            && t.is_nan()
+        {
+            *t = time;
+        }
+        self
     }
 }
 

@@ -79,5 +79,5 @@ pub use control::{ControlInput, Controller, Diagnostics};
 pub use error::{Result, SimError};
 pub use log::{ImpactEvent, Log, RunSummary};
 pub use plant::{ContactSample, Energy, PlantParams, PlantState};
-pub use sim::Simulator;
+pub use sim::{PartialRun, Simulator, run_ticks};
 pub use torque_loop::TorqueLoop;

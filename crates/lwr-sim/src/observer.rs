@@ -231,7 +231,7 @@ pub fn constraint_force_from_pass(
         ObserverMapping::DynamicallyConsistent => {
             // Λ_Φ J_Φ M⁻¹ r = (yᵀ r) / (J_Φ y), y = M⁻¹J_Φᵀ
             rbd::cholesky::factor(model, rbd_ws)?;
-            let inv_lambda = crate::contact::mobility(model, rbd_ws, j_phi, y)?;
+            let inv_lambda = crate::contact::mobility_unchecked(model, rbd_ws, j_phi, y)?;
             let yr: f64 = (0..n).map(|k| y[k] * r[k]).sum();
             Ok(if inv_lambda > 0.0 { yr / inv_lambda } else { 0.0 })
         }

@@ -531,8 +531,13 @@ impl<S: Surface> Plant<S> {
                 ContactParams::Rigid { omega, .. } => omega,
                 _ => 0.0,
             };
-            let inv_lambda =
-                contact::mobility(&self.model, &self.ws.rbd, self.ws.cws.j_phi(), &mut self.ws.y)?;
+            let inv_lambda = contact::mobility(
+                &self.model,
+                &self.ws.rbd,
+                self.ws.cws.j_phi(),
+                &self.ws.q,
+                &mut self.ws.y,
+            )?;
             let lambda = contact::rigid_lambda(
                 self.ws.cws.j_phi(),
                 self.ws.rbd.qdd(),
@@ -578,7 +583,8 @@ impl<S: Surface> Plant<S> {
         // M, its factor, y = M⁻¹J_Φᵀ, Λ_Φ⁻¹ = J_Φ y
         rbd::crba(&self.model, &mut self.ws.rbd, &self.ws.q)?;
         rbd::cholesky::factor(&self.model, &mut self.ws.rbd)?;
-        let inv_lambda = contact::mobility(&self.model, &self.ws.rbd, self.ws.cws.j_phi(), &mut self.ws.y)?;
+        let inv_lambda =
+            contact::mobility(&self.model, &self.ws.rbd, self.ws.cws.j_phi(), &self.ws.q, &mut self.ws.y)?;
         // P = −Λ_Φ J_Φ q̇⁻, q̇⁺ = q̇⁻ + y P
         let impulse = -phi_dot / inv_lambda;
         let mut qd = self.params.layout().qd_mut(x);
@@ -665,7 +671,8 @@ impl<S: Surface> Plant<S> {
             self.ws.dv[i] = tau[i] + tau_dist[i] - nle[i];
         }
         rbd::cholesky::solve(&self.model, &self.ws.rbd, &mut self.ws.dv)?;
-        let inv_lambda = contact::mobility(&self.model, &self.ws.rbd, &self.ws.j_phi, &mut self.ws.y)?;
+        let inv_lambda =
+            contact::mobility(&self.model, &self.ws.rbd, &self.ws.j_phi, &self.ws.q, &mut self.ws.y)?;
         let (n_w, h) = (self.ws.sp.normal, self.ws.sp.hessian);
         let acc_lin = Vector3::new(jdot_qd[0], jdot_qd[1], jdot_qd[2]);
         let j_phi_dot_qd = n_w.dot(&acc_lin) + p_dot.dot(&(h * p_dot));
@@ -793,7 +800,8 @@ impl<S: Surface> Plant<S> {
         for (i, &v) in x.iter().enumerate() {
             if !v.is_finite() {
                 let (what, joint) = self.params.layout().name_of(i);
-                return Err(SimError::BlewUp { t, joint, what, value: v });
+                let joint_name = self.model.joint_names().nth(joint).unwrap_or("?").to_string();
+                return Err(SimError::BlewUp { t, joint, joint_name, what, value: v });
             }
         }
         Ok(())

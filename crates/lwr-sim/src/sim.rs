@@ -26,7 +26,7 @@ use nalgebra::{DVector, Vector3};
 use rbd::Model;
 
 use crate::config::{Integrator, PlantConfig, SensorConfig};
-use crate::error::{Result, SimError, finite_input};
+use crate::error::{MAX_LOG_VALUES, MAX_RUN_STEPS, Result, SimError, finite_input, num};
 use crate::integrator::{OdeSystem, Rk4};
 use crate::log::{ImpactEvent, Log};
 use crate::observer::{self, MomentumObserver};
@@ -39,17 +39,72 @@ const MAX_EVENTS_PER_STEP: usize = 8;
 /// Iterations of the regula falsi that locates an event.
 const ROOT_ITERATIONS: usize = 60;
 
-/// A non-finite value met inside a step (rbd refuses it) is the simulation blowing up.
-fn blew_up(e: SimError, t: f64) -> SimError {
+/// A non-finite value met inside a step (rbd refuses it) is the simulation blowing up; a
+/// singular contact found inside the step gets the step's time.
+fn blew_up(e: SimError, t: f64, model: &Model) -> SimError {
     match e {
         SimError::Rbd(rbd::RbdError::NonFinite { what, index, value })
         | SimError::Constraint(constraints::ConstraintError::Rbd(rbd::RbdError::NonFinite {
             what,
             index,
             value,
-        })) => SimError::BlewUp { t, joint: index, what, value },
-        e => e,
+        })) => {
+            let joint_name = model.joint_names().nth(index).unwrap_or("?").to_string();
+            SimError::BlewUp { t, joint: index, joint_name, what, value }
+        }
+        e => e.at_time(t),
     }
+}
+
+/// A run that failed: the log up to the failure and the error.
+#[derive(Debug)]
+pub struct PartialRun {
+    /// The rows logged before the failure (the failing tick's row is included when the error
+    /// came after its log stage, i.e. in the integration).
+    pub log: Log,
+    /// Why the run stopped.
+    pub error: SimError,
+}
+
+/// Control ticks of a run of `duration` seconds with `cfg`'s rates and `n` joints, checked
+/// against the documented bounds (see [`Simulator::ticks_for`]).
+pub fn run_ticks(cfg: &PlantConfig, n: usize, duration: f64) -> Result<usize> {
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(SimError::BadDuration { duration });
+    }
+    let hz = f64::from(cfg.rates.control_hz);
+    let exact = duration * hz;
+    let ticks = exact.round();
+    if ticks < 1.0 || (exact - ticks).abs() > 1e-9 * exact.max(1.0) {
+        return Err(SimError::config(
+            "duration",
+            format!(
+                "{} s is not a whole number of control periods ({} s at rates.control_hz = {})",
+                num(duration),
+                num(1.0 / hz),
+                cfg.rates.control_hz
+            ),
+        ));
+    }
+    let steps = duration * f64::from(cfg.integrator_hz());
+    if steps > MAX_RUN_STEPS {
+        return Err(SimError::TooLarge {
+            what: "integrator steps (duration × integrator rate)",
+            value: steps,
+            limit: MAX_RUN_STEPS,
+            why: "shorten the duration or lower rates.integrator_hz".into(),
+        });
+    }
+    let values = ticks * n.max(1) as f64;
+    if values > MAX_LOG_VALUES {
+        return Err(SimError::TooLarge {
+            what: "logged joint values (duration × rates.control_hz × joints)",
+            value: values,
+            limit: MAX_LOG_VALUES,
+            why: "shorten the duration or lower rates.control_hz".into(),
+        });
+    }
+    Ok(ticks as usize)
 }
 
 /// The force measurement with its state.
@@ -323,16 +378,50 @@ impl<S: Surface> Simulator<S> {
         initial: &PlantState,
         duration: f64,
     ) -> Result<Log> {
-        if !(duration.is_finite() && duration > 0.0) {
-            return Err(SimError::BadDuration { duration });
-        }
-        let ticks = (duration * f64::from(self.cfg.rates.control_hz)).round().max(1.0) as usize;
+        self.run_from_partial(controller, initial, duration).map_err(|p| p.error)
+    }
+
+    /// [`Simulator::run`] that keeps the log up to a failure: on an error during the run the
+    /// [`PartialRun`] holds the rows logged before it (empty when the set-up failed).
+    pub fn run_partial(
+        &mut self,
+        controller: &mut dyn Controller,
+        q0: &DVector<f64>,
+        duration: f64,
+    ) -> std::result::Result<Log, Box<PartialRun>> {
+        let s = match self.equilibrium_state(q0) {
+            Ok(s) => s,
+            Err(error) => return Err(Box::new(PartialRun { log: Log::with_capacity(0, 0), error })),
+        };
+        self.run_from_partial(controller, &s, duration).map_err(Box::new)
+    }
+
+    /// The number of control ticks of a run of `duration` seconds: checks that it is a positive,
+    /// finite, whole number of control periods and within [`MAX_RUN_STEPS`] integrator steps
+    /// and [`MAX_LOG_VALUES`] logged joint values.
+    pub fn ticks_for(&self, duration: f64) -> Result<usize> {
+        run_ticks(&self.cfg, self.plant.params.n, duration)
+    }
+
+    fn run_from_partial(
+        &mut self,
+        controller: &mut dyn Controller,
+        initial: &PlantState,
+        duration: f64,
+    ) -> std::result::Result<Log, PartialRun> {
+        let fail = |error| PartialRun { log: Log::with_capacity(0, 0), error };
+        let ticks = self.ticks_for(duration).map_err(fail)?;
         let mut log = Log::with_capacity(self.plant.params.n, ticks);
         log.joint_names = self.plant.model.joint_names().map(str::to_string).collect();
         log.controller = controller.name().to_string();
-        self.start(controller, initial)?;
+        if let Err(error) = self.start(controller, initial) {
+            return Err(PartialRun { log, error });
+        }
         for _ in 0..ticks {
-            self.tick(controller, &mut log)?;
+            if let Err(error) = self.tick(controller, &mut log) {
+                self.finish(&mut log);
+                return Err(PartialRun { log, error });
+            }
         }
         self.finish(&mut log);
         Ok(log)
@@ -381,7 +470,7 @@ impl<S: Surface> Simulator<S> {
                 return Err(SimError::InitialPenetration { phi, tolerance });
             }
             if phi <= tolerance {
-                self.plant.impact(&mut self.x)?;
+                self.plant.impact(&mut self.x).map_err(|e| e.at_time(0.0))?;
                 self.mode = Mode::Constrained;
             }
         }
@@ -410,7 +499,8 @@ impl<S: Surface> Simulator<S> {
         if !self.started {
             return Err(SimError::NotStarted);
         }
-        self.sense()?;
+        let t = self.time();
+        self.sense().map_err(|e| blew_up(e, t, &self.plant.model))?;
         self.command(controller, log)?;
         self.log_row(controller, log);
         self.integrate(log)?;
@@ -607,7 +697,7 @@ impl<S: Surface> Simulator<S> {
                     Integrator::SemiImplicit => self.semi_implicit(h, t_step),
                     _ => self.step(h, t_step, log),
                 }
-                .map_err(|e| blew_up(e, t_step))?;
+                .map_err(|e| blew_up(e, t_step, &self.plant.model))?;
                 t_step += h;
                 log.summary.steps += 1;
                 // ∫τ_J dt for the observer: exact for a held τ, trapezoid for the springs
