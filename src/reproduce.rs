@@ -44,12 +44,16 @@ pub enum ReproduceError {
 pub struct LawRun {
     /// Label.
     pub law: String,
-    /// The log (None when the run failed; see `error`).
+    /// The log (None when the run failed; see `error` and `partial_log`).
     pub log: Option<Log>,
     /// Its metrics.
     pub metrics: Metrics,
     /// Why the run stopped early, if it did (e.g. the law hit a singular J̄).
     pub error: Option<String>,
+    /// A failed run's log up to the failure (written as `…_failed.csv`).
+    pub partial_log: Option<Log>,
+    /// The simulation time at which a failed run stopped \[s\].
+    pub failed_at: Option<f64>,
 }
 
 /// All laws of one case.
@@ -82,22 +86,34 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
         };
         let mut sim = Simulator::new(built.plant_model.clone(), &built.tool, surface, s.plant.clone())
             .map_err(sim_err)?;
-        match sim.run(ctrl.as_mut(), &built.q0, s.duration) {
+        match sim.run_partial(ctrl.as_mut(), &built.q0, s.duration) {
             Ok(log) => {
                 let m = metrics::compute(&l.name, &log, &built.plant_model, tool, s.metrics.from);
-                runs.push(LawRun { law: l.name.clone(), log: Some(log), metrics: m, error: None });
-            }
-            Err(e) => runs.push(LawRun {
-                law: l.name.clone(),
-                log: None,
-                metrics: Metrics {
+                runs.push(LawRun {
                     law: l.name.clone(),
-                    force_rms: f64::NAN,
-                    force_max: f64::NAN,
-                    ..Default::default()
-                },
-                error: Some(e.to_string()),
-            }),
+                    log: Some(log),
+                    metrics: m,
+                    error: None,
+                    partial_log: None,
+                    failed_at: None,
+                });
+            }
+            Err(p) => {
+                let failed_at = p.log.t.last().copied().unwrap_or(0.0);
+                runs.push(LawRun {
+                    law: l.name.clone(),
+                    log: None,
+                    metrics: Metrics {
+                        law: l.name.clone(),
+                        force_rms: f64::NAN,
+                        force_max: f64::NAN,
+                        ..Default::default()
+                    },
+                    error: Some(p.error.to_string()),
+                    partial_log: Some(p.log),
+                    failed_at: Some(failed_at),
+                })
+            }
         }
     }
     Ok(CaseRun { scenario: s.clone(), built, runs })
@@ -150,17 +166,27 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
     let _ = writeln!(md, "### {}\n\n{}\n", s.name, s.description);
     let rows: Vec<Metrics> = case.runs.iter().map(|r| r.metrics.clone()).collect();
     md.push_str(&metrics::table(&rows, f_des_ref));
-    for r in &case.runs {
+    let name = file_stem(&s.name);
+    for (k, r) in case.runs.iter().enumerate() {
         if let Some(e) = &r.error {
-            let _ = writeln!(md, "\n*{}*: run stopped: {e}", r.law);
+            let at = r.failed_at.unwrap_or(0.0);
+            let _ = writeln!(
+                md,
+                "\n*{}*: run stopped: {e}\nfailed_at = {at} s (log up to the failure: `{name}_{k}_{}_failed.csv`)",
+                r.law,
+                slug(&r.law)
+            );
         }
     }
-    // per-law CSV
+    // per-law CSV (a failed law's log up to the failure, named accordingly)
     for (k, r) in case.runs.iter().enumerate() {
-        if let Some(log) = &r.log {
-            let p = dir.join(format!("{}_{k}_{}.csv", s.name, slug(&r.law)));
-            log.write_csv_file(&p).map_err(|e| out_err(&p, e.to_string()))?;
-        }
+        let (log, suffix) = match (&r.log, &r.partial_log) {
+            (Some(log), _) => (log, ""),
+            (None, Some(log)) => (log, "_failed"),
+            (None, None) => continue,
+        };
+        let p = dir.join(format!("{name}_{k}_{}{suffix}.csv", slug(&r.law)));
+        log.write_csv_file(&p).map_err(|e| out_err(&p, e.to_string()))?;
     }
     let logs: Vec<(usize, &str, &Log)> = case
         .runs
@@ -184,7 +210,7 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
             err.shaded.push((a, b, c));
         }
     }
-    let stem = dir.join(format!("{}_force", s.name));
+    let stem = dir.join(format!("{name}_force"));
     save_figure(
         &Figure {
             title: format!("{}: contact force (shaded: contact lost)", s.name),
@@ -219,7 +245,7 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
             dev.shaded.push((a, b, c));
         }
     }
-    let stem = dir.join(format!("{}_motion", s.name));
+    let stem = dir.join(format!("{name}_motion"));
     save_figure(
         &Figure {
             title: format!("{}: motion", s.name),
@@ -237,7 +263,7 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         let (u, v) = surface_uv(case, &log.tool_p);
         series.push(Series::new(name, u, v, c));
     }
-    let stem = dir.join(format!("{}_path", s.name));
+    let stem = dir.join(format!("{name}_path"));
     save_xy(
         &XyFigure {
             title: format!("{}: path on the surface", s.name),
@@ -251,8 +277,9 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
     .map_err(|e| out_err(&stem, e.to_string()))?;
     let _ = writeln!(
         md,
-        "\n![{n} force]({n}_force.png)\n![{n} motion]({n}_motion.png)\n![{n} path]({n}_path.png)\n",
-        n = s.name
+        "\n![{n} force]({f}_force.png)\n![{n} motion]({f}_motion.png)\n![{n} path]({f}_path.png)\n",
+        n = s.name,
+        f = name
     );
     Ok(md)
 }
@@ -268,6 +295,132 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// A file-name-safe version of a label.
 pub fn slug(s: &str) -> String {
     s.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect()
+}
+
+/// The file-name stem of a case: its name with every character other than ASCII letters,
+/// digits, `_` and `-` replaced by `_` (so `../x` cannot leave the output folder), at most 64
+/// characters, `case` when empty.
+pub fn file_stem(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .take(64)
+        .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '_' })
+        .collect();
+    if s.is_empty() { "case".into() } else { s }
+}
+
+/// The marker file that identifies a folder written by [`OutputDir`].
+pub const OUTPUT_MARKER: &str = ".reproduce-output";
+
+/// An output folder written as a whole: files go into a fresh temporary folder next to the
+/// target, and [`OutputDir::commit`] replaces the target by it (rename), so that the target
+/// holds either the previous run's complete outputs or this run's, never a mix or a partial
+/// set. An existing target is replaced only when it is empty or carries [`OUTPUT_MARKER`]
+/// (a folder this tool wrote); dropping an uncommitted `OutputDir` removes the temporary folder.
+#[derive(Debug)]
+pub struct OutputDir {
+    target: PathBuf,
+    tmp: PathBuf,
+    committed: bool,
+}
+
+impl OutputDir {
+    /// Prepare a temporary folder for `target`.
+    pub fn new(target: &Path) -> Result<Self, ReproduceError> {
+        let io = |p: &Path, e: std::io::Error| ReproduceError::Output {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        };
+        if target.exists() {
+            let empty = std::fs::read_dir(target).map_err(|e| io(target, e))?.next().is_none();
+            if !empty && !target.join(OUTPUT_MARKER).exists() {
+                return Err(ReproduceError::Output {
+                    path: target.display().to_string(),
+                    message: format!(
+                        "refusing to replace a folder this tool did not write (no {OUTPUT_MARKER}); \
+                         choose another --out or empty it"
+                    ),
+                });
+            }
+        }
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(|e| io(&parent, e))?;
+        let base =
+            target.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let tmp = parent.join(format!(".{base}.tmp-{}", std::process::id()));
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
+        }
+        std::fs::create_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
+        std::fs::write(tmp.join(OUTPUT_MARKER), "written by hfic reproduce\n").map_err(|e| io(&tmp, e))?;
+        Ok(Self { target: target.to_path_buf(), tmp, committed: false })
+    }
+
+    /// The folder to write into.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Replace the target by the written folder (the previous outputs, stale files included,
+    /// are removed).
+    pub fn commit(mut self) -> Result<(), ReproduceError> {
+        let io = |p: &Path, e: std::io::Error| ReproduceError::Output {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        };
+        let old = self.tmp.with_extension("old");
+        if self.target.exists() {
+            if old.exists() {
+                std::fs::remove_dir_all(&old).map_err(|e| io(&old, e))?;
+            }
+            std::fs::rename(&self.target, &old).map_err(|e| io(&self.target, e))?;
+        }
+        if let Err(e) = std::fs::rename(&self.tmp, &self.target) {
+            // put the previous outputs back
+            let _ = std::fs::rename(&old, &self.target);
+            return Err(io(&self.target, e));
+        }
+        self.committed = true;
+        if old.exists() {
+            std::fs::remove_dir_all(&old).map_err(|e| io(&old, e))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+/// Speed factors given on a command line, checked as the scenario's `sweep.speeds` are
+/// (finite, positive, within the documented bounds).
+pub fn check_speeds(speeds: &[f64]) -> Result<(), ReproduceError> {
+    use crate::scenario::limits::{MAX_SPEED_FACTOR, MAX_SWEEP_POINTS};
+    let bad = |key: String, why: String| {
+        Err(ReproduceError::Scenario(ScenarioError::Invalid { path: "--speeds".into(), key, why }))
+    };
+    if speeds.len() > MAX_SWEEP_POINTS {
+        return bad("speeds".into(), format!("{} factors exceed the limit {MAX_SWEEP_POINTS}", speeds.len()));
+    }
+    for (i, &v) in speeds.iter().enumerate() {
+        if !(v.is_finite() && v > 0.0 && v <= MAX_SPEED_FACTOR) {
+            return bad(
+                format!("speeds[{i}]"),
+                format!(
+                    "{} must be positive, finite and at most {MAX_SPEED_FACTOR}",
+                    crate::scenario::num(v)
+                ),
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The scenario files of `dir` (sorted).
@@ -297,6 +450,7 @@ pub fn speed_sweep(
     speeds: &[f64],
     mut progress: impl FnMut(f64, &str),
 ) -> Result<Vec<SweepPoint>, ReproduceError> {
+    check_speeds(speeds)?;
     let mut out = Vec::new();
     for &v in speeds {
         let run = run_case(s, v, |law| progress(v, law))?;

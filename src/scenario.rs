@@ -48,6 +48,21 @@ pub enum ScenarioError {
         /// What is wrong.
         why: String,
     },
+    /// A quantity that sizes memory or run time beyond its documented bound (see
+    /// [`limits`]), or a physical value beyond its documented range.
+    #[error("{path}: key `{key}`: {} exceeds the limit {} ({why})", num(*value), num(*limit))]
+    TooLarge {
+        /// File.
+        path: String,
+        /// The key.
+        key: String,
+        /// The value given (for lists: their length).
+        value: f64,
+        /// The bound.
+        limit: f64,
+        /// What the bound protects, or what to change.
+        why: String,
+    },
     /// The robot model failed to load or to accept the set-up.
     #[error("{path}: model: {source}")]
     Model {
@@ -332,21 +347,67 @@ impl Scenario {
     fn validate(&self, path: &str) -> Result<(), ScenarioError> {
         let bad =
             |key: &str, why: String| Err(ScenarioError::Invalid { path: path.into(), key: key.into(), why });
-        if !(self.duration.is_finite() && self.duration > 0.0) {
-            return bad("duration", format!("{} must be positive", self.duration));
+        let v = Check { path };
+        // quantities that size memory and time
+        v.positive("duration", self.duration)?;
+        v.at_most("duration", self.duration, limits::MAX_DURATION, "s of simulated time per run")?;
+        v.count("laws", self.laws.len(), limits::MAX_LAWS)?;
+        v.count("sweep.speeds", self.sweep.speeds.len(), limits::MAX_SWEEP_POINTS)?;
+        for (i, &f) in self.sweep.speeds.iter().enumerate() {
+            let key = format!("sweep.speeds[{i}]");
+            if !(f.is_finite() && f > 0.0) {
+                return bad(&key, format!("speed factor {} must be positive and finite", num(f)));
+            }
+            v.at_most(&key, f, limits::MAX_SPEED_FACTOR, "times the scenario's path speed")?;
         }
-        if let Some(i) = self.sweep.speeds.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
-            return bad(&format!("sweep.speeds[{i}]"), "speed factors must be positive".into());
+        if let Err(e) = self.plant.validate() {
+            let key = e.key().map_or_else(|| "plant".to_string(), |k| format!("plant.{k}"));
+            let why = match e {
+                lwr_sim::SimError::Config { message, .. } => message,
+                e => e.to_string(),
+            };
+            return bad(&key, why);
+        }
+        // the run's ticks, steps and log size (joints counted from q0; the model checks its length)
+        if let Err(e) = lwr_sim::run_ticks(&self.plant, self.q0.len(), self.duration) {
+            return match e {
+                lwr_sim::SimError::TooLarge { what, value, limit, why } => Err(ScenarioError::TooLarge {
+                    path: path.into(),
+                    key: "duration".into(),
+                    value,
+                    limit,
+                    why: format!("{what}: {why}"),
+                }),
+                lwr_sim::SimError::Config { message, .. } => bad("duration", message),
+                e => bad("duration", e.to_string()),
+            };
         }
         if self.laws.is_empty() {
             return bad("laws", "at least one law".into());
         }
-        if !(self.model.controller_inertia_scale.is_finite() && self.model.controller_inertia_scale > 0.0) {
-            return bad("model.controller_inertia_scale", "must be positive".into());
+        let scale = self.model.controller_inertia_scale;
+        if !(scale.is_finite() && scale > 0.0) {
+            return bad("model.controller_inertia_scale", format!("{} must be positive", num(scale)));
         }
+        v.at_most(
+            "model.controller_inertia_scale",
+            scale,
+            limits::MAX_INERTIA_SCALE,
+            "a model error factor",
+        )?;
         if let Some(i) = self.q0.iter().position(|v| !v.is_finite()) {
             return bad(&format!("q0[{i}]"), "not finite".into());
         }
+        for (i, &q) in self.q0.iter().enumerate() {
+            v.abs_at_most(&format!("q0[{i}]"), q, limits::MAX_ANGLE, "rad")?;
+        }
+        for (i, &x) in self.model.tool_offset.iter().enumerate() {
+            v.length(&format!("model.tool_offset[{i}]"), x)?;
+        }
+        for (i, l) in self.model.locked.iter().enumerate() {
+            v.abs_at_most(&format!("model.locked[{i}].value"), l.value, limits::MAX_ANGLE, "rad or m")?;
+        }
+        self.validate_values(&v)?;
         for (i, l) in self.laws.iter().enumerate() {
             if let GainsSpec::Preset(p) = &l.gains
                 && p != "paper_simulation"
@@ -364,22 +425,149 @@ impl Scenario {
             if let Err(e) = l.force_feedback.validate() {
                 return bad(&format!("laws[{i}].force_feedback"), e.to_string());
             }
+            let gk = |k: &str| format!("laws[{i}].gains.{k}");
+            for (k, x) in
+                [("k_trans", g.k_trans), ("k_rot", g.k_rot), ("k_null", g.k_null), ("d_null", g.d_null)]
+            {
+                v.at_most(&gk(k), x, limits::MAX_GAIN, "SI units")?;
+            }
+            v.at_most(&gk("zeta"), g.zeta, limits::MAX_DAMPING_RATIO, "damping ratio")?;
+            let f = &l.force_feedback;
+            let fk = |k: &str| format!("laws[{i}].force_feedback.{k}");
+            for (k, x) in [("kp", f.kp), ("ki", f.ki), ("kd", f.kd)] {
+                v.at_most(&fk(k), x, limits::MAX_GAIN, "SI units")?;
+            }
+            if f.i_limit.is_finite() {
+                v.at_most(&fk("i_limit"), f.i_limit, limits::MAX_FORCE, "N")?;
+            }
+            v.length(&format!("laws[{i}].impedance_offset"), l.impedance_offset)?;
+            if let Some(a) = &l.activation {
+                let ak = |k: &str| format!("laws[{i}].activation.{k}");
+                v.force(&ak("f_on"), a.f_on)?;
+                v.force(&ak("f_off"), a.f_off)?;
+                v.length(&ak("phi_on"), a.phi_on)?;
+                v.length(&ak("phi_off"), a.phi_off)?;
+                v.positive(&ak("duration"), a.duration)?;
+                v.at_most(&ak("duration"), a.duration, limits::MAX_DURATION, "s")?;
+            }
         }
         if let Err(e) = self.reference.force.validate() {
             return bad("reference.force", e.to_string());
         }
-        if let Err(e) = self.plant.validate() {
-            return bad("plant", e.to_string());
-        }
-        match &self.surface {
-            SurfaceSpec::Cylinder { radius, half_height, .. } if !(*radius > 0.0 && *half_height > 0.0) => {
-                bad("surface.radius", "radius and half_height must be positive".into())
+        Ok(())
+    }
+
+    /// Every physical value finite and within its documented range (see [`limits`]), each
+    /// error naming its key.
+    fn validate_values(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        use control::reference::{Path as P, TimeScaling as T};
+        // surface
+        let (origin, rpy) = match &self.surface {
+            SurfaceSpec::Plane { origin, rpy, .. } => (origin, rpy),
+            SurfaceSpec::Cylinder { radius, half_height, origin, rpy, .. } => {
+                v.positive_length("surface.radius", *radius)?;
+                v.positive_length("surface.half_height", *half_height)?;
+                (origin, rpy)
             }
-            SurfaceSpec::Sphere { radius, .. } if *radius <= 0.0 => {
-                bad("surface.radius", "must be positive".into())
+            SurfaceSpec::Sphere { radius, origin, rpy, .. } => {
+                v.positive_length("surface.radius", *radius)?;
+                (origin, rpy)
             }
-            _ => Ok(()),
+        };
+        for i in 0..3 {
+            v.length(&format!("surface.origin[{i}]"), origin[i])?;
+            v.abs_at_most(&format!("surface.rpy[{i}]"), rpy[i], limits::MAX_ANGLE, "rad")?;
         }
+        // reference: path, timing, force, yaw
+        let r = &self.reference;
+        v.abs_at_most("reference.yaw", r.yaw, limits::MAX_ANGLE, "rad")?;
+        let pk = |k: &str| format!("reference.trajectory.path.{k}");
+        let centre = |c: &[f64; 2], k: &str| -> Result<(), ScenarioError> {
+            v.length(&pk(&format!("{k}[0]")), c[0])?;
+            v.length(&pk(&format!("{k}[1]")), c[1])
+        };
+        match &r.trajectory.path {
+            P::Circle { center, radius, phase } | P::Arc { center, radius, phase } => {
+                centre(center, "center")?;
+                v.positive_length(&pk("radius"), *radius)?;
+                v.abs_at_most(&pk("phase"), *phase, limits::MAX_ANGLE, "rad")?;
+            }
+            P::Eight { center, a, b } => {
+                centre(center, "center")?;
+                v.length(&pk("a"), *a)?;
+                v.length(&pk("b"), *b)?;
+            }
+            P::Lissajous { center, a, b, ratio, phase } => {
+                centre(center, "center")?;
+                v.length(&pk("a"), *a)?;
+                v.length(&pk("b"), *b)?;
+                v.abs_at_most(&pk("ratio"), *ratio, limits::MAX_RATE, "")?;
+                v.abs_at_most(&pk("phase"), *phase, limits::MAX_ANGLE, "rad")?;
+            }
+            P::Line { from, to } => {
+                centre(from, "from")?;
+                centre(to, "to")?;
+            }
+        }
+        let tk = |k: &str| format!("reference.trajectory.timing.{k}");
+        match &r.trajectory.timing {
+            T::Quintic { t0, duration, s0, s1 } => {
+                v.time(&tk("t0"), *t0)?;
+                v.positive(&tk("duration"), *duration)?;
+                v.time(&tk("duration"), *duration)?;
+                v.abs_at_most(&tk("s0"), *s0, limits::MAX_PATH_PARAMETER, "")?;
+                v.abs_at_most(&tk("s1"), *s1, limits::MAX_PATH_PARAMETER, "")?;
+            }
+            T::Cruise { t0, ramp, rate } => {
+                v.time(&tk("t0"), *t0)?;
+                v.time(&tk("ramp"), *ramp)?;
+                v.abs_at_most(&tk("rate"), *rate, limits::MAX_RATE, "1/s")?;
+            }
+            T::Oscillate { t0, ramp, amplitude, period } => {
+                v.time(&tk("t0"), *t0)?;
+                v.time(&tk("ramp"), *ramp)?;
+                v.abs_at_most(&tk("amplitude"), *amplitude, limits::MAX_PATH_PARAMETER, "")?;
+                v.positive(&tk("period"), *period)?;
+                v.time(&tk("period"), *period)?;
+            }
+        }
+        let fk = |k: &str| format!("reference.force.{k}");
+        match &r.force {
+            ForceProfile::Constant { value } => v.force(&fk("value"), *value)?,
+            ForceProfile::Ramp { t0, duration, from, to } => {
+                v.time(&fk("t0"), *t0)?;
+                v.time(&fk("duration"), *duration)?;
+                v.force(&fk("from"), *from)?;
+                v.force(&fk("to"), *to)?;
+            }
+            ForceProfile::Steps { times, levels, transition } => {
+                v.count(&fk("times"), times.len(), limits::MAX_FORCE_STEPS)?;
+                for (i, t) in times.iter().enumerate() {
+                    v.abs_at_most(&fk(&format!("times[{i}]")), *t, limits::MAX_DURATION, "s")?;
+                }
+                for (i, f) in levels.iter().enumerate() {
+                    v.force(&fk(&format!("levels[{i}]")), *f)?;
+                }
+                v.time(&fk("transition"), *transition)?;
+            }
+            ForceProfile::Sine { mean, amplitude, period } => {
+                v.force(&fk("mean"), *mean)?;
+                v.force(&fk("amplitude"), *amplitude)?;
+                v.force(&fk("mean + amplitude"), mean.abs() + amplitude.abs())?;
+                v.positive(&fk("period"), *period)?;
+                v.time(&fk("period"), *period)?;
+            }
+        }
+        // metrics
+        let from = self.metrics.from;
+        if !(from.is_finite() && from >= 0.0 && from < self.duration) {
+            return Err(ScenarioError::Invalid {
+                path: v.path.into(),
+                key: "metrics.from".into(),
+                why: format!("{} s must be in [0, duration = {} s)", num(from), num(self.duration)),
+            });
+        }
+        Ok(())
     }
 
     /// The impedance gains of a law.
@@ -562,4 +750,110 @@ pub fn scale_speed(t: &SurfaceTrajectory, speed: f64) -> SurfaceTrajectory {
         }
     };
     SurfaceTrajectory { path: t.path, timing }
+}
+
+/// A number for a message: plain at ordinary magnitudes, scientific otherwise (1e300 is not
+/// printed with 300 digits).
+pub fn num(v: f64) -> String {
+    lwr_sim::error::num(v)
+}
+
+/// The documented bounds of scenario values (docs/errors-and-limits-scenarios.md). A value
+/// beyond one is a [`ScenarioError::TooLarge`] naming its key; a non-finite or wrongly signed
+/// value a [`ScenarioError::Invalid`].
+pub mod limits {
+    /// Longest `duration` \[s\].
+    pub const MAX_DURATION: f64 = 3600.0;
+    /// Most `[[laws]]` of one scenario.
+    pub const MAX_LAWS: usize = 32;
+    /// Most `sweep.speeds`.
+    pub const MAX_SWEEP_POINTS: usize = 64;
+    /// Largest `sweep.speeds` factor.
+    pub const MAX_SPEED_FACTOR: f64 = 100.0;
+    /// Largest |force| of `reference.force` and the activation thresholds \[N\].
+    pub const MAX_FORCE: f64 = 1e4;
+    /// Largest |length| of positions, radii, offsets and path sizes \[m\].
+    pub const MAX_LENGTH: f64 = 100.0;
+    /// Largest |angle| of `q0`, `rpy`, `yaw`, phases \[rad\].
+    pub const MAX_ANGLE: f64 = 1e3;
+    /// Largest |rate| of a cruise timing \[1/s\] and |ratio| of a Lissajous path.
+    pub const MAX_RATE: f64 = 1e3;
+    /// Largest |s| of a quintic or oscillating timing.
+    pub const MAX_PATH_PARAMETER: f64 = 1e6;
+    /// Most steps of a `steps` force profile.
+    pub const MAX_FORCE_STEPS: usize = 10_000;
+    /// Largest impedance or force-feedback gain (SI units).
+    pub const MAX_GAIN: f64 = 1e7;
+    /// Largest damping ratio `zeta`.
+    pub const MAX_DAMPING_RATIO: f64 = 100.0;
+    /// Largest `model.controller_inertia_scale`.
+    pub const MAX_INERTIA_SCALE: f64 = 10.0;
+}
+
+/// Range checks of scenario values; every error names the key.
+struct Check<'a> {
+    path: &'a str,
+}
+
+impl Check<'_> {
+    fn invalid(&self, key: &str, why: String) -> Result<(), ScenarioError> {
+        Err(ScenarioError::Invalid { path: self.path.into(), key: key.into(), why })
+    }
+
+    fn finite(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        if x.is_finite() { Ok(()) } else { self.invalid(key, format!("{x} is not finite")) }
+    }
+
+    fn positive(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        if x.is_finite() && x > 0.0 {
+            Ok(())
+        } else {
+            self.invalid(key, format!("{} must be positive and finite", num(x)))
+        }
+    }
+
+    fn at_most(&self, key: &str, x: f64, limit: f64, why: &str) -> Result<(), ScenarioError> {
+        self.finite(key, x)?;
+        if x > limit {
+            return Err(ScenarioError::TooLarge {
+                path: self.path.into(),
+                key: key.into(),
+                value: x,
+                limit,
+                why: why.into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn abs_at_most(&self, key: &str, x: f64, limit: f64, why: &str) -> Result<(), ScenarioError> {
+        self.finite(key, x)?;
+        self.at_most(key, x.abs(), limit, why)
+    }
+
+    fn count(&self, key: &str, n: usize, limit: usize) -> Result<(), ScenarioError> {
+        self.at_most(key, n as f64, limit as f64, "entries")
+    }
+
+    fn length(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.abs_at_most(key, x, limits::MAX_LENGTH, "m")
+    }
+
+    fn positive_length(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.positive(key, x)?;
+        self.length(key, x)
+    }
+
+    fn force(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.abs_at_most(key, x, limits::MAX_FORCE, "N")
+    }
+
+    /// A time or duration: finite, ≥ 0, at most [`limits::MAX_DURATION`].
+    fn time(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.finite(key, x)?;
+        if x < 0.0 {
+            return self.invalid(key, format!("{} s must not be negative", num(x)));
+        }
+        self.at_most(key, x, limits::MAX_DURATION, "s")
+    }
 }
