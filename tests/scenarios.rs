@@ -90,7 +90,9 @@ fn a_short_case_runs_end_to_end() {
 fn the_same_scenario_gives_a_bit_identical_log() {
     let text = std::fs::read_to_string(root().join("scenarios/exp1_eight.toml"))
         .unwrap()
-        .replace("duration = 6.0", "duration = 0.3");
+        .replace("duration = 6.0", "duration = 0.3")
+        // metrics.from must lie inside the run
+        .replace("from = 1.0", "from = 0.0");
     let s = Scenario::from_toml(&text, "exp1_short.toml").unwrap();
     let a = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
     let b = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
