@@ -33,10 +33,17 @@ pub enum ControlError {
         why: String,
     },
     /// The computed torque is not finite (should not happen after validation; reported, not sent).
-    #[error("computed torque is not finite at joint {index}")]
+    #[error(
+        "computed torque is not finite at joint '{joint}' (index {index}): {cause} overflowed \
+         (check the gains and the force and path magnitudes)"
+    )]
     NonFiniteTorque {
         /// Joint index.
         index: usize,
+        /// The joint's name in the model.
+        joint: String,
+        /// The term that was not finite first ("the pressing force F_Φ", "gravity", …).
+        cause: &'static str,
     },
     /// An error of the dynamics layer.
     #[error(transparent)]

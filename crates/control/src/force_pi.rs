@@ -10,7 +10,7 @@ use nalgebra::{DVector, SMatrix, Vector5};
 
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::ModalDamping;
-use crate::error::{ControlError, Result};
+use crate::error::Result;
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
@@ -114,9 +114,7 @@ impl ContactLaw for ConventionalLaw {
         // null space: + Nᵀ J₂ᵀ F_v, F_v = −k (q_v − q_v,d) − d q̇_v
         task.null_force(inp, &task.j2, &self.gains, &mut self.f_v);
         task.add_projected_null_torque(task.proj6.null_space_torque(), &self.f_v, &mut self.t_null, tau);
-        if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
-            return Err(ControlError::NonFiniteTorque { index });
-        }
+        task.check_torque(tau, &[("the pressing force F_Φ", pressing)])?;
         self.diag = Diagnostics {
             f_des,
             f_phi_ctrl: pressing,

@@ -21,7 +21,7 @@ use nalgebra::{DVector, SMatrix, Vector5};
 
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::ModalDamping;
-use crate::error::{ControlError, Result};
+use crate::error::Result;
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
@@ -238,9 +238,7 @@ impl ContactLaw for HybridLaw {
         for k in 0..n {
             tau[k] = g[k] - j_phi[(0, k)] * pressing + self.t_xv[k];
         }
-        if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
-            return Err(ControlError::NonFiniteTorque { index });
-        }
+        task.check_torque(tau, &[("the pressing force F_Φ", pressing)])?;
         self.diag = Diagnostics {
             f_des,
             f_phi_ctrl: pressing,

@@ -141,9 +141,7 @@ impl ContactLaw for ImpedanceLaw {
         task.null_force(inp, &task.j2, &self.gains, &mut self.f_v);
         task.add_projected_null_torque(self.proj.null_space_torque(), &self.f_v, &mut self.t_null, tau);
         add_jt_f(tau, &self.j6, f.as_slice());
-        if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
-            return Err(ControlError::NonFiniteTorque { index });
-        }
+        task.check_torque(tau, &[("the impedance force", f.norm())])?;
         // the force the impedance presses with along −n
         let press = -cws.surface_point().normal.dot(&Vector3::new(f.x, f.y, f.z));
         self.diag = Diagnostics {

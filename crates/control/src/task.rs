@@ -132,6 +132,18 @@ impl ContactTask {
         self
     }
 
+    /// `Ok` when every entry of `tau` is finite; else [`ControlError::NonFiniteTorque`] naming
+    /// the joint and the first non-finite of the named terms `terms` (gravity otherwise, then
+    /// "the task and null-space torques").
+    pub(crate) fn check_torque(&self, tau: &DVector<f64>, terms: &[(&'static str, f64)]) -> Result<()> {
+        let Some(index) = tau.iter().position(|x| !x.is_finite()) else { return Ok(()) };
+        let cause = terms.iter().find(|(_, v)| !v.is_finite()).map(|(w, _)| *w).unwrap_or_else(|| {
+            if self.g().iter().all(|x| x.is_finite()) { "the task and null-space torques" } else { "gravity" }
+        });
+        let joint = self.model.joint_names().nth(index).unwrap_or("?").to_string();
+        Err(ControlError::NonFiniteTorque { index, joint, cause })
+    }
+
     /// The robot model.
     pub fn model(&self) -> &Model {
         &self.model
