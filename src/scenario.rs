@@ -385,6 +385,21 @@ impl Scenario {
         if self.laws.is_empty() {
             return bad("laws", "at least one law".into());
         }
+        // the whole scenario: every law at 1× and at every sweep speed
+        let runs = (self.laws.len() * (1 + self.sweep.speeds.len())) as f64;
+        let total = runs * self.duration * f64::from(self.plant.integrator_hz());
+        if total > limits::MAX_TOTAL_STEPS {
+            return Err(ScenarioError::TooLarge {
+                path: path.into(),
+                key: "duration".into(),
+                value: total,
+                limit: limits::MAX_TOTAL_STEPS,
+                why: format!(
+                    "integrator steps of the whole scenario ({runs} runs: laws × (1 + sweep.speeds)); \
+                     shorten the duration or the sweep"
+                ),
+            });
+        }
         let scale = self.model.controller_inertia_scale;
         if !(scale.is_finite() && scale > 0.0) {
             return bad("model.controller_inertia_scale", format!("{} must be positive", num(scale)));
@@ -768,6 +783,8 @@ pub mod limits {
     pub const MAX_LAWS: usize = 32;
     /// Most `sweep.speeds`.
     pub const MAX_SWEEP_POINTS: usize = 64;
+    /// Most integrator steps of a whole scenario (every law, once and at every sweep speed).
+    pub const MAX_TOTAL_STEPS: f64 = 5e8;
     /// Largest `sweep.speeds` factor.
     pub const MAX_SPEED_FACTOR: f64 = 100.0;
     /// Largest |force| of `reference.force` and the activation thresholds \[N\].

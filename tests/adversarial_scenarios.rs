@@ -124,6 +124,13 @@ fn sweeps_are_bounded() {
     invalid(&sweep("-1.0"), "sweep.speeds[0]");
     invalid(&sweep("nan"), "sweep.speeds[0]");
     too_large(&sweep("1e300"), "sweep.speeds[0]", limits::MAX_SPEED_FACTOR);
+    // each run within its bounds, the whole sweep not: 4 laws × 65 speeds × 400 s at 6 kHz = 6.2e8 steps
+    let sixty_four = vec!["1.0"; limits::MAX_SWEEP_POINTS].join(", ");
+    let long = sweep(&sixty_four).replace("duration = 0.05", "duration = 400.0").replace(
+        "joints = { model = \"rigid\" }",
+        "joints = { model = \"rigid\" }\nrates = { control_hz = 100 }",
+    );
+    too_large(&long, "duration", limits::MAX_TOTAL_STEPS);
     // the same checks for speeds given on a command line
     assert!(reproduce::check_speeds(&[1.0, 2.0]).is_ok());
     for bad in [vec![0.0], vec![f64::NAN], vec![1e300], vec![1.0; 1000]] {

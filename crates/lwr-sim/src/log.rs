@@ -104,7 +104,11 @@ pub const FORCE_TERM_COLUMNS: [&str; 4] = ["f_phi_coupling", "f_phi_external", "
 impl Log {
     /// An empty log for `n` joints with room for `ticks` rows.
     pub fn with_capacity(n: usize, ticks: usize) -> Self {
-        let v = |m: usize| Vec::with_capacity(ticks * m);
+        // the reservation is capped (checked arithmetic: a huge `ticks` cannot overflow or
+        // abort here; runs are bounded by `Simulator::ticks_for`)
+        let cap = crate::error::MAX_LOG_VALUES as usize;
+        let ticks = ticks.min(cap);
+        let v = |m: usize| Vec::with_capacity(ticks.saturating_mul(m).min(cap));
         Self {
             n,
             joint_names: Vec::new(),
