@@ -393,7 +393,7 @@ impl<S: Surface> Simulator<S> {
             Ok(s) => s,
             Err(error) => return Err(Box::new(PartialRun { log: Log::with_capacity(0, 0), error })),
         };
-        self.run_from_partial(controller, &s, duration).map_err(Box::new)
+        self.run_from_partial(controller, &s, duration)
     }
 
     /// The number of control ticks of a run of `duration` seconds: checks that it is a positive,
@@ -408,19 +408,19 @@ impl<S: Surface> Simulator<S> {
         controller: &mut dyn Controller,
         initial: &PlantState,
         duration: f64,
-    ) -> std::result::Result<Log, PartialRun> {
-        let fail = |error| PartialRun { log: Log::with_capacity(0, 0), error };
+    ) -> std::result::Result<Log, Box<PartialRun>> {
+        let fail = |error| Box::new(PartialRun { log: Log::with_capacity(0, 0), error });
         let ticks = self.ticks_for(duration).map_err(fail)?;
         let mut log = Log::with_capacity(self.plant.params.n, ticks);
         log.joint_names = self.plant.model.joint_names().map(str::to_string).collect();
         log.controller = controller.name().to_string();
         if let Err(error) = self.start(controller, initial) {
-            return Err(PartialRun { log, error });
+            return Err(Box::new(PartialRun { log, error }));
         }
         for _ in 0..ticks {
             if let Err(error) = self.tick(controller, &mut log) {
                 self.finish(&mut log);
-                return Err(PartialRun { log, error });
+                return Err(Box::new(PartialRun { log, error }));
             }
         }
         self.finish(&mut log);
