@@ -359,6 +359,25 @@ fn extended_jacobian_refuses_absurd_sizes() {
     assert!(ExtendedJacobian::new(7, 1, 5).is_ok());
 }
 
+#[test]
+fn the_simulator_checks_run_lengths_itself() {
+    use lwr_sim::{PlantConfig, run_ticks};
+    let cfg = PlantConfig::default();
+    assert_eq!(run_ticks(&cfg, 7, 0.3).unwrap(), 300);
+    for d in [1e300, 1e12, 1e5] {
+        assert!(matches!(run_ticks(&cfg, 7, d), Err(SimError::TooLarge { .. })), "{d}");
+    }
+    for d in [f64::NAN, f64::INFINITY, 0.0, -1.0] {
+        assert!(matches!(run_ticks(&cfg, 7, d), Err(SimError::BadDuration { .. })), "{d}");
+    }
+    let mut slow = cfg.clone();
+    slow.rates.control_hz = 1;
+    assert!(matches!(run_ticks(&slow, 7, 0.3), Err(SimError::Config { ref key, .. }) if key == "duration"));
+    // an ordinary log reserves what it is asked for (the reservation is capped for huge counts)
+    let log = lwr_sim::Log::with_capacity(7, 3);
+    assert!(log.t.capacity() >= 3);
+}
+
 fn tmp(what: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hfic-adv-{what}-{}", std::process::id()));
     std::fs::remove_dir_all(&d).ok();

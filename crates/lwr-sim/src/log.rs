@@ -107,7 +107,7 @@ impl Log {
         // the reservation is capped (checked arithmetic: a huge `ticks` cannot overflow or
         // abort here; runs are bounded by `Simulator::ticks_for`)
         let cap = crate::error::MAX_LOG_VALUES as usize;
-        let ticks = ticks.min(cap);
+        let ticks = ticks.min(cap / n.max(1));
         let v = |m: usize| Vec::with_capacity(ticks.saturating_mul(m).min(cap));
         Self {
             n,
