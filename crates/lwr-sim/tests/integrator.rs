@@ -90,17 +90,28 @@ fn final_state(cfg: &PlantConfig, hz: u32, ticks: usize) -> DVector<f64> {
     DVector::from_vec(v)
 }
 
-/// Errors (all states, and q only) at h, h/2, h/4 against h/32, and the observed orders
-/// log2(e(h)/e(h/2)).
-fn observed_orders(cfg: &PlantConfig, base_hz: u32, ticks: usize) -> ([Vec<f64>; 2], [Vec<f64>; 2]) {
-    let reference = final_state(cfg, base_hz * 32, ticks);
+/// Errors of `cfg` at `base_hz` × each of `factors` against `reference` at 32 × `base_hz` (all
+/// states, and q only), and the observed orders between successive factors.
+fn orders_against(
+    cfg: &PlantConfig,
+    reference: &PlantConfig,
+    base_hz: u32,
+    factors: &[u32],
+    ticks: usize,
+) -> ([Vec<f64>; 2], [Vec<f64>; 2]) {
+    let reference = final_state(reference, base_hz * 32, ticks);
     let diffs: Vec<DVector<f64>> =
-        [1, 2, 4].iter().map(|&f| final_state(cfg, base_hz * f, ticks) - &reference).collect();
+        factors.iter().map(|&f| final_state(cfg, base_hz * f, ticks) - &reference).collect();
     let all: Vec<f64> = diffs.iter().map(|d| d.amax()).collect();
     let q_only: Vec<f64> = diffs.iter().map(|d| d.rows(0, 7).amax()).collect();
     let order = |e: &Vec<f64>| e.windows(2).map(|w| (w[0] / w[1]).log2()).collect::<Vec<f64>>();
     let orders = [order(&all), order(&q_only)];
     ([all, q_only], orders)
+}
+
+/// Errors of `cfg` (RK4) at `base_hz` × 1, 2, 4 against itself at 32 × `base_hz`, and the orders.
+fn observed_orders(cfg: &PlantConfig, base_hz: u32, ticks: usize) -> ([Vec<f64>; 2], [Vec<f64>; 2]) {
+    orders_against(cfg, cfg, base_hz, &[1, 2, 4], ticks)
 }
 
 #[test]
@@ -164,15 +175,7 @@ fn semi_implicit_energy_drift_over_one_second() {
 fn semi_orders(cfg: &PlantConfig, base_hz: u32, ticks: usize) -> ([Vec<f64>; 2], [Vec<f64>; 2]) {
     let mut rk = cfg.clone();
     rk.rates.integrator = Integrator::Rk4;
-    let reference = final_state(&rk, base_hz * 32, ticks);
-    let sc = semi(cfg.clone());
-    let diffs: Vec<DVector<f64>> =
-        [1, 2, 4, 8].iter().map(|&f| final_state(&sc, base_hz * f, ticks) - &reference).collect();
-    let all: Vec<f64> = diffs.iter().map(|d| d.amax()).collect();
-    let q_only: Vec<f64> = diffs.iter().map(|d| d.rows(0, 7).amax()).collect();
-    let order = |e: &Vec<f64>| e.windows(2).map(|w| (w[0] / w[1]).log2()).collect::<Vec<f64>>();
-    let orders = [order(&all), order(&q_only)];
-    ([all, q_only], orders)
+    orders_against(&semi(cfg.clone()), &rk, base_hz, &[1, 2, 4, 8], ticks)
 }
 
 #[test]
