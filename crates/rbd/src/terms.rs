@@ -75,7 +75,6 @@ pub fn compute_coriolis<'w>(model: &Model, ws: &'w mut Workspace) -> Result<&'w 
     require_terms(ws, "the Coriolis matrix")?;
     crate::coriolis::pass(model, ws);
     check::output("Coriolis matrix", ws.c.as_slice())?;
-    ws.stages.coriolis = true;
     Ok(&ws.c)
 }
 

@@ -18,8 +18,6 @@ pub(crate) struct Stages {
     /// [`crate::compute_all_terms`]: placements, world axes S and Ṡ, velocities, bias
     /// accelerations, M, C q̇ + g and g, all at one (q, q̇).
     pub(crate) terms: bool,
-    /// [`crate::compute_coriolis`]: C at the same (q, q̇) as `terms`.
-    pub(crate) coriolis: bool,
     /// [`crate::cholesky::factor`]: L of the M currently in the workspace.
     pub(crate) factor: bool,
 }
