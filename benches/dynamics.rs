@@ -4,25 +4,25 @@
 //! each iteration takes the next state.
 //!
 //! ```text
-//! cargo bench --bench dynamics            # all
-//! cargo bench --bench dynamics -- lwr4plus/rnea
+//! cargo bench -p hfic-benches --bench dynamics            # all
+//! cargo bench -p hfic-benches --bench dynamics -- lwr4plus/rnea
 //! python3 scripts/bench_compare.py        # side by side with Pinocchio's C++ benchmark
 //! ```
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
-use hfic::constraints::{ConstraintWorkspace, ContactConstraint, Plane, Surface};
-use hfic::control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
-use hfic::control::{
+use constraints::{ConstraintWorkspace, ContactConstraint, Plane, Surface};
+use control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
+use control::{
     ContactTask, ControlInput, Controller, ConventionalController, ForceGains, HybridController,
     HybridOptions, ImpedanceGains,
 };
-use hfic::nullspace::{ExtendedJacobian, TaskJacobians, joint_selection};
-use hfic::rbd::{self, LoadOptions, Model, Workspace};
+use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector};
+use nullspace::{ExtendedJacobian, TaskJacobians, joint_selection};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rbd::{self, LoadOptions, Model, Workspace};
 
 const POOL: usize = 64;
 
@@ -38,7 +38,7 @@ struct Fixture {
 }
 
 fn root(p: &str) -> String {
-    format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
+    format!("{}/../{p}", env!("CARGO_MANIFEST_DIR"))
 }
 
 fn fixtures() -> Vec<Fixture> {
@@ -276,25 +276,21 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
 
 /// A controller that times its inner controller's `step` (for the plant-only cost of a tick).
 struct Timed {
-    inner: Box<dyn hfic::control::Controller>,
+    inner: Box<dyn control::Controller>,
     spent: std::time::Duration,
 }
 
-impl hfic::control::Controller for Timed {
+impl control::Controller for Timed {
     fn nv(&self) -> usize {
         self.inner.nv()
     }
-    fn step(
-        &mut self,
-        input: &hfic::control::ControlInput<'_>,
-        tau: &mut DVector<f64>,
-    ) -> hfic::control::Result<()> {
+    fn step(&mut self, input: &control::ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
         let t0 = std::time::Instant::now();
         let r = self.inner.step(input, tau);
         self.spent += t0.elapsed();
         r
     }
-    fn diagnostics(&self) -> hfic::control::Diagnostics {
+    fn diagnostics(&self) -> control::Diagnostics {
         self.inner.diagnostics()
     }
     fn reset(&mut self) {
@@ -311,7 +307,7 @@ impl hfic::control::Controller for Timed {
 /// the RK4 reference (6 RK4 steps). `sim_plant` / `sim_plant_rk4`: the same tick minus the time
 /// spent in the controller's `step` (the simulator's own cost per 1 ms).
 fn bench_sim(c: &mut Criterion) {
-    let s = hfic::scenario::Scenario::load(std::path::Path::new(&root("scenarios/exp1_eight.toml")))
+    let s = hfic_repro::scenario::Scenario::load(std::path::Path::new(&root("scenarios/exp1_eight.toml")))
         .expect("scenario");
     let b = s.build().expect("build");
     let mut g = c.benchmark_group("lwr4plus");

@@ -2,30 +2,31 @@
 //!
 //! Umbrella crate of the workspace that turns Iskandar, Ott, Albu-Schäffer, Siciliano and
 //! Dietrich, *Hybrid Force-Impedance Control for Fast End-Effector Motions*, IEEE RA-L 2023,
-//! into reusable Rust crates. It re-exports them and hosts the examples, integration tests and
-//! benchmarks.
+//! into reusable Rust crates, and the package of the `hfic` command-line tool.
 //!
 //! - [`rbd`]: URDF model, kinematics, Jacobians, RNEA, CRBA, Coriolis matrix, ABA.
 //! - [`constraints`]: surface contact constraints Φ, J_Φ, J̇_Φq̇ and free surface coordinates.
 //! - [`nullspace`]: dynamically consistent projectors and the extended Jacobian (eq. 9–12).
 //! - [`control`]: impedance (eq. 3–4), conventional force law (eq. 5–6), proposed law (eq. 14–20).
 //! - [`lwr_sim`]: flexible-joint LWR IV+ plant, torque loop, contact, sensors.
-//! - [`scenario`], [`reproduce`], [`metrics`], [`plot`]: the paper's reproduction.
-//! - [`conformance`]: evaluation in the JSON format of the Pinocchio oracle, for cross-checks.
+//! - with the `repro` feature (on by default, through `cli`): [`scenario`], [`reproduce`],
+//!   [`metrics`], [`plot`] and [`conformance`] from the `hfic-repro` crate — the paper's
+//!   reproduction and the Pinocchio cross-check.
+//!
+//! Only the laws? `hfic = { version = "0.1", default-features = false }` builds the five
+//! library crates and nothing of the command-line tool (no clap, indicatif, plotters, toml).
 
 pub use constraints;
 pub use control;
 pub use lwr_sim;
+pub use nalgebra;
 pub use nullspace;
 pub use rbd;
+
+#[cfg(feature = "repro")]
+pub use hfic_repro::{conformance, metrics, plot, reproduce, scenario};
 
 // The README's examples compile and run as doctests of this crate.
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
-
-pub mod conformance;
-pub mod metrics;
-pub mod plot;
-pub mod reproduce;
-pub mod scenario;

@@ -29,7 +29,7 @@ fn exp1() -> String {
 }
 
 fn load(text: &str) -> Result<Scenario, ScenarioError> {
-    Scenario::from_toml(text, "adversarial.toml")
+    Scenario::parse(text, &root().join("scenarios/adversarial.toml"))
 }
 
 #[track_caller]
@@ -80,8 +80,8 @@ fn durations_that_size_memory_or_time_are_bounded() {
 fn a_duration_that_is_not_whole_control_periods_is_an_error() {
     // control_hz = 1 with duration = 0.3 used to simulate 1 s silently
     let t = sim1().replace("duration = 0.05", "duration = 0.3").replace(
-        "joints = { model = \"rigid\" }",
-        "joints = { model = \"rigid\" }\nrates = { control_hz = 1, torque_loop_hz = 1000, integrator_hz = 6000 }",
+        "joints = { kind = \"rigid\" }",
+        "joints = { kind = \"rigid\" }\nrates = { control_hz = 1, torque_loop_hz = 1000, integrator_hz = 6000 }",
     );
     invalid(&t, "duration");
     let e = load(&t).unwrap_err().to_string();
@@ -127,8 +127,8 @@ fn sweeps_are_bounded() {
     // each run within its bounds, the whole sweep not: 4 laws × 65 speeds × 400 s at 6 kHz = 6.2e8 steps
     let sixty_four = vec!["1.0"; limits::MAX_SWEEP_POINTS].join(", ");
     let long = sweep(&sixty_four).replace("duration = 0.05", "duration = 400.0").replace(
-        "joints = { model = \"rigid\" }",
-        "joints = { model = \"rigid\" }\nrates = { control_hz = 100 }",
+        "joints = { kind = \"rigid\" }",
+        "joints = { kind = \"rigid\" }\nrates = { control_hz = 100 }",
     );
     too_large(&long, "duration", limits::MAX_TOTAL_STEPS);
     // the same checks for speeds given on a command line

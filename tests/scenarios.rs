@@ -43,18 +43,18 @@ fn errors_name_the_key() {
             "laws[0].gains",
         ),
         (
-            base().replace("joints = { model = \"rigid\" }", "joints = { model = \"rigid\", stiff = 1 }"),
+            base().replace("joints = { kind = \"rigid\" }", "joints = { kind = \"rigid\", stiff = 1 }"),
             "stiff",
         ),
     ];
     for (text, key) in cases {
-        let e = Scenario::from_toml(&text, "test.toml").unwrap_err();
+        let e = Scenario::parse(&text, &root().join("scenarios/test.toml")).unwrap_err();
         assert!(e.to_string().contains(key), "expected the message to name `{key}`: {e}");
     }
     // q0 of the wrong length is found when the model is known
-    let s = Scenario::from_toml(
+    let s = Scenario::parse(
         &base().replace("q0 = [0.1, -0.51, 0.1, 1.49, 0.0, -1.14, 0.0]", "q0 = [0.1, 0.2]"),
-        "t",
+        &root().join("scenarios/t.toml"),
     )
     .unwrap();
     assert!(matches!(s.build().unwrap_err(), ScenarioError::Invalid { ref key, .. } if key == "q0"));
@@ -62,7 +62,11 @@ fn errors_name_the_key() {
 
 #[test]
 fn a_short_case_runs_end_to_end() {
-    let s = Scenario::from_toml(&base().replace("duration = 4.0", "duration = 0.6"), "short.toml").unwrap();
+    let s = Scenario::parse(
+        &base().replace("duration = 4.0", "duration = 0.6"),
+        &root().join("scenarios/short.toml"),
+    )
+    .unwrap();
     let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
     assert_eq!(run.runs.len(), 4);
     for r in &run.runs {
@@ -93,7 +97,7 @@ fn the_same_scenario_gives_a_bit_identical_log() {
         .replace("duration = 6.0", "duration = 0.3")
         // metrics.from must lie inside the run
         .replace("from = 1.0", "from = 0.0");
-    let s = Scenario::from_toml(&text, "exp1_short.toml").unwrap();
+    let s = Scenario::parse(&text, &root().join("scenarios/exp1_short.toml")).unwrap();
     let a = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
     let b = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
     for (x, y) in a.runs.iter().zip(&b.runs) {
@@ -110,7 +114,7 @@ name = "panda_plane"
 duration = 0.5
 q0 = [0.1, 0.3, 0.1, -2.0, 0.1, 2.2, 0.5]
 [model]
-urdf = "tests/data/panda.urdf"
+urdf = "../tests/data/panda.urdf"
 tool_frame = "panda_hand_tcp"
 mimic_as_independent = true
 locked = [{ name = "panda_finger_joint1", value = 0.0 }, { name = "panda_finger_joint2", value = 0.0 }]
@@ -129,12 +133,12 @@ kind = "hybrid"
 name = "conventional"
 kind = "conventional"
 [plant]
-joints = { model = "rigid" }
-contact = { model = "rigid" }
+joints = { kind = "rigid" }
+contact = { kind = "rigid" }
 [metrics]
 from = 0.1
 "#;
-    let s = Scenario::from_toml(text, "panda.toml").unwrap();
+    let s = Scenario::parse(text, &root().join("scenarios/panda.toml")).unwrap();
     let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
     let (p, c) = (&run.runs[0].metrics, &run.runs[1].metrics);
     assert!(
@@ -149,7 +153,11 @@ from = 0.1
 /// ablation drops, and the conventional law has only F_des and its force feedback.
 #[test]
 fn logged_force_terms_add_up_and_name_the_ablation() {
-    let s = Scenario::from_toml(&base().replace("duration = 4.0", "duration = 2.0"), "terms.toml").unwrap();
+    let s = Scenario::parse(
+        &base().replace("duration = 4.0", "duration = 2.0"),
+        &root().join("scenarios/terms.toml"),
+    )
+    .unwrap();
     let case = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
     let log_of = |name: &str| {
         let run = case.runs.iter().find(|r| r.law == name).unwrap_or_else(|| panic!("no law {name}"));
@@ -172,4 +180,34 @@ fn logged_force_terms_add_up_and_name_the_ablation() {
         assert_eq!(max_abs(log_of("conventional"), i), 0.0, "conventional: term {i}");
     }
     assert!(max_abs(log_of("conventional + PI"), 3) > 0.0);
+}
+
+#[test]
+fn paths_in_a_scenario_are_relative_to_its_file() {
+    // a scenario and its URDF copied into a folder outside the repository
+    let dir = std::env::temp_dir().join(format!("hfic-relative-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    std::fs::copy(root().join("models/lwr4plus.urdf"), dir.join("robots/arm.urdf")).unwrap();
+    let text = base().replace("urdf = \"../models/lwr4plus.urdf\"", "urdf = \"robots/arm.urdf\"");
+    std::fs::write(dir.join("case.toml"), &text).unwrap();
+    let s = Scenario::load(&dir.join("case.toml")).unwrap();
+    assert_eq!(s.resolve(&s.model.urdf), dir.join("robots/arm.urdf"));
+    s.build().unwrap();
+    // the same text without a file resolves against the working directory (the repo root
+    // here), where there is no robots/arm.urdf: the error names the resolved file
+    let e = Scenario::from_toml(&text, "text").unwrap().build().unwrap_err().to_string();
+    assert!(e.contains("robots/arm.urdf"), "{e}");
+    // absolute paths are kept
+    let abs = dir.join("robots/arm.urdf");
+    let s = Scenario::from_toml(
+        &base().replace(
+            "urdf = \"../models/lwr4plus.urdf\"",
+            &format!("urdf = {:?}", abs.display().to_string()),
+        ),
+        "abs",
+    )
+    .unwrap();
+    assert_eq!(s.resolve(&s.model.urdf), abs);
+    std::fs::remove_dir_all(&dir).unwrap();
 }

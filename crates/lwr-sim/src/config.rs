@@ -8,11 +8,11 @@
 //!
 //! ```toml
 //! [joints]
-//! model = "flexible"
+//! kind = "flexible"
 //! k = [20000, 20000, 10000, 10000, 10000, 5000, 5000]
 //!
 //! [contact]
-//! model = "compliant"
+//! kind = "compliant"
 //! stiffness = 2000.0
 //!
 //! [sensor]
@@ -144,7 +144,7 @@ pub struct PlantConfig {
 
 /// The joint model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum JointsConfig {
     /// Rigid joints driven by ideal torque sources: τ_J = τ_d, no motor states, no friction and
     /// no torque loop (paper Simulation #1).
@@ -264,7 +264,7 @@ impl Default for FrictionConfig {
 
 /// The contact model of the tool point with the surface.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ContactConfig {
     /// No contact forces (Φ is still evaluated and logged).
     None {},
@@ -432,7 +432,7 @@ impl Default for ObserverConfig {
 ///   step. Not available with the rigid contact.
 /// - `rk4`: classical RK4 at `integrator_hz` (6 kHz by default), with touch-down and lift-off
 ///   of the rigid contact located inside the step; the reference scheme.
-/// - `auto` (default): `semi_implicit`, except with the rigid contact (`contact.model =
+/// - `auto` (default): `semi_implicit`, except with the rigid contact (`contact.kind =
 ///   "rigid"`), which takes `rk4`: the rigid unilateral constraint needs its events located
 ///   inside the step and λ from the constrained dynamics at every stage, and Simulation #1's
 ///   claim (force error at numerical/ZOH level) needs a high-order scheme there.
@@ -651,7 +651,7 @@ impl PlantConfig {
         if r.integrator == Integrator::SemiImplicit && matches!(self.contact, ContactConfig::Rigid(_)) {
             return Err(SimError::config(
                 "rates.integrator",
-                "\"semi_implicit\" does not handle the rigid contact (contact.model = \"rigid\"); \
+                "\"semi_implicit\" does not handle the rigid contact (contact.kind = \"rigid\"); \
                  use \"rk4\" or \"auto\""
                     .into(),
             ));
@@ -690,8 +690,8 @@ impl PlantConfig {
             ContactConfig::Rigid(c) => {
                 if !matches!(self.joints, JointsConfig::Rigid {}) {
                     return Err(SimError::config(
-                        "contact.model",
-                        "rigid contact needs rigid joints (joints.model = \"rigid\")".into(),
+                        "contact.kind",
+                        "rigid contact needs rigid joints (joints.kind = \"rigid\")".into(),
                     ));
                 }
                 if !non_negative(c.baumgarte) {

@@ -195,36 +195,41 @@ impl Log {
 
     /// Column names of [`Log::write_csv`].
     pub fn csv_header(&self) -> Vec<String> {
-        let mut h = vec!["t".to_string()];
-        for name in ["q", "qd", "tau_d", "tau_j"] {
-            h.extend((0..self.n).map(|i| format!("{name}{i}")));
+        let mut h = vec!["t [s]".to_string()];
+        for (name, unit) in [("q", "rad"), ("qd", "rad/s"), ("tau_d", "Nm"), ("tau_j", "Nm")] {
+            h.extend((0..self.n).map(|i| format!("{name}{i} [{unit}]")));
         }
-        for name in ["f_true", "f_tangential", "f_meas", "f_des", "f_phi_ctrl", "activation"] {
-            h.push(name.to_string());
+        for name in ["f_true", "f_tangential", "f_meas", "f_des", "f_phi_ctrl"] {
+            h.push(format!("{name} [N]"));
         }
-        for name in ["p_des", "tool_p", "tool_v"] {
-            h.extend(["x", "y", "z"].iter().map(|a| format!("{name}_{a}")));
+        h.push("activation [1]".to_string());
+        for (name, unit) in [("p_des", "m"), ("tool_p", "m"), ("tool_v", "m/s")] {
+            h.extend(["x", "y", "z"].iter().map(|a| format!("{name}_{a} [{unit}]")));
         }
-        for name in ["phi", "in_contact", "torque_saturated", "velocity_exceeded"] {
-            h.push(name.to_string());
+        h.push("phi [m]".to_string());
+        for name in ["in_contact", "torque_saturated", "velocity_exceeded"] {
+            h.push(format!("{name} [0/1]"));
         }
         for name in FORCE_TERM_COLUMNS {
-            h.push(name.to_string());
+            h.push(format!("{name} [N]"));
         }
         h
     }
 
-    /// Write the log as CSV (header row, then one row per tick; floats in Rust's shortest
-    /// round-trip form, flags as 0/1).
+    /// Write the log as CSV: a header row naming each column with its unit in brackets
+    /// (`t [s]`, `q0 [rad]`, `f_true [N]`, …; a prismatic joint's columns are in m, m/s and N
+    /// although labelled for the revolute case), then one row per tick; floats in the shortest
+    /// form that reads back to the same `f64` ([`csv_float`]), flags as 0/1.
     pub fn write_csv<W: Write>(&self, w: W) -> Result<()> {
         let mut wr = csv::Writer::from_writer(w);
         wr.write_record(self.csv_header())?;
         let mut row: Vec<String> = Vec::new();
+        let f = |x: &f64| csv_float(*x);
         for k in 0..self.len() {
             row.clear();
-            row.push(self.t[k].to_string());
+            row.push(f(&self.t[k]));
             for a in [&self.q, &self.qd, &self.tau_d, &self.tau_j] {
-                row.extend(self.joint_row(a, k).iter().map(f64::to_string));
+                row.extend(self.joint_row(a, k).iter().map(f));
             }
             for a in [
                 &self.f_true,
@@ -234,16 +239,16 @@ impl Log {
                 &self.f_phi_ctrl,
                 &self.activation,
             ] {
-                row.push(a[k].to_string());
+                row.push(f(&a[k]));
             }
             for a in [&self.p_des, &self.tool_p, &self.tool_v] {
-                row.extend(a[k].iter().map(f64::to_string));
+                row.extend(a[k].iter().map(f));
             }
-            row.push(self.phi[k].to_string());
+            row.push(f(&self.phi[k]));
             for a in [&self.in_contact, &self.torque_saturated, &self.velocity_exceeded] {
                 row.push(u8::from(a[k]).to_string());
             }
-            row.extend(self.f_phi_terms[k].iter().map(f64::to_string));
+            row.extend(self.f_phi_terms[k].iter().map(f));
             wr.write_record(&row)?;
         }
         wr.flush()?;
@@ -255,4 +260,12 @@ impl Log {
         let f = std::fs::File::create(path)?;
         self.write_csv(std::io::BufWriter::new(f))
     }
+}
+
+/// A float as CSV text: the shortest digits that read back to the same `f64`, in positional
+/// notation for 1e-4 ≤ |x| < 1e15 (and 0) and in exponent notation otherwise, so that
+/// `5.56e-19` is not written as twenty zeros and a digit string.
+pub fn csv_float(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e15).contains(&a) || !x.is_finite() { x.to_string() } else { format!("{x:e}") }
 }

@@ -29,10 +29,10 @@ fn partial_tables_keep_the_other_defaults() {
     let c = parse(
         r#"
         [joints]
-        model = "flexible"
+        kind = "flexible"
         k = 15000.0
         [contact]
-        model = "compliant"
+        kind = "compliant"
         stiffness = 2000.0
         law = "kelvin_voigt"
         [sensor]
@@ -49,16 +49,16 @@ fn partial_tables_keep_the_other_defaults() {
     assert_eq!((cc.stiffness, cc.law, cc.mu), (2000.0, ContactLaw::KelvinVoigt, 0.3));
     let SensorConfig::ForceTorque(s) = &c.sensor else { panic!("not F/T") };
     assert_eq!((s.seed, s.noise), (7, 0.05));
-    assert_eq!(parse("[joints]\nmodel = \"rigid\"\n").unwrap().joints, JointsConfig::Rigid {});
+    assert_eq!(parse("[joints]\nkind = \"rigid\"\n").unwrap().joints, JointsConfig::Rigid {});
 }
 
 #[test]
 fn unknown_keys_are_errors_that_name_the_key() {
     for (toml, key) in [
         ("stiffnes = 1.0", "stiffnes"),
-        ("[contact]\nmodel = \"compliant\"\nstifness = 10.0", "stifness"),
-        ("[joints]\nmodel = \"flexible\"\nkk = 1.0", "kk"),
-        ("[joints]\nmodel = \"rigid\"\nk = 1.0", "k"),
+        ("[contact]\nkind = \"compliant\"\nstifness = 10.0", "stifness"),
+        ("[joints]\nkind = \"flexible\"\nkk = 1.0", "kk"),
+        ("[joints]\nkind = \"rigid\"\nk = 1.0", "k"),
         ("[sensor]\nkind = \"observer\"\ngian = 3.0", "gian"),
         ("[rates]\ncontrol = 1000", "control"),
         ("[torque_loop]\nk_T = 2.0", "k_T"),
@@ -74,13 +74,16 @@ fn missing_fields_and_bad_types_are_errors_that_name_the_key() {
     // the tag of an enum table is required
     let e = parse("[contact]\nstiffness = 10.0").unwrap_err();
     eprintln!("{e}");
-    assert!(e.contains("`model`"), "{e}");
+    assert!(e.contains("`kind`"), "{e}");
+    let e = parse("[joints]\nk = 1.0").unwrap_err();
+    assert!(e.contains("`kind`"), "{e}");
     let e = parse("[sensor]\ngain = 10.0").unwrap_err();
     assert!(e.contains("`kind`"), "{e}");
     // unknown variant and wrong type name the key's table or the value
-    let e = parse("[contact]\nmodel = \"soft\"").unwrap_err();
+    let e = parse("[contact]\nkind = \"soft\"").unwrap_err();
     eprintln!("{e}");
-    assert!(e.contains("soft") && e.contains("model"), "{e}");
+    // … answered with the valid names
+    assert!(e.contains("soft") && e.contains("compliant") && e.contains("rigid"), "{e}");
     let e = parse("[rates]\ncontrol_hz = \"fast\"").unwrap_err();
     eprintln!("{e}");
     assert!(e.contains("control_hz"), "{e}");
@@ -89,21 +92,21 @@ fn missing_fields_and_bad_types_are_errors_that_name_the_key() {
 #[test]
 fn out_of_range_values_are_errors_that_name_the_key() {
     let cases: Vec<(&str, &str)> = vec![
-        ("[contact]\nmodel = \"compliant\"\nstiffness = -5.0", "contact.stiffness"),
-        ("[contact]\nmodel = \"compliant\"\nexponent = 0.5", "contact.exponent"),
-        ("[contact]\nmodel = \"compliant\"\nmu = -0.1", "contact.mu"),
-        ("[joints]\nmodel = \"flexible\"\nk = [1, 2, 3, 0, 5, 6, 7]", "joints.k"),
-        ("[joints]\nmodel = \"flexible\"\nb = -1.0", "joints.b"),
+        ("[contact]\nkind = \"compliant\"\nstiffness = -5.0", "contact.stiffness"),
+        ("[contact]\nkind = \"compliant\"\nexponent = 0.5", "contact.exponent"),
+        ("[contact]\nkind = \"compliant\"\nmu = -0.1", "contact.mu"),
+        ("[joints]\nkind = \"flexible\"\nk = [1, 2, 3, 0, 5, 6, 7]", "joints.k"),
+        ("[joints]\nkind = \"flexible\"\nb = -1.0", "joints.b"),
         ("[friction]\nv_s = 0.0", "friction.v_s"),
         ("[sensor]\nkind = \"observer\"\ngain = 0.0", "sensor.gain"),
         ("[sensor]\nkind = \"force_torque\"\ncutoff = -1.0", "sensor.cutoff"),
         ("[rates]\nintegrator_hz = 5000", "rates.integrator_hz"),
         ("[rates]\ntorque_loop_hz = 2500", "rates.torque_loop_hz"),
-        ("[contact]\nmodel = \"rigid\"", "contact.model"),
-        ("[joints]\nmodel = \"rigid\"\n[contact]\nmodel = \"rigid\"\nbaumgarte = -1.0", "contact.baumgarte"),
+        ("[contact]\nkind = \"rigid\"", "contact.kind"),
+        ("[joints]\nkind = \"rigid\"\n[contact]\nkind = \"rigid\"\nbaumgarte = -1.0", "contact.baumgarte"),
         ("[torque_loop]\nk_t = -1.0", "torque_loop.k_t"),
         (
-            "[rates]\nintegrator = \"semi_implicit\"\n[joints]\nmodel = \"rigid\"\n[contact]\nmodel = \"rigid\"",
+            "[rates]\nintegrator = \"semi_implicit\"\n[joints]\nkind = \"rigid\"\n[contact]\nkind = \"rigid\"",
             "rates.integrator",
         ),
         ("[rates]\nintegrator = \"semi_implicit\"\nintegrator_hz = 4000", "rates.integrator_hz"),
@@ -121,7 +124,7 @@ fn out_of_range_values_are_errors_that_name_the_key() {
 
 #[test]
 fn per_joint_lists_must_match_the_model() {
-    let cfg = parse("[joints]\nmodel = \"flexible\"\nd = [1.0, 2.0, 3.0]").unwrap();
+    let cfg = parse("[joints]\nkind = \"flexible\"\nd = [1.0, 2.0, 3.0]").unwrap();
     cfg.validate().unwrap();
     let e = build(cfg);
     eprintln!("{e}");
@@ -141,7 +144,7 @@ fn the_integrator_is_selectable_and_auto_resolves_by_contact() {
     assert_eq!((d.integrator(), d.integrator_hz()), (Integrator::SemiImplicit, 3000));
     let s1 = PlantConfig::simulation1();
     assert_eq!((s1.integrator(), s1.integrator_hz()), (Integrator::Rk4, 6000));
-    let rigid_joints = parse("[joints]\nmodel = \"rigid\"").unwrap();
+    let rigid_joints = parse("[joints]\nkind = \"rigid\"").unwrap();
     assert_eq!(rigid_joints.integrator_hz(), 6000);
     let rk = parse("[rates]\nintegrator = \"rk4\"").unwrap();
     assert_eq!((rk.integrator(), rk.integrator_hz(), rk.steps_per_torque_tick()), (Integrator::Rk4, 6000, 2));

@@ -68,15 +68,35 @@ fn csv_export_has_one_row_per_tick() {
     assert_eq!(lines.len(), log.len() + 1);
     let header: Vec<&str> = lines[0].split(',').collect();
     assert_eq!(header.len(), 1 + 4 * 7 + 6 + 9 + 4 + 4);
-    assert_eq!(&header[header.len() - 4..], &lwr_sim::log::FORCE_TERM_COLUMNS);
-    assert_eq!(header[0], "t");
-    assert_eq!(header[1], "q0");
+    let terms: Vec<String> = lwr_sim::log::FORCE_TERM_COLUMNS.iter().map(|c| format!("{c} [N]")).collect();
+    assert_eq!(&header[header.len() - 4..], terms.as_slice());
+    assert_eq!(header[0], "t [s]");
+    assert_eq!(header[1], "q0 [rad]");
     let row: Vec<&str> = lines[5].split(',').collect();
     assert_eq!(row.len(), header.len());
     assert_eq!(row[0].parse::<f64>().unwrap(), log.t[4]);
     // round-trip of the floats
-    let i = header.iter().position(|h| *h == "f_true").unwrap();
+    let i = header.iter().position(|h| *h == "f_true [N]").unwrap();
     assert_eq!(row[i].parse::<f64>().unwrap().to_bits(), log.f_true[4].to_bits());
+    // every float of every row reads back bit for bit, tiny ones in exponent form
+    for line in &lines[1..] {
+        for cell in line.split(',') {
+            assert!(cell.len() <= 24, "{cell} is not the shortest form");
+        }
+    }
+}
+
+#[test]
+fn csv_floats_are_shortest_and_round_trip() {
+    use lwr_sim::log::csv_float;
+    assert_eq!(csv_float(5.5602681418225e-19), "5.5602681418225e-19");
+    assert_eq!(csv_float(0.1), "0.1");
+    assert_eq!(csv_float(-12.5), "-12.5");
+    assert_eq!(csv_float(0.0), "0");
+    assert_eq!(csv_float(3e20), "3e20");
+    for x in [1e-300, -2.2250738585072014e-308, 1.0 / 3.0, 123456.789, 9.99e-5, 1e-4, f64::MAX] {
+        assert_eq!(csv_float(x).parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x}");
+    }
 }
 
 struct Constant(DVector<f64>);

@@ -4,8 +4,9 @@
 use lwr_sim::Log;
 use rbd::{FrameId, Model, Workspace};
 
-/// The numbers of one run (one law on one case).
-#[derive(Clone, Debug, Default, PartialEq)]
+/// The numbers of one run (one law on one case). Serialized as they are (SI units, keys as the
+/// field names) in each run's `summary.json`; a NaN (a failed run's force error) as `null`.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Metrics {
     /// Law label.
     pub law: String,

@@ -1,7 +1,7 @@
-//! Cross-checking `rbd` against other libraries in the JSON format of Pinocchio's oracle
-//! (`shared/anchors/oracle.py`): read sampled states, evaluate every quantity, write them back
-//! in the oracle's joint order and conventions. Used by the `rbd_dump` example and the
-//! fixture tests.
+//! Cross-checking `rbd` against other libraries in the JSON format of the Pinocchio oracle
+//! (`scripts/pinocchio_oracle.py`, see `docs/pinocchio-crosscheck.md`): read sampled states,
+//! evaluate every quantity, write them back in the oracle's joint order and conventions, and
+//! compare. Used by `hfic dump`, `hfic conformance` and the fixture tests.
 
 use nalgebra::{DMatrix, DVector};
 use rbd::{Model, Workspace};
@@ -245,34 +245,45 @@ pub fn check_manifest(root: &std::path::Path) -> Result<Vec<CaseReport>, Conform
             model = model.reduced(&lock, &vec![0.0; lock.len()])?;
         }
         let input = read_oracle(&read(&field(case, "fixture")?)?)?;
-        let out = dump(&model, &field(case, "tip")?, &input)?;
-        let empty = Vec::new();
-        let ours = out["samples"].as_array().unwrap_or(&empty);
-        let refs = input.doc["samples"].as_array().unwrap_or(&empty);
-        let worst = FIELDS
-            .iter()
-            .map(|&f| {
-                let (w, ws) = ours
-                    .iter()
-                    .zip(refs)
-                    .map(|(a, b)| {
-                        relative_errors(&a[f], &b[f]).ok_or_else(|| {
-                            ConformanceError::Format(format!("{name}: field {f} has another shape"))
-                        })
-                    })
-                    .try_fold((0.0, 0.0), |acc: (f64, f64), e| e.map(|e| (acc.0.max(e.0), acc.1.max(e.1))))?;
-                Ok((f, w, ws))
-            })
-            .collect::<Result<Vec<_>, ConformanceError>>()?;
-        reports.push(CaseReport {
-            name,
-            nv: model.nv(),
-            samples: ours.len(),
-            warnings: model.warnings().len(),
-            worst,
-        });
+        reports.push(compare_case(&name, &model, &field(case, "tip")?, &input)?);
     }
     Ok(reports)
+}
+
+/// Evaluate `model` at the states of an oracle file and compare every field with the file's
+/// values (the worst error of each field over all samples).
+pub fn compare_case(
+    name: &str,
+    model: &Model,
+    tip: &str,
+    input: &OracleInput,
+) -> Result<CaseReport, ConformanceError> {
+    let out = dump(model, tip, input)?;
+    let empty = Vec::new();
+    let ours = out["samples"].as_array().unwrap_or(&empty);
+    let refs = input.doc["samples"].as_array().unwrap_or(&empty);
+    let worst = FIELDS
+        .iter()
+        .map(|&f| {
+            let (w, ws) = ours
+                .iter()
+                .zip(refs)
+                .map(|(a, b)| {
+                    relative_errors(&a[f], &b[f]).ok_or_else(|| {
+                        ConformanceError::Format(format!("{name}: field {f} has another shape"))
+                    })
+                })
+                .try_fold((0.0, 0.0), |acc: (f64, f64), e| e.map(|e| (acc.0.max(e.0), acc.1.max(e.1))))?;
+            Ok((f, w, ws))
+        })
+        .collect::<Result<Vec<_>, ConformanceError>>()?;
+    Ok(CaseReport {
+        name: name.to_owned(),
+        nv: model.nv(),
+        samples: ours.len(),
+        warnings: model.warnings().len(),
+        worst,
+    })
 }
 
 /// A markdown table of [`check_manifest`] results: one row per fixture, one column per field.
@@ -293,4 +304,21 @@ pub fn report_table(reports: &[CaseReport]) -> String {
     }
     s.push('\n');
     s
+}
+
+/// The tolerance of [`report`]: the worst oracle-relative error of any field.
+pub const TOLERANCE: f64 = 1e-9;
+
+/// The conformance report as markdown, and whether every field is within [`TOLERANCE`].
+pub fn report(reports: &[CaseReport], source: &str) -> (String, bool) {
+    let table = report_table(reports);
+    let worst = reports.iter().flat_map(|r| r.worst.iter().map(|w| w.1)).fold(0.0, f64::max);
+    let ok = worst <= TOLERANCE;
+    let verdict = if ok { "OK" } else { "FAIL" };
+    let text = format!(
+        "# rbd vs Pinocchio\n\nWorst relative error max|rbd − pinocchio| / (1 + max|pinocchio|) per quantity over all \
+         samples, and the worst scale-free error max|rbd − pinocchio| / max|pinocchio| of any quantity \
+         ({source}, tolerance {TOLERANCE:.0e}).\n\n{table}\n{verdict}: worst {worst:.1e}\n"
+    );
+    (text, ok)
 }

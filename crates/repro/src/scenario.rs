@@ -98,7 +98,7 @@ pub struct LockedJoint {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
-    /// URDF path, relative to the workspace root or absolute.
+    /// URDF path, relative to the scenario file's folder (or absolute).
     pub urdf: String,
     /// Frame of the tool point.
     pub tool_frame: String,
@@ -331,12 +331,19 @@ impl Scenario {
         let p = path.display().to_string();
         let text =
             std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: p.clone(), source })?;
-        let mut s = Self::from_toml(&text, &p)?;
+        Self::parse(&text, path)
+    }
+
+    /// Parse and validate TOML text as if read from the file `path` (which need not exist):
+    /// messages name it, and relative paths in the scenario resolve against its folder.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let mut s = Self::from_toml(text, &path.display().to_string())?;
         s.source = path.to_path_buf();
         Ok(s)
     }
 
-    /// Parse and validate TOML text (`origin` names it in messages).
+    /// Parse and validate TOML text (`origin` names it in messages); relative paths in it
+    /// resolve against the working directory (see [`Scenario::parse`] for a file's folder).
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
         let s: Scenario = toml::from_str(text)
             .map_err(|e| ScenarioError::Parse { path: origin.into(), message: e.to_string() })?;
@@ -598,10 +605,18 @@ impl Scenario {
         self.source.display().to_string()
     }
 
-    /// Resolve a path of the scenario against the workspace root.
+    /// Resolve a path written in the scenario: relative to the folder of the scenario file
+    /// ([`Scenario::source`]); for a scenario parsed from text ([`Scenario::from_toml`], no
+    /// file) relative to the working directory. Absolute paths are taken as they are.
     pub fn resolve(&self, p: &str) -> PathBuf {
         let pb = PathBuf::from(p);
-        if pb.is_absolute() { pb } else { Path::new(env!("CARGO_MANIFEST_DIR")).join(pb) }
+        if pb.is_absolute() {
+            return pb;
+        }
+        match self.source.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir.join(pb),
+            _ => pb,
+        }
     }
 
     /// Load the models, check q₀, place the surface.

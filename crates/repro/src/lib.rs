@@ -1,0 +1,23 @@
+//! # hfic-repro — the paper's reproduction on a simulated LWR IV+
+//!
+//! Scenario files (one TOML per case: robot, start, surface, reference, laws, plant), the
+//! runner that simulates every law of a case on [`lwr_sim`], the metrics of the paper's claims,
+//! figures shaped like the paper's, and the JSON format of the Pinocchio cross-check.
+//!
+//! - [`scenario`]: the scenario format (documented key by key in `scenarios/README.md`) and
+//!   what it builds (models, surface, controllers). Paths in a scenario are relative to the
+//!   scenario file.
+//! - [`reproduce`]: run a case, write its CSV logs, figures, `report.md` section and JSON
+//!   summary; speed sweeps.
+//! - [`metrics`]: force error, contact loss, speeds, validity of a run.
+//! - [`plot`]: stacked time-series panels and x–y figures (PNG and SVG).
+//! - [`conformance`]: evaluate rbd at the states of a Pinocchio oracle file, compare.
+//!
+//! The `hfic` command-line tool (`hfic run`, `hfic reproduce`, `hfic sweep`, …) drives this
+//! crate; it is also a library of its own for scripts in Rust.
+
+pub mod conformance;
+pub mod metrics;
+pub mod plot;
+pub mod reproduce;
+pub mod scenario;

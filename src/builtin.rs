@@ -1,0 +1,50 @@
+//! The paper's scenarios and the LWR IV+ model, compiled into the binary so that `hfic
+//! reproduce` runs from any folder; `hfic init` writes them out to edit.
+
+use std::path::Path;
+
+/// The built-in scenario files (`scenarios/*.toml` of the repository), by file name.
+pub(crate) const SCENARIOS: &[(&str, &str)] = &[
+    ("exp1_eight.toml", include_str!("../scenarios/exp1_eight.toml")),
+    ("exp2_arc.toml", include_str!("../scenarios/exp2_arc.toml")),
+    ("exp3_cylinder.toml", include_str!("../scenarios/exp3_cylinder.toml")),
+    ("exp3_rigid_joints.toml", include_str!("../scenarios/exp3_rigid_joints.toml")),
+    ("exp4_force_profile.toml", include_str!("../scenarios/exp4_force_profile.toml")),
+    ("sim1_circle.toml", include_str!("../scenarios/sim1_circle.toml")),
+];
+
+/// The models the built-in scenarios refer to (`../models/<file>` from a scenario).
+const MODELS: &[(&str, &str)] = &[
+    ("lwr4plus.urdf", include_str!("../models/lwr4plus.urdf")),
+    ("README.md", include_str!("../models/README.md")),
+];
+
+/// Write `dir/scenarios/*.toml` and `dir/models/*` (the scenarios' relative URDF paths resolve).
+pub(crate) fn write(dir: &Path) -> std::io::Result<()> {
+    for (sub, files) in [("scenarios", SCENARIOS), ("models", MODELS)] {
+        let d = dir.join(sub);
+        std::fs::create_dir_all(&d)?;
+        for (name, text) in files {
+            std::fs::write(d.join(name), text)?;
+        }
+    }
+    Ok(())
+}
+
+/// `hfic init DIR`: the built-in scenarios and model, to edit and run with `hfic run`.
+pub(crate) fn init(dir: &Path) -> Result<(), String> {
+    for sub in ["scenarios", "models"] {
+        if dir.join(sub).exists() {
+            return Err(format!("{} exists; choose another folder", dir.join(sub).display()));
+        }
+    }
+    write(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    println!(
+        "wrote {} scenarios to {} and the LWR IV+ model to {}\nrun one with: hfic run {}",
+        SCENARIOS.len(),
+        dir.join("scenarios").display(),
+        dir.join("models").display(),
+        dir.join("scenarios").join("sim1_circle.toml").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,359 @@
+//! The commands. Each returns `Ok(true)` on success, `Ok(false)` when it ran but something it
+//! checked failed (a law that did not complete, a conformance beyond tolerance), `Err` with a
+//! one-line message otherwise.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use hfic::conformance;
+use hfic::rbd::{LoadOptions, Model};
+use hfic::reproduce::{self, OutputDir};
+use hfic::scenario::Scenario;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::{
+    CheckUrdfArgs, ConformanceArgs, DumpArgs, ReproduceArgs, RunArgs, SweepKind, builtin, scenario_path,
+};
+
+fn bar(total: u64, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(total);
+    b.set_style(
+        ProgressStyle::with_template("{elapsed_precise} {bar:32} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b
+}
+
+fn print_timings(timings: &[(String, f64)], total: f64) {
+    for (case, t) in timings {
+        println!("  {case}: {t:.1} s");
+    }
+    println!("wall time {total:.1} s");
+}
+
+/// `hfic reproduce`.
+pub(crate) fn reproduce(a: &ReproduceArgs) -> Result<bool, String> {
+    let started = Instant::now();
+    let out = OutputDir::new(&a.out).map_err(|e| e.to_string())?;
+    // the built-in cases are written into the output folder (inputs/), so that the results
+    // carry the exact scenario files they came from
+    let dir = match &a.scenarios {
+        Some(d) => d.clone(),
+        None => {
+            let inputs = out.path().join("inputs");
+            builtin::write(&inputs).map_err(|e| format!("{}: {e}", inputs.display()))?;
+            inputs.join("scenarios")
+        }
+    };
+    let cases =
+        reproduce::select_cases(&dir, a.only.as_deref(), |w| eprintln!("hfic reproduce: warning: {w}"))
+            .map_err(|e| e.to_string())?;
+    let sweeps = !a.no_sweeps;
+    let pb = bar(reproduce::count_runs(&cases, sweeps), a.quiet);
+    let run = reproduce::run_cases(&cases, out.path(), 1.0, sweeps, "hfic reproduce", |label| {
+        pb.set_message(label.to_owned());
+        pb.inc(1);
+    })
+    .map_err(|e| e.to_string())?;
+    pb.finish_and_clear();
+    out.commit().map_err(|e| e.to_string())?;
+    if a.update_readme {
+        reproduce::update_readme(Path::new("."), &a.out, &run.report).map_err(|e| e.to_string())?;
+        println!("updated README.md and docs/results/");
+    }
+    println!("{}", run.report);
+    println!("written to {}", a.out.display());
+    print_timings(&run.timings, started.elapsed().as_secs_f64());
+    if run.failed {
+        eprintln!("hfic reproduce: some cases or laws did not complete (see report.md)");
+    }
+    Ok(!run.failed)
+}
+
+/// `hfic run`.
+pub(crate) fn run(a: &RunArgs) -> Result<bool, String> {
+    let started = Instant::now();
+    let scratch = tempdir("run")?;
+    let paths: Vec<PathBuf> =
+        a.scenarios.iter().map(|s| scenario_path(s, scratch.path())).collect::<Result<_, _>>()?;
+    let cases: Vec<Scenario> =
+        paths.iter().map(|p| Scenario::load(p).map_err(|e| e.to_string())).collect::<Result<_, _>>()?;
+    let mut stems: Vec<String> = cases.iter().map(|s| reproduce::file_stem(&s.name)).collect();
+    stems.sort();
+    if let Some(w) = stems.windows(2).find(|w| w[0] == w[1]) {
+        return Err(format!("two scenarios are named `{}`: they would write the same folder", w[0]));
+    }
+    let pb = bar(reproduce::count_runs(&cases, a.sweep), a.quiet);
+    let mut ok = true;
+    for s in &cases {
+        let target = a.out.join(reproduce::file_stem(&s.name));
+        let out = OutputDir::new(&target).map_err(|e| e.to_string())?;
+        let run = reproduce::run_cases(
+            std::slice::from_ref(s),
+            out.path(),
+            a.speed,
+            a.sweep,
+            "hfic run",
+            |label| {
+                pb.set_message(label.to_owned());
+                pb.inc(1);
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        out.commit().map_err(|e| e.to_string())?;
+        pb.suspend(|| {
+            println!("{}", run.report);
+            println!("written to {}", target.display());
+        });
+        ok &= !run.failed;
+    }
+    pb.finish_and_clear();
+    println!("wall time {:.1} s", started.elapsed().as_secs_f64());
+    if !ok {
+        eprintln!("hfic run: some laws did not complete (see report.md)");
+    }
+    Ok(ok)
+}
+
+/// `hfic sweep`.
+pub(crate) fn sweep(k: &SweepKind) -> Result<bool, String> {
+    let started = Instant::now();
+    let scratch = tempdir("sweep")?;
+    let (text, ok, target) = match k {
+        SweepKind::Speed { scenario, speeds, out, quiet } => {
+            let s = Scenario::load(&scenario_path(scenario, scratch.path())?).map_err(|e| e.to_string())?;
+            let speeds = if speeds.is_empty() { s.sweep.speeds.clone() } else { speeds.clone() };
+            if speeds.is_empty() {
+                return Err(format!("{}: no speeds: give --speeds or a [sweep] table", s.name));
+            }
+            let target = out.clone().unwrap_or_else(|| {
+                PathBuf::from("results").join(format!("{}_speed_sweep", reproduce::file_stem(&s.name)))
+            });
+            let dir = OutputDir::new(&target).map_err(|e| e.to_string())?;
+            let pb = bar((speeds.len() * s.laws.len()) as u64, *quiet);
+            let pts = reproduce::speed_sweep(&s, &speeds, |v, law| {
+                pb.set_message(format!("speed × {v} / {law}"));
+                pb.inc(1);
+            })
+            .map_err(|e| e.to_string())?;
+            pb.finish_and_clear();
+            let md = reproduce::write_sweep(&s, &pts, dir.path(), &format!("{} speed sweep", s.name))
+                .map_err(|e| e.to_string())?;
+            write(dir.path(), "report.md", &md)?;
+            dir.commit().map_err(|e| e.to_string())?;
+            (md, true, target)
+        }
+        SweepKind::Robustness { scenario, out, quiet } => {
+            let s = Scenario::load(&scenario_path(scenario, scratch.path())?).map_err(|e| e.to_string())?;
+            let target = out.clone().unwrap_or_else(|| {
+                PathBuf::from("results").join(format!("{}_robustness", reproduce::file_stem(&s.name)))
+            });
+            let dir = OutputDir::new(&target).map_err(|e| e.to_string())?;
+            let variants = reproduce::robustness_variants(&s).len();
+            let pb = bar((variants * s.laws.len()) as u64, *quiet);
+            let (md, failed) = reproduce::robustness_sweep(&s, |label| {
+                pb.set_message(label.to_owned());
+                pb.inc(1);
+            })
+            .map_err(|e| e.to_string())?;
+            pb.finish_and_clear();
+            write(dir.path(), "report.md", &md)?;
+            dir.commit().map_err(|e| e.to_string())?;
+            (md, !failed, target)
+        }
+    };
+    println!("{text}\nwritten to {}\nwall time {:.1} s", target.display(), started.elapsed().as_secs_f64());
+    Ok(ok)
+}
+
+fn lock_list(s: &Option<String>) -> Vec<String> {
+    s.as_deref()
+        .map(|s| s.split(',').map(str::trim).filter(|x| !x.is_empty()).map(str::to_owned).collect())
+        .unwrap_or_default()
+}
+
+fn lock(model: Model, names: &[String]) -> Result<Model, String> {
+    if names.is_empty() {
+        return Ok(model);
+    }
+    let n: Vec<&str> = names.iter().map(String::as_str).collect();
+    model.reduced(&n, &vec![0.0; n.len()]).map_err(|e| format!("locking {}: {e}", names.join(", ")))
+}
+
+/// `hfic check-urdf`.
+pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
+    let opts = LoadOptions { strict: a.strict, mimic_as_independent: a.mimic_as_independent };
+    let model =
+        Model::from_urdf_file_with(&a.file, opts).map_err(|e| format!("{}: {e}", a.file.display()))?;
+    let model = lock(model, &lock_list(&a.lock))?;
+    let deg = |x: f64| if x.is_finite() { format!("{:.1}", x.to_degrees()) } else { "∞".into() };
+    let val = |x: f64| if x.is_finite() { format!("{x}") } else { "∞".into() };
+    println!(
+        "{}: robot `{}`, root link `{}`, {} joints (nq = {}, nv = {}), total mass {:.3} kg, gravity {:?} m/s²\n",
+        a.file.display(),
+        model.name(),
+        model.root_link(),
+        model.nv(),
+        model.nq(),
+        model.nv(),
+        model.total_mass(),
+        model.gravity().as_slice()
+    );
+    println!(
+        "| # | joint | kind | moves link | lower [deg] | upper [deg] | velocity [rad/s or m/s] | effort [Nm or N] | link mass [kg] |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (i, b) in model.bodies().iter().enumerate() {
+        let l = &b.joint.limits;
+        println!(
+            "| {i} | {} | {:?} | {} | {} | {} | {} | {} | {:.3} |",
+            b.joint.name,
+            b.joint.kind,
+            b.link,
+            deg(l.lower),
+            deg(l.upper),
+            val(l.velocity),
+            val(l.effort),
+            b.inertia.mass
+        );
+    }
+    let frames: Vec<String> = model
+        .frames()
+        .iter()
+        .filter(|f| f.kind != hfic::rbd::FrameKind::Joint)
+        .map(|f| f.name.clone())
+        .collect();
+    println!("\nframes a tool can attach to (links; `[model] tool_frame`): {}", frames.join(", "));
+    let warnings = model.warnings();
+    if warnings.is_empty() {
+        println!("\nno warnings");
+    } else {
+        println!("\n{} warning(s):", warnings.len());
+        for w in warnings {
+            println!("- {w}");
+        }
+    }
+    if let Some(tool) = &a.tool {
+        let id = model.frame_id(tool).map_err(|e| e.to_string())?;
+        let mut ws = hfic::rbd::Workspace::new(&model);
+        let q = hfic::nalgebra::DVector::zeros(model.nv());
+        let x = hfic::rbd::frame_placement(&model, &mut ws, &q, id).map_err(|e| e.to_string())?;
+        println!("\ntool frame `{tool}` at q = 0: position {:?} m", x.translation.as_slice());
+    }
+    Ok(true)
+}
+
+/// `hfic dump`.
+pub(crate) fn dump(a: &DumpArgs) -> Result<bool, String> {
+    let opts = LoadOptions { strict: a.strict, mimic_as_independent: !a.reject_mimic };
+    let model =
+        Model::from_urdf_file_with(&a.urdf, opts).map_err(|e| format!("{}: {e}", a.urdf.display()))?;
+    let input = read_oracle(&a.states)?;
+    let model = lock(model, &lock_or_meta(&a.lock, &input))?;
+    for w in model.warnings() {
+        eprintln!("hfic dump: warning: {w}");
+    }
+    let tip = tip_or_meta(&a.tip, &input)?;
+    let out = conformance::dump(&model, &tip, &input).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string(&out).map_err(|e| e.to_string())?;
+    std::fs::write(&a.out, text).map_err(|e| format!("cannot write {}: {e}", a.out.display()))?;
+    println!(
+        "{} samples of {} (nv = {}, tip {tip}) -> {}",
+        input.samples.len(),
+        a.urdf.display(),
+        model.nv(),
+        a.out.display()
+    );
+    Ok(true)
+}
+
+fn read_oracle(p: &Path) -> Result<conformance::OracleInput, String> {
+    let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+    conformance::read_oracle(&text).map_err(|e| format!("{}: {e}", p.display()))
+}
+
+fn lock_or_meta(lock: &Option<String>, input: &conformance::OracleInput) -> Vec<String> {
+    match lock {
+        Some(_) => lock_list(lock),
+        None => input
+            .doc
+            .pointer("/meta/locked_joints")
+            .and_then(|v| v.as_array())
+            .map(|v| v.iter().filter_map(|x| x.as_str().map(str::to_owned)).collect())
+            .unwrap_or_default(),
+    }
+}
+
+fn tip_or_meta(tip: &Option<String>, input: &conformance::OracleInput) -> Result<String, String> {
+    match (tip, input.doc.pointer("/meta/tip_frame").and_then(|v| v.as_str())) {
+        (Some(t), _) => Ok(t.clone()),
+        (None, Some(t)) => Ok(t.to_owned()),
+        (None, None) => Err("no --tip given and the oracle file has no meta.tip_frame".into()),
+    }
+}
+
+/// `hfic conformance`.
+pub(crate) fn conformance(a: &ConformanceArgs) -> Result<bool, String> {
+    let (reports, source) = match (&a.oracle, &a.urdf) {
+        (Some(oracle), Some(urdf)) => {
+            let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
+            let model =
+                Model::from_urdf_file_with(urdf, opts).map_err(|e| format!("{}: {e}", urdf.display()))?;
+            let input = read_oracle(oracle)?;
+            let model = lock(model, &lock_or_meta(&a.lock, &input))?;
+            let tip = tip_or_meta(&a.tip, &input)?;
+            let name = urdf.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let r = conformance::compare_case(&name, &model, &tip, &input).map_err(|e| e.to_string())?;
+            (vec![r], format!("oracle `{}`", oracle.display()))
+        }
+        _ => {
+            let manifest = a.root.join("tests/fixtures/manifest.json");
+            if !manifest.exists() {
+                return Err(format!(
+                    "no {}: run from the root of a checkout (or give --root), or compare your robot \
+                     with --urdf and --oracle",
+                    manifest.display()
+                ));
+            }
+            let r = conformance::check_manifest(&a.root).map_err(|e| e.to_string())?;
+            (r, "the committed fixtures of tests/fixtures, from scripts/gen_fixtures.py".to_owned())
+        }
+    };
+    let (text, ok) = conformance::report(&reports, &source);
+    println!("{text}");
+    std::fs::create_dir_all(&a.out)
+        .and_then(|_| std::fs::write(a.out.join("report.md"), &text))
+        .map_err(|e| format!("cannot write {}: {e}", a.out.join("report.md").display()))?;
+    println!("written to {}", a.out.join("report.md").display());
+    Ok(ok)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+    std::fs::write(dir.join(name), text)
+        .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+}
+
+/// A scratch folder removed on drop (for built-in cases given by name).
+pub(crate) struct TempDir(PathBuf);
+
+impl TempDir {
+    pub(crate) fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn tempdir(what: &str) -> Result<TempDir, String> {
+    let p = std::env::temp_dir().join(format!("hfic-{what}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&p);
+    std::fs::create_dir_all(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    Ok(TempDir(p))
+}

@@ -1,0 +1,233 @@
+//! `hfic`: the command-line tool of the workspace. Reproduce the paper, run your own scenarios,
+//! sweep speed and plant parameters, inspect a URDF, evaluate rbd at given states, and check
+//! rbd against Pinocchio. `hfic help <command>` describes each command.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+mod builtin;
+mod cmd;
+
+/// Hybrid force-impedance control for fast end-effector motions (Iskandar et al., RA-L 2023):
+/// the paper's reproduction on a simulated KUKA LWR IV+, and the tools around it.
+#[derive(Parser, Debug)]
+#[command(name = "hfic", version, propagate_version = true, arg_required_else_help = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Reproduce the paper: Simulation #1 and Experiments 1–4 with their speed sweeps; figures,
+    /// CSV logs, a metrics table per case (report.md) and summary.json.
+    Reproduce(ReproduceArgs),
+    /// Run one or more scenario files (any folder; paths in a scenario are relative to it), each
+    /// into its own output folder.
+    Run(RunArgs),
+    /// Sweep a scenario: path speed, or the plant and model parameters.
+    Sweep(SweepArgs),
+    /// Load a URDF and report its joints, limits, masses, frames, and what the loader warns
+    /// about or rejects.
+    CheckUrdf(CheckUrdfArgs),
+    /// Evaluate g, M, C, RNEA, the tip Jacobian, J̇q̇, the tip pose and ABA at the states of an
+    /// oracle JSON file and write them in the same format.
+    Dump(DumpArgs),
+    /// Compare rbd with Pinocchio: the committed fixtures of a checkout, or your robot against
+    /// an oracle file from scripts/pinocchio_oracle.py.
+    Conformance(ConformanceArgs),
+    /// Write the built-in scenarios and the LWR IV+ model into a folder, to edit and run.
+    Init(InitArgs),
+}
+
+#[derive(Args, Debug)]
+struct ReproduceArgs {
+    /// Folder of scenario files to run instead of the built-in paper cases.
+    #[arg(long, value_name = "DIR")]
+    scenarios: Option<PathBuf>,
+    /// Output folder (replaced as a whole; relative to the working directory).
+    #[arg(long, value_name = "DIR", default_value = "results/reproduce")]
+    out: PathBuf,
+    /// Run only these cases (comma separated names).
+    #[arg(long, value_name = "NAMES")]
+    only: Option<String>,
+    /// Skip the speed sweeps.
+    #[arg(long)]
+    no_sweeps: bool,
+    /// Copy the key figures to docs/results/ and regenerate the README's Results section (run
+    /// from the root of a checkout of this repository).
+    #[arg(long)]
+    update_readme: bool,
+    /// Hide the progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// Scenario files (or names of built-in cases, see `hfic init`).
+    #[arg(required = true, value_name = "SCENARIO")]
+    scenarios: Vec<String>,
+    /// Parent of the output folders: each case writes into OUT/<case name>/.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    out: PathBuf,
+    /// Path-speed factor (1 = as written in the scenario).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Also run each scenario's `[sweep] speeds`.
+    #[arg(long)]
+    sweep: bool,
+    /// Hide the progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct SweepArgs {
+    #[command(subcommand)]
+    kind: SweepKind,
+}
+
+#[derive(Subcommand, Debug)]
+enum SweepKind {
+    /// Scale the path speed; force error and contact loss against the peak joint-velocity norm,
+    /// and the speed at which each law first loses contact.
+    Speed {
+        /// Scenario file (or a built-in case name).
+        #[arg(value_name = "SCENARIO")]
+        scenario: String,
+        /// Speed factors, comma separated (default: the scenario's `[sweep] speeds`).
+        #[arg(long, value_delimiter = ',')]
+        speeds: Vec<f64>,
+        /// Output folder (default: results/<case>_speed_sweep).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Hide the progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// The case under a controller-model mass error of ±10 %, other pad stiffnesses and F/T
+    /// sensor noise levels (beyond the paper).
+    Robustness {
+        /// Scenario file (or a built-in case name).
+        #[arg(value_name = "SCENARIO")]
+        scenario: String,
+        /// Output folder (default: results/<case>_robustness).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Hide the progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+#[derive(Args, Debug)]
+struct CheckUrdfArgs {
+    /// URDF file.
+    file: PathBuf,
+    /// Check that this frame exists and report its position at q = 0.
+    #[arg(long, value_name = "FRAME")]
+    tool: Option<String>,
+    /// Joints to lock at 0, comma separated.
+    #[arg(long, value_name = "JOINTS")]
+    lock: Option<String>,
+    /// Reject inertias that violate the triangle inequality instead of warning.
+    #[arg(long)]
+    strict: bool,
+    /// Load `<mimic>` joints as independent joints (Pinocchio's behaviour) instead of rejecting them.
+    #[arg(long)]
+    mimic_as_independent: bool,
+}
+
+#[derive(Args, Debug)]
+struct DumpArgs {
+    /// URDF file of the robot.
+    #[arg(long)]
+    urdf: PathBuf,
+    /// Frame whose Jacobian, J̇q̇ and pose are written (default: the input's meta.tip_frame).
+    #[arg(long)]
+    tip: Option<String>,
+    /// Oracle JSON with samples[*].q, qd, qdd, aba_tau (and optionally meta.joint_names).
+    #[arg(long, value_name = "FILE")]
+    states: PathBuf,
+    /// Output JSON.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Joints to lock at 0, comma separated (default: the input's meta.locked_joints).
+    #[arg(long, value_name = "JOINTS")]
+    lock: Option<String>,
+    /// Reject inertias that violate the triangle inequality.
+    #[arg(long)]
+    strict: bool,
+    /// Reject `<mimic>` joints instead of loading them as independent joints (which is what
+    /// Pinocchio's buildModelFromUrdf does, and so this command's default).
+    #[arg(long)]
+    reject_mimic: bool,
+}
+
+#[derive(Args, Debug)]
+struct ConformanceArgs {
+    /// Root of a checkout whose tests/fixtures/manifest.json lists the committed fixtures.
+    #[arg(long, value_name = "DIR", default_value = ".", conflicts_with = "oracle")]
+    root: PathBuf,
+    /// Compare one robot instead: an oracle JSON from scripts/pinocchio_oracle.py (needs --urdf).
+    #[arg(long, value_name = "FILE", requires = "urdf")]
+    oracle: Option<PathBuf>,
+    /// URDF of the robot of --oracle.
+    #[arg(long, requires = "oracle")]
+    urdf: Option<PathBuf>,
+    /// Tip frame (default: the oracle's meta.tip_frame).
+    #[arg(long)]
+    tip: Option<String>,
+    /// Joints to lock at 0, comma separated (default: the oracle's meta.locked_joints).
+    #[arg(long, value_name = "JOINTS")]
+    lock: Option<String>,
+    /// Where to write report.md.
+    #[arg(long, value_name = "DIR", default_value = "results/conformance")]
+    out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+struct InitArgs {
+    /// Folder to create (its `scenarios/` and `models/` must not exist yet).
+    #[arg(default_value = "hfic-scenarios")]
+    dir: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let (name, result) = match &cli.command {
+        Command::Reproduce(a) => ("reproduce", cmd::reproduce(a)),
+        Command::Run(a) => ("run", cmd::run(a)),
+        Command::Sweep(a) => ("sweep", cmd::sweep(&a.kind)),
+        Command::CheckUrdf(a) => ("check-urdf", cmd::check_urdf(a)),
+        Command::Dump(a) => ("dump", cmd::dump(a)),
+        Command::Conformance(a) => ("conformance", cmd::conformance(a)),
+        Command::Init(a) => ("init", builtin::init(&a.dir).map(|()| true)),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("hfic {name}: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A scenario argument: an existing file, or the name of a built-in case (written into
+/// `scratch` with its model so that its relative URDF path resolves).
+fn scenario_path(arg: &str, scratch: &Path) -> Result<PathBuf, String> {
+    let p = PathBuf::from(arg);
+    if p.exists() {
+        return Ok(p);
+    }
+    if let Some(file) = builtin::SCENARIOS.iter().find(|(f, _)| f.trim_end_matches(".toml") == arg) {
+        builtin::write(scratch).map_err(|e| e.to_string())?;
+        return Ok(scratch.join("scenarios").join(file.0));
+    }
+    let names: Vec<&str> = builtin::SCENARIOS.iter().map(|(f, _)| f.trim_end_matches(".toml")).collect();
+    Err(format!("{arg}: no such file, and not a built-in case ({})", names.join(", ")))
+}
