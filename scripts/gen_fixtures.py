@@ -1,24 +1,29 @@
 #!/usr/bin/env python3
 """Regenerate the Pinocchio fixtures of the rbd tests (tests/fixtures/*.json).
 
-Needs a Python with pinocchio and example-robot-data (see ../shared/anchors/README.md):
-    python3 -m venv ~/.venv-anchors && ~/.venv-anchors/bin/pip install pin example-robot-data
-    ~/.venv-anchors/bin/python scripts/gen_fixtures.py [--anchors ../shared/anchors]
+Needs a venv with Pinocchio and example-robot-data, made once from the repository root:
+    python3 -m venv .venv-pin && .venv-pin/bin/pip install pin example-robot-data
+    .venv-pin/bin/python scripts/gen_fixtures.py                   # rewrites tests/fixtures/
+    .venv-pin/bin/python scripts/gen_fixtures.py --out-dir /tmp/fx --data-dir /tmp/fx/data   # a dry run
 
-It copies the public URDFs it uses from example-robot-data into tests/data/ (license noted in
-tests/data/README.md), runs the anchors' oracle.py on every case and writes compact JSON plus
-tests/fixtures/manifest.json, which the Rust test `tests/pinocchio_fixtures.rs` reads. CI needs
-no Python: the JSON is committed.
+For every case in CASES it copies the public URDF from the installed example-robot-data package into
+tests/data/ (unchanged; license noted in tests/data/README.md), evaluates it with
+scripts/pinocchio_oracle.py (random states from --seed) and writes compact JSON plus
+manifest.json, which the Rust test `tests/pinocchio_fixtures.rs` reads (its paths and each
+meta.urdf are the repository paths, whatever --out-dir and --data-dir are). CI needs no Python:
+the JSON is committed. See docs/pinocchio-crosscheck.md.
 """
 import argparse
+import filecmp
+import importlib.metadata
 import json
 import os
 import shutil
-import subprocess
 import sys
-import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import pinocchio_oracle as oracle  # noqa: E402
 
 # (name, urdf in the repo, example-robot-data source or None, tip frame, locked joints, samples)
 CASES = [
@@ -36,41 +41,76 @@ CASES = [
     ("two_arm_torso", "tests/data/two_arm_torso.urdf", None, "r_tool", [], 20),
     ("two_arm_torso_left", "tests/data/two_arm_torso.urdf", None, "l_tool", ["r_j2"], 10),
 ]
+ERD = "example-robot-data"
+
+
+class GenError(Exception):
+    """A failure reported as one line."""
+
+
+def robots_dir():
+    """The robots/ folder that the installed example-robot-data distribution put on disk.
+
+    The PyPI package (6.x) has no Python module, only data files under
+    site-packages/cmeel.prefix/share/example-robot-data/robots: find them through the
+    distribution's file list, so no install path is assumed."""
+    try:
+        dist = importlib.metadata.distribution(ERD)
+    except importlib.metadata.PackageNotFoundError:
+        raise GenError(f"{ERD} is not installed in {sys.executable} "
+                       f"(pip install pin {ERD}; see the docstring)")
+    for f in dist.files or ():
+        parts = f.parts
+        if "robots" in parts and ERD in parts and parts.index("robots") == parts.index(ERD) + 1:
+            path = str(dist.locate_file(os.path.join(*parts[:parts.index("robots") + 1])))
+            if os.path.isdir(path):
+                return path
+    raise GenError(f"{ERD} {dist.version} is installed but lists no {ERD}/robots folder")
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--anchors", default=os.path.join(ROOT, "..", "shared", "anchors"))
-    ap.add_argument("--seed", type=int, default=7)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seed", type=int, default=7, help="sampling seed of every case (default 7)")
+    ap.add_argument("--out-dir", default=os.path.join(ROOT, "tests", "fixtures"),
+                    help="where the fixtures and manifest.json go (default tests/fixtures)")
+    ap.add_argument("--data-dir", default=os.path.join(ROOT, "tests", "data"),
+                    help="where the example-robot-data URDFs are copied to and read from "
+                         "(default tests/data)")
     a = ap.parse_args()
-    oracle = os.path.join(os.path.abspath(a.anchors), "oracle.py")
-    sys.path.insert(0, os.path.dirname(oracle))
-    from robots import robots_dir  # noqa: E402  (needs pinocchio)
-
-    os.makedirs(os.path.join(ROOT, "tests", "fixtures"), exist_ok=True)
-    manifest = []
+    out_dir, data_dir = os.path.abspath(a.out_dir), os.path.abspath(a.data_dir)
+    src_root = robots_dir()
+    os.makedirs(out_dir, exist_ok=True)
+    os.makedirs(data_dir, exist_ok=True)
+    erd_version = importlib.metadata.version(ERD)
+    manifest, failed, copied = [], [], {}
     for name, urdf, src, tip, lock, n in CASES:
-        dst = os.path.join(ROOT, urdf)
         if src:
-            shutil.copyfile(os.path.join(robots_dir(), src), dst)
-        with tempfile.TemporaryDirectory() as tmp:
-            out = os.path.join(tmp, "o.json")
-            cmd = [sys.executable, oracle, dst, "--n", str(n), "--seed", str(a.seed), "--tip", tip, "--out", out]
-            if lock:
-                cmd += ["--lock", ",".join(lock)]
-            print(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip())
-            with open(out) as f:
-                doc = json.load(f)
-        doc["meta"]["urdf"] = urdf
+            copied[urdf] = os.path.join(data_dir, os.path.basename(urdf))
+            shutil.copyfile(os.path.join(src_root, src), copied[urdf])
+            committed = os.path.join(ROOT, urdf)
+            if os.path.isfile(committed) and not filecmp.cmp(copied[urdf], committed, shallow=False):
+                print(f"note: {ERD} {erd_version} {src} differs from the committed {urdf}")
+        path = copied.get(urdf, os.path.join(ROOT, urdf))
+        doc, passed = oracle.oracle_document(path, tip, lock, n, a.seed, urdf_label=urdf)
         fixture = f"tests/fixtures/{name}.json"
-        with open(os.path.join(ROOT, fixture), "w") as f:
-            json.dump(doc, f, separators=(",", ":"))
+        out = os.path.join(out_dir, f"{name}.json")
+        oracle.write_document(doc, out)
+        print(oracle.summary(doc, os.path.relpath(out, ROOT) if out.startswith(ROOT + os.sep) else out))
+        if not passed:
+            failed.append(name)
         manifest.append(dict(name=name, urdf=urdf, tip=tip, lock=lock, fixture=fixture,
                              pinocchio=doc["meta"]["pinocchio_version"], samples=n))
-    with open(os.path.join(ROOT, "tests", "fixtures", "manifest.json"), "w") as f:
+    with open(os.path.join(out_dir, "manifest.json"), "w") as f:
         json.dump(manifest, f, indent=1)
-    print(f"wrote {len(manifest)} fixtures")
+    if failed:
+        raise GenError(f"self-checks failed for {', '.join(failed)} (see meta.checks in their JSON)")
+    print(f"wrote {len(manifest)} fixtures and manifest.json to {out_dir}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        sys.exit(main())
+    except (GenError, oracle.OracleError) as e:
+        print(f"gen_fixtures: error: {e}", file=sys.stderr)
+        sys.exit(1)
