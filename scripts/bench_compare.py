@@ -6,7 +6,8 @@
     python3 scripts/bench_compare.py --skip-rust      # reuse the criterion results on disk
 
 Needs python3 (with venv and pip), a C++17 compiler (g++, or $CXX) and the Rust toolchain; no
-Pinocchio install. All of it happens under the cargo target directory ($CARGO_TARGET_DIR, default
+Pinocchio install. All of it happens under cargo's target directory, as `cargo metadata` reports
+it (so $CARGO_TARGET_DIR and build.target-dir in .cargo/config.toml are honoured; default
 <repo>/target):
 
 1. pinocchio-venv/: a Python venv with Pinocchio's C++ headers and libraries from PyPI (the
@@ -14,12 +15,15 @@ Pinocchio install. All of it happens under the cargo target directory ($CARGO_TA
    urdfdom headers it was built against. Created on the first run (about 420 MB).
 2. pinocchio-bench/bench_pinocchio: benches/pinocchio/bench_pinocchio.cpp compiled natively
    (3-5 min of g++; skipped while the source, the flags and the venv are unchanged).
-3. `cargo bench --bench dynamics [-- FILTER]` (its first build takes ~10 min on 2 cores), then
-   the Pinocchio binary on each robot, back to back on the same machine.
+3. `cargo bench -p hfic-benches --bench dynamics [-- FILTER]` (the criterion benchmarks of the
+   workspace package in benches/; the first build takes ~10 min on 2 cores), then the Pinocchio
+   binary on each robot, back to back on the same machine. Criterion writes its results to
+   criterion/ under the target directory ($CRITERION_HOME instead, when set).
 4. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio), printed and
    written to bench/compare.md. Ratios below 1 mean rbd is faster; `—` marks a missing result.
 
-A developer tool, not part of CI. Exit status 0, or 1 with a one-line message if a step fails.
+A developer tool, not part of CI. Exit status 0, or 1 with a one-line message if a step fails
+(no compiler, no cargo, no criterion results, a failed build or benchmark, ...).
 """
 import argparse
 import hashlib
@@ -34,13 +38,15 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCH_SOURCE = os.path.join(ROOT, "benches", "pinocchio", "bench_pinocchio.cpp")
+# The criterion benchmarks: the one place that names their package and bench target.
+CARGO_BENCH = ["cargo", "bench", "-p", "hfic-benches", "--bench", "dynamics"]
 
 ROBOTS = [
     # (our criterion group, URDF, tip, Pinocchio --lock)
     ("lwr4plus", "models/lwr4plus.urdf", "lwr_tool_tip", ""),
     ("panda", "tests/data/panda.urdf", "panda_hand_tcp", "panda_finger_joint1,panda_finger_joint2"),
 ]
-# our criterion id (benches/dynamics.rs) -> Pinocchio item (benches/pinocchio/bench_pinocchio.cpp);
+# our criterion id (the CARGO_BENCH target) -> Pinocchio item (benches/pinocchio/bench_pinocchio.cpp);
 # `NxN` in an item stands for the matrix size the binary prints (llt_eigen_fixed7x7). An id that
 # has no result (not written yet, or filtered out) shows as `—`.
 PAIRS = [
@@ -109,26 +115,60 @@ def run_step(what, cmd, **kw):
     except subprocess.CalledProcessError as e:
         detail = ""
         if isinstance(e.stderr, str) and e.stderr.strip():
-            detail = ": " + e.stderr.strip().splitlines()[-1]
+            lines = [ln.strip() for ln in e.stderr.splitlines() if ln.strip()]
+            detail = ": " + next((ln for ln in lines if ln.startswith("error")), lines[-1])
         raise Failure(f"{what} failed (exit status {e.returncode}){detail}")
 
 
 # ---------------------------------------------------------------------------- target directory
 
-def target_dir():
+def bench_package():
+    """(package, bench target) that CARGO_BENCH runs."""
+    return CARGO_BENCH[CARGO_BENCH.index("-p") + 1], CARGO_BENCH[CARGO_BENCH.index("--bench") + 1]
+
+
+def cargo_metadata():
+    """`cargo metadata --no-deps` of the workspace, or None when cargo is not installed."""
+    for var in ("CARGO_TARGET_DIR", "CRITERION_HOME"):
+        # a relative value would be read against cargo's (or the bench's) working directory: pin
+        # it to ours, for cargo, criterion and this script alike
+        if os.environ.get(var):
+            os.environ[var] = os.path.abspath(os.environ[var])
+    if not shutil.which("cargo"):
+        return None
+    p = run_step("cargo metadata", ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+                 cwd=ROOT, capture_output=True, text=True)
+    try:
+        meta = json.loads(p.stdout)
+        meta["target_directory"] = str(meta["target_directory"])
+    except (ValueError, KeyError, TypeError):
+        raise Failure("cargo metadata printed no target_directory")
+    return meta
+
+
+def target_dir(meta):
     """Cargo's target directory: what `cargo metadata` says (it honours $CARGO_TARGET_DIR and
-    .cargo/config.toml), else $CARGO_TARGET_DIR, else <repo>/target."""
-    env = os.environ.get("CARGO_TARGET_DIR")
-    if env:  # cargo reads a relative value against its working directory: pin it to ours
-        os.environ["CARGO_TARGET_DIR"] = env = os.path.abspath(env)
-    if shutil.which("cargo"):
-        try:
-            out = subprocess.run(["cargo", "metadata", "--format-version", "1", "--no-deps", "--offline"],
-                                 cwd=ROOT, check=True, capture_output=True, text=True).stdout
-            return json.loads(out)["target_directory"]
-        except (subprocess.CalledProcessError, ValueError, KeyError):
-            pass
-    return env or os.path.join(ROOT, "target")
+    .cargo/config.toml); without cargo, $CARGO_TARGET_DIR, else <repo>/target."""
+    if meta is not None:
+        return meta["target_directory"]
+    return os.environ.get("CARGO_TARGET_DIR") or os.path.join(ROOT, "target")
+
+
+def criterion_dir(target):
+    """Where criterion keeps its results: $CRITERION_HOME, else <target>/criterion."""
+    return os.environ.get("CRITERION_HOME") or os.path.join(target, "criterion")
+
+
+def check_bench_target(meta):
+    """Fail early when the workspace has no package and bench target for CARGO_BENCH."""
+    package, bench = bench_package()
+    pkg = next((p for p in meta.get("packages", []) if p.get("name") == package), None)
+    if pkg is None:
+        raise Failure(f"the workspace has no package {package} (`{' '.join(CARGO_BENCH)}` cannot run)")
+    benches = [t.get("name") for t in pkg.get("targets", []) if "bench" in t.get("kind", [])]
+    if bench not in benches:
+        raise Failure(f"package {package} has no bench target {bench} (its bench targets: "
+                      f"{', '.join(benches) or 'none'})")
 
 
 # ------------------------------------------------------------------------------ Pinocchio venv
@@ -233,6 +273,10 @@ def build_bench(prefix, out_dir, force):
     out = os.path.join(out_dir, "bench_pinocchio")
     inc = os.path.join(prefix, "include")
     lib = os.path.join(prefix, "lib")
+    if not os.path.isfile(BENCH_SOURCE):
+        raise Failure(f"the Pinocchio benchmark source {os.path.relpath(BENCH_SOURCE, ROOT)} is missing")
+    if not os.path.isfile(os.path.join(lib, "libpinocchio_default.so")):
+        raise Failure(f"no libpinocchio_default.so in {lib} (reinstall {PINOCCHIO_WHEEL} in the venv)")
     flags = OPT_FLAGS + ABI_FLAGS
     cmd = ([cxx, "-std=c++17"] + WARN_FLAGS + flags + ["-D" + d for d in wheel_defines(prefix)]
            + ["-isystem", inc, "-isystem", os.path.join(inc, "eigen3"),
@@ -262,6 +306,8 @@ def build_bench(prefix, out_dir, force):
         rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
     if rc != 0:
         raise Failure(f"compiling the Pinocchio benchmark failed (exit status {rc}); see {build_log}")
+    if not os.path.isfile(out + ".tmp"):
+        raise Failure(f"{cxx} exited 0 but wrote no {out}.tmp; see {build_log}")
     os.replace(out + ".tmp", out)
     with open(stamp_file, "w") as f:
         json.dump(stamp, f, indent=1)
@@ -272,7 +318,7 @@ def build_bench(prefix, out_dir, force):
 # ------------------------------------------------------------------------------- measurements
 
 def run_criterion(filter_, target):
-    cmd = ["cargo", "bench", "--bench", "dynamics"]
+    cmd = list(CARGO_BENCH)
     if filter_:
         cmd += ["--", filter_]
     log(" ".join(cmd))
@@ -280,9 +326,9 @@ def run_criterion(filter_, target):
     run_step("cargo bench", cmd, cwd=ROOT, env=env)
 
 
-def criterion_median(target, group, bench_id):
-    """Median [ns] of criterion's last run of group/bench_id, or None."""
-    path = os.path.join(target, "criterion", group, bench_id, "new", "estimates.json")
+def criterion_median(results, group, bench_id):
+    """Median [ns] of criterion's last run of group/bench_id (under the folder `results`), or None."""
+    path = os.path.join(results, group, bench_id, "new", "estimates.json")
     try:
         with open(path) as f:
             return float(json.load(f)["median"]["point_estimate"])
@@ -329,13 +375,23 @@ def pinocchio_value(results, item):
     return results.get(item)
 
 
-def table(target, pin):
+def require_criterion_results(results, hint):
+    """Fail unless criterion's folder holds at least one of the ids the table reads."""
+    if not os.path.isdir(results):
+        raise Failure(f"no criterion results under {results} (no such folder){hint}")
+    if not any(criterion_median(results, g, ours) is not None for g, *_ in ROBOTS for ours, _ in PAIRS):
+        example = os.path.join(results, ROBOTS[0][0], PAIRS[0][0], "new", "estimates.json")
+        raise Failure(f"no criterion results under {results} for the ids this script reads "
+                      f"(e.g. {example}){hint}")
+
+
+def table(results, pin):
     fmt = lambda v: "—" if v is None else f"{v:.0f}"
     lines = ["| robot | algorithm | rbd median [ns] | Pinocchio median [ns] | ratio |",
              "|---|---|---|---|---|"]
     for group, *_ in ROBOTS:
         for ours, theirs in PAIRS:
-            m = criterion_median(target, group, ours)
+            m = criterion_median(results, group, ours)
             p = pinocchio_value(pin.get(group, {}), theirs)
             ratio = "—" if m is None or p is None or p <= 0 else f"{m / p:.2f}"
             lines.append(f"| {group} | {ours} / {theirs} | {fmt(m)} | {fmt(p)} | {ratio} |")
@@ -347,18 +403,28 @@ def table(target, pin):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--filter", metavar="REGEX",
-                    help="criterion filter passed to `cargo bench --bench dynamics -- REGEX` "
+                    help=f"criterion filter passed to `{' '.join(CARGO_BENCH)} -- REGEX` "
                          "(e.g. lwr4plus/rnea); Pinocchio still runs every item")
     ap.add_argument("--skip-rust", action="store_true",
-                    help="do not run cargo bench; use the criterion results already in <target>/criterion")
+                    help="do not run cargo bench; use the criterion results already in "
+                         "<target>/criterion (or $CRITERION_HOME)")
     ap.add_argument("--pinocchio-bin", metavar="PATH",
                     help="use this Pinocchio benchmark binary instead of setting up the venv and building one")
     ap.add_argument("--venv", metavar="DIR", help="Python venv for Pinocchio (default <target>/pinocchio-venv)")
     ap.add_argument("--rebuild", action="store_true", help="rebuild the Pinocchio benchmark even if up to date")
     a = ap.parse_args()
 
-    target = target_dir()
-    log(f"cargo target directory: {target}")
+    meta = cargo_metadata()
+    if meta is None and not a.skip_rust:
+        raise Failure("cargo not found (install the Rust toolchain, or use --skip-rust with results on disk)")
+    target = target_dir(meta)
+    results = criterion_dir(target)
+    log(f"cargo target directory: {target}" + ("" if meta else " (cargo not found: not asked)"))
+    # what can be checked before the long steps
+    if a.skip_rust:
+        require_criterion_results(results, f": run without --skip-rust (or `{' '.join(CARGO_BENCH)}`) first")
+    else:
+        check_bench_target(meta)
     if a.pinocchio_bin:
         binary = os.path.abspath(a.pinocchio_bin)
         if not os.access(binary, os.X_OK):
@@ -368,16 +434,15 @@ def main():
         binary = build_bench(prefix, os.path.join(target, "pinocchio-bench"), a.rebuild)
 
     # ours first, then Pinocchio, back to back on the same machine
-    if a.skip_rust:
-        if not os.path.isdir(os.path.join(target, "criterion")):
-            log(f"warning: --skip-rust but no {target}/criterion: the rbd column will be empty")
-    else:
+    if not a.skip_rust:
         run_criterion(a.filter, target)
+        require_criterion_results(results, f" after `{' '.join(CARGO_BENCH)}`" +
+                                  (f" (does --filter {a.filter} match any id?)" if a.filter else ""))
     out_dir = os.path.join(target, "bench")
     os.makedirs(out_dir, exist_ok=True)
     pin = {g: run_pinocchio(binary, g, urdf, tip, lock, out_dir) for g, urdf, tip, lock in ROBOTS}
 
-    md = table(target, pin)
+    md = table(results, pin)
     print(md)
     path = os.path.join(out_dir, "compare.md")
     with open(path, "w", encoding="utf-8") as f:
@@ -391,6 +456,10 @@ if __name__ == "__main__":
         sys.exit(main())
     except Failure as e:
         print(f"bench_compare: error: {e}", file=sys.stderr)
+        sys.exit(1)
+    except OSError as e:  # a file or program that a step needs is missing or unwritable
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"bench_compare: error: {where}{e.strerror or e}", file=sys.stderr)
         sys.exit(1)
     except KeyboardInterrupt:
         print("bench_compare: interrupted", file=sys.stderr)
