@@ -19,9 +19,10 @@ and aba_tau of every sample of FILE instead (joints matched by FILE's meta.joint
 them; --tip and --lock default to FILE's meta.tip_frame and meta.locked_joints).
 
 For every state it writes g, M, C, tau_rnea, the tip Jacobian J, Jdot_qd, the tip pose and
-aba_qdd (see CONVENTIONS below), checks them against each other (meta.checks) and exits 1, after
-writing the file, when a check is off by 1e-6 or more. Every other failure is a one-line message
-and exit status 1. Compare two such files with scripts/compare_oracle.py.
+aba_qdd (conventions in meta.conventions and docs/pinocchio-crosscheck.md), checks them against
+each other (meta.checks) and exits 1, after writing the file, when a check is off by 1e-6 or
+more. Every other failure is a one-line message and exit status 1. Compare two such files with
+scripts/compare_oracle.py.
 """
 import argparse
 import contextlib
