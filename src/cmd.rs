@@ -190,7 +190,7 @@ pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
         Model::from_urdf_file_with(&a.file, opts).map_err(|e| format!("{}: {e}", a.file.display()))?;
     let model = lock(model, &lock_list(&a.lock))?;
     let deg = |x: f64| if x.is_finite() { format!("{:.1}", x.to_degrees()) } else { "∞".into() };
-    let val = |x: f64| if x.is_finite() { format!("{x}") } else { "∞".into() };
+    let val = |x: f64| if x.is_finite() { format!("{x:.3}") } else { "∞".into() };
     println!(
         "{}: robot `{}`, root link `{}`, {} joints (nq = {}, nv = {}), total mass {:.3} kg, gravity {:?} m/s²\n",
         a.file.display(),
