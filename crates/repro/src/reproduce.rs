@@ -564,7 +564,7 @@ pub fn write_sweep(
     }
     let stem = dir.join(slug(title));
     let fig = Figure {
-        title: format!("{title}: {} vs peak joint-velocity norm", s.name),
+        title: format!("{title}: force error and contact loss vs peak joint-velocity norm"),
         xlabel: "peak ‖q̇‖ [rad/s]".into(),
         panels: vec![pmax, prms, plost],
     };
