@@ -21,3 +21,8 @@ pub mod metrics;
 pub mod plot;
 pub mod reproduce;
 pub mod scenario;
+
+// The README's example runs as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
