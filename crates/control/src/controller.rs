@@ -32,6 +32,79 @@ pub struct ControlInput<'a> {
     pub tau_ext: Option<&'a DVector<f64>>,
 }
 
+impl<'a> ControlInput<'a> {
+    /// The input of one tick at time `t` \[s\] with joint positions `q` \[rad or m\] and
+    /// velocities `qd` (n each) and no force measurement: every optional field is `None`. Add
+    /// the measurements you have with the `with_*` methods:
+    ///
+    /// ```
+    /// # use nalgebra::DVector;
+    /// let (q, qd) = (DVector::zeros(7), DVector::zeros(7));
+    /// let input = control::ControlInput::new(0.0, &q, &qd).with_f_phi_ext(10.0);
+    /// assert_eq!(input.f_phi_ext, Some(10.0));
+    /// assert!(input.tau_ext.is_none());
+    /// ```
+    #[must_use]
+    pub fn new(t: f64, q: &'a DVector<f64>, qd: &'a DVector<f64>) -> Self {
+        ControlInput {
+            t,
+            q,
+            qd,
+            f_phi_ext: None,
+            f_x_ext: None,
+            f_v_ext: None,
+            f_tool_ext: None,
+            tau_ext: None,
+        }
+    }
+
+    /// With the measured contact force along the constraint direction, F_Φ^ext \[N\]: the force
+    /// the tool exerts on the surface along −n (c = 1), **positive when pressing**.
+    #[must_use]
+    pub fn with_f_phi_ext(mut self, f: f64) -> Self {
+        self.f_phi_ext = Some(f);
+        self
+    }
+
+    /// With the measured generalized external forces in the free directions, F_ẋ^ext (m − c
+    /// entries in the row order of J_x: two tangential forces \[N\], then three moments about the
+    /// world axes \[N·m\]), exerted by the robot on the environment, τ^ext = −J_xᵀ F_ẋ^ext
+    /// (e.g. surface friction; eq. 19's third term).
+    #[must_use]
+    pub fn with_f_x_ext(mut self, f: &'a DVector<f64>) -> Self {
+        self.f_x_ext = Some(f);
+        self
+    }
+
+    /// With the measured generalized external forces in the null-space directions, F_v^ext
+    /// (p entries, dual to the null-space velocities v = J_v q̇: \[N·m\] for revolute joints),
+    /// exerted by the robot on the environment, τ^ext = −J_vᵀ F_v^ext.
+    #[must_use]
+    pub fn with_f_v_ext(mut self, f: &'a DVector<f64>) -> Self {
+        self.f_v_ext = Some(f);
+        self
+    }
+
+    /// With the measured force the tool exerts on the environment at the tool point, world
+    /// axes \[N\] (e.g. a 3-axis F/T sensor; its component along −n is the pressing force).
+    /// Used for F_ẋ^ext and F_v^ext when those are not given (F̄^ext = Aᵀ J_pᵀ f).
+    #[must_use]
+    pub fn with_f_tool_ext(mut self, f: Vector3<f64>) -> Self {
+        self.f_tool_ext = Some(f);
+        self
+    }
+
+    /// With the estimated external joint torque τ^ext of eq. 1 (n entries, \[N·m\] or \[N\] per
+    /// joint), the torque the environment exerts on the robot, τ^ext = −Jᵀ F^ext (e.g. the
+    /// momentum observer's residual). Used when neither F_ẋ^ext/F_v^ext nor the tool force is
+    /// given (F̄^ext = −Aᵀ τ^ext, eq. 12).
+    #[must_use]
+    pub fn with_tau_ext(mut self, tau: &'a DVector<f64>) -> Self {
+        self.tau_ext = Some(tau);
+        self
+    }
+}
+
 /// The constraint-direction command of eq. 19 term by term, each in newtons along the
 /// pressing direction −∇Φ (**pressing positive**, the convention of every force in this crate's
 /// API): F_Φ^ctrl = `f_des + coupling + external + velocity + pi`. The conventional law (eq. 5–6)

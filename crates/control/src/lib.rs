@@ -32,7 +32,7 @@
 //!     ForceProfile::constant(10.0), HybridOptions::default())?;
 //! let (q, qd) = (DVector::from_vec(vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]), DVector::zeros(7));
 //! let mut tau = DVector::zeros(7);
-//! law.step(&ControlInput { t: 0.0, q: &q, qd: &qd, f_phi_ext: None, f_x_ext: None, f_v_ext: None, f_tool_ext: None, tau_ext: None }, &mut tau)?;
+//! law.step(&ControlInput::new(0.0, &q, &qd), &mut tau)?;
 //! assert!(tau.iter().all(|t| t.is_finite()));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -166,14 +166,8 @@ fn proposed_law_tracks_the_desired_force_exactly() {
                 let fx = DVector::from_fn(5, |_, _| rng.random_range(-3.0..3.0));
                 let with_ext = k % 2 == 1;
                 let inp = ControlInput {
-                    t: 0.01 * k as f64,
-                    q: &q,
-                    qd: &qd,
-                    f_phi_ext: None,
                     f_x_ext: with_ext.then_some(&fx),
-                    f_v_ext: None,
-                    f_tool_ext: None,
-                    tau_ext: None,
+                    ..ControlInput::new(0.01 * k as f64, &q, &qd)
                 };
                 law.step(&inp, &mut tau).unwrap();
                 let f_hat = predicted_force(&r, s2[0].as_ref(), &q, &qd, &tau, with_ext.then_some(&fx));
@@ -189,17 +183,7 @@ fn force_error(law: Law, r: &Robot, si: usize, q: &DVector<f64>, qd: &DVector<f6
     let mut ctrl = make(law, r, surfaces_at(r).remove(si));
     let s_ref = surfaces_at(r).remove(si);
     let mut tau = DVector::zeros(r.model.nv());
-    let inp = ControlInput {
-        t: 0.0,
-        q,
-        qd,
-        f_phi_ext: None,
-        f_x_ext: None,
-        f_v_ext: None,
-        f_tool_ext: None,
-        tau_ext: None,
-    };
-    ctrl.step(&inp, &mut tau).unwrap();
+    ctrl.step(&ControlInput::new(0.0, q, qd), &mut tau).unwrap();
     predicted_force(r, s_ref.as_ref(), q, qd, &tau, None) - 10.0
 }
 
@@ -284,20 +268,7 @@ fn activation_keeps_the_torque_continuous() {
         let q = DVector::from_fn(n, |i, _| r.q0[i] + 0.01 * (t * (1.0 + i as f64)).sin());
         let qd = DVector::from_fn(n, |i, _| 0.01 * (1.0 + i as f64) * (t * (1.0 + i as f64)).cos());
         let f = if (0.1..0.4).contains(&t) { 10.0 } else { 0.0 };
-        ctrl.step(
-            &ControlInput {
-                t,
-                q: &q,
-                qd: &qd,
-                f_phi_ext: Some(f),
-                f_x_ext: None,
-                f_v_ext: None,
-                f_tool_ext: None,
-                tau_ext: None,
-            },
-            &mut tau,
-        )
-        .unwrap();
+        ctrl.step(&ControlInput::new(t, &q, &qd).with_f_phi_ext(f), &mut tau).unwrap();
         if k > 0 {
             max_jump = max_jump.max((&tau - &last).amax());
         }
@@ -326,21 +297,7 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
     )
     .unwrap();
     let (q, qd, mut tau) = (r.q0.clone(), DVector::zeros(n), DVector::zeros(n));
-    let e = law
-        .step(
-            &ControlInput {
-                t: 0.0,
-                q: &q,
-                qd: &qd,
-                f_phi_ext: None,
-                f_x_ext: None,
-                f_v_ext: None,
-                f_tool_ext: None,
-                tau_ext: None,
-            },
-            &mut tau,
-        )
-        .unwrap_err();
+    let e = law.step(&ControlInput::new(0.0, &q, &qd), &mut tau).unwrap_err();
     assert!(
         matches!(e, ControlError::Nullspace(nullspace::NullspaceError::Singular { which: "J_bar", .. })),
         "{e}"
@@ -348,54 +305,12 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
     let mut law = make(Law::Hybrid, &r, surfaces_at(&r).remove(0));
     let mut bad = q.clone();
     bad[1] = f64::NAN;
-    let e = law
-        .step(
-            &ControlInput {
-                t: 0.0,
-                q: &bad,
-                qd: &qd,
-                f_phi_ext: None,
-                f_x_ext: None,
-                f_v_ext: None,
-                f_tool_ext: None,
-                tau_ext: None,
-            },
-            &mut tau,
-        )
-        .unwrap_err();
+    let e = law.step(&ControlInput::new(0.0, &bad, &qd), &mut tau).unwrap_err();
     assert!(matches!(e, ControlError::NonFinite { what: "q", index: 1, .. }), "{e}");
-    let e = law
-        .step(
-            &ControlInput {
-                t: 0.0,
-                q: &q,
-                qd: &qd,
-                f_phi_ext: Some(f64::INFINITY),
-                f_x_ext: None,
-                f_v_ext: None,
-                f_tool_ext: None,
-                tau_ext: None,
-            },
-            &mut tau,
-        )
-        .unwrap_err();
+    let e = law.step(&ControlInput::new(0.0, &q, &qd).with_f_phi_ext(f64::INFINITY), &mut tau).unwrap_err();
     assert!(matches!(e, ControlError::NonFinite { what: "f_phi_ext", .. }), "{e}");
     let short = DVector::zeros(3);
-    let e = law
-        .step(
-            &ControlInput {
-                t: 0.0,
-                q: &q,
-                qd: &short,
-                f_phi_ext: None,
-                f_x_ext: None,
-                f_v_ext: None,
-                f_tool_ext: None,
-                tau_ext: None,
-            },
-            &mut tau,
-        )
-        .unwrap_err();
+    let e = law.step(&ControlInput::new(0.0, &q, &short), &mut tau).unwrap_err();
     assert!(matches!(e, ControlError::DimensionMismatch { what: "qd", .. }), "{e}");
     assert!(ContactTask::new(&r.model, r.tool, surfaces_at(&r).remove(0), &[2, 3]).is_err());
     assert!(ImpedanceGains { k_trans: -1.0, ..ImpedanceGains::paper_simulation() }.validate().is_err());
@@ -425,20 +340,7 @@ fn a_measured_tool_force_enters_eq_19_like_its_generalized_forces() {
     let qd = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
     let f = Vector3::new(2.0, -1.5, -9.0);
     let (mut ta, mut tb) = (DVector::zeros(n), DVector::zeros(n));
-    a.step(
-        &ControlInput {
-            t: 0.1,
-            q: &q,
-            qd: &qd,
-            f_phi_ext: None,
-            f_x_ext: None,
-            f_v_ext: None,
-            f_tool_ext: Some(f),
-            tau_ext: None,
-        },
-        &mut ta,
-    )
-    .unwrap();
+    a.step(&ControlInput::new(0.1, &q, &qd).with_f_tool_ext(f), &mut ta).unwrap();
     // the same quantities from the task of the first law
     let ext = a.task().extended();
     let mut ws = Workspace::new(&r.model);
@@ -447,56 +349,17 @@ fn a_measured_tool_force_enters_eq_19_like_its_generalized_forces() {
     let fbar = ext.a_mat().transpose() * jpt_f;
     let fx = DVector::from_fn(5, |i, _| fbar[1 + i]);
     let fv = DVector::from_fn(n - 6, |i, _| fbar[6 + i]);
-    b.step(
-        &ControlInput {
-            t: 0.1,
-            q: &q,
-            qd: &qd,
-            f_phi_ext: None,
-            f_x_ext: Some(&fx),
-            f_v_ext: Some(&fv),
-            f_tool_ext: None,
-            tau_ext: None,
-        },
-        &mut tb,
-    )
-    .unwrap();
+    b.step(&ControlInput::new(0.1, &q, &qd).with_f_x_ext(&fx).with_f_v_ext(&fv), &mut tb).unwrap();
     assert!((&ta - &tb).amax() < 1e-9 * (1.0 + ta.amax()), "{ta} vs {tb}");
     // an estimated external joint torque τ^ext = −J_pᵀ f (e.g. from the momentum observer) too
     let tau_ext = DVector::from_fn(n, |k, _| -(j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z));
     let mut d = mk();
     let mut td = DVector::zeros(n);
-    d.step(
-        &ControlInput {
-            t: 0.1,
-            q: &q,
-            qd: &qd,
-            f_phi_ext: None,
-            f_x_ext: None,
-            f_v_ext: None,
-            f_tool_ext: None,
-            tau_ext: Some(&tau_ext),
-        },
-        &mut td,
-    )
-    .unwrap();
+    d.step(&ControlInput::new(0.1, &q, &qd).with_tau_ext(&tau_ext), &mut td).unwrap();
     assert!((&ta - &td).amax() < 1e-9 * (1.0 + ta.amax()), "{ta} vs {td}");
     // and it matters: without it the torque differs
     let mut c = mk();
     let mut tc = DVector::zeros(n);
-    c.step(
-        &ControlInput {
-            t: 0.1,
-            q: &q,
-            qd: &qd,
-            f_phi_ext: None,
-            f_x_ext: None,
-            f_v_ext: None,
-            f_tool_ext: None,
-            tau_ext: None,
-        },
-        &mut tc,
-    )
-    .unwrap();
+    c.step(&ControlInput::new(0.1, &q, &qd), &mut tc).unwrap();
     assert!((&ta - &tc).amax() > 1e-3);
 }

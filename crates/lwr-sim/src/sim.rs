@@ -608,18 +608,14 @@ impl<S: Surface> Simulator<S> {
         let n = self.plant.params.n;
         let t = self.sensed.t;
         let input = ControlInput {
-            t,
-            q: &self.state.q,
-            qd: &self.state.qd,
             f_phi_ext: self.sensed.f_meas,
-            f_x_ext: None,
-            f_v_ext: None,
             f_tool_ext: self.sensed.f_tool,
             // the observer's residual r ≈ τ^ext (generalized torque of all external forces)
             tau_ext: match &self.sensor {
                 ForceSensor::Observer(o, _) => Some(o.residual()),
                 _ => None,
             },
+            ..ControlInput::new(t, &self.state.q, &self.state.qd)
         };
         controller.step(&input, &mut self.tau_cmd).map_err(|source| SimError::Control { t, source })?;
         if self.tau_cmd.len() != n {
