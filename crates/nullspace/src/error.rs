@@ -64,9 +64,6 @@ pub enum NullspaceError {
         /// Which decomposition.
         what: &'static str,
     },
-    /// An error of the rigid-body layer.
-    #[error(transparent)]
-    Rbd(#[from] rbd::RbdError),
 }
 
 /// Shorthand for `Result<T, NullspaceError>`.

@@ -6,7 +6,8 @@
 //! C̄ (eq. 11), Λ_Φ (eq. 14); and, on their own, the dynamically consistent projectors of
 //! Dietrich, Ott, Albu-Schäffer (IJRR 2015) for redundant torque-controlled arms.
 //!
-//! Flow: M, M⁻¹, C from [`rbd`] (`crba`, `cholesky::mass_matrix_inverse`, `coriolis_matrix`)
+//! Flow: M, M⁻¹, C from any dynamics library (e.g. the `rbd` crate's `crba`,
+//! `cholesky::mass_matrix_inverse` and `coriolis_matrix`; this crate does not depend on it)
 //! and the task Jacobians → [`ExtendedJacobian::update`] (or [`TaskProjector::update`]) →
 //! views of the results. Preallocated, no allocation per call; dense kernels are faer's,
 //! behind [`dense`].
