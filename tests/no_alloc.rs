@@ -322,7 +322,7 @@ impl hfic::lwr_sim::Controller for GravityCompensation {
         &mut self,
         input: &hfic::lwr_sim::ControlInput<'_>,
         tau: &mut DVector<f64>,
-    ) -> hfic::lwr_sim::control::Result<()> {
+    ) -> hfic::control::Result<()> {
         tau.copy_from(rbd::generalized_gravity(&self.model, &mut self.ws, input.q)?);
         Ok(())
     }

@@ -28,6 +28,11 @@
 //! LOCAL_WORLD_ALIGNED); the free coordinates are lengths (the surface's
 //! [`Surface::coordinate_scale`] turns angles into arc lengths), so stiffnesses are in N/m.
 
+// The crates of the API (models and workspaces from rbd, vectors from nalgebra), at the
+// versions the types are built with.
+pub use nalgebra;
+pub use rbd;
+
 pub mod contact;
 pub mod cylinder;
 pub mod error;

@@ -48,6 +48,12 @@
 //! | F_des(t) | desired force | [`reference::ForceProfile`] |
 //! | x_des(t) | desired free coordinates | [`reference::SurfaceTrajectory`] |
 
+// One dependency is enough: the crates of the API, at the versions the types are built with.
+pub use constraints;
+pub use nalgebra;
+pub use nullspace;
+pub use rbd;
+
 pub mod activation;
 pub mod controller;
 pub mod damping;

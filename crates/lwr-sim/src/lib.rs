@@ -8,7 +8,7 @@
 //!
 //! Flow: an [`rbd::Model`] + a tool frame + a [`constraints::Surface`] + a [`PlantConfig`] →
 //! [`Simulator::new`] (validates, allocates) → [`Simulator::run`] with any
-//! `&mut dyn` [`control::Controller`] → [`Log`] (struct of arrays, [`Log::write_csv`]). For a
+//! `&mut dyn` [`Controller`] → [`Log`] (struct of arrays, [`Log::write_csv`]). For a
 //! hand-driven loop: [`Simulator::start`], then [`Simulator::tick`] per control period (no
 //! allocation per tick).
 //!
@@ -58,6 +58,11 @@
 //! Sources of numbers: P1..P20 are the keys of `shared/reference/lwr4plus.md` §0; every
 //! default is listed with its source in [`config`].
 
+// The crates of the API (model, surface, vectors), at the versions the types are built with.
+pub use constraints;
+pub use nalgebra;
+pub use rbd;
+
 pub mod config;
 pub mod contact;
 pub mod error;
@@ -74,8 +79,8 @@ pub use config::{
     Integrator, JointsConfig, LimitsConfig, ObserverConfig, ObserverMapping, PerJoint, PlantConfig,
     RatesConfig, RigidContact, SensorConfig, TorqueLoopConfig,
 };
-pub use control;
-pub use control::{ControlInput, Controller, Diagnostics};
+// The controller interface the simulator calls (its signatures use these items).
+pub use control::{ControlError, ControlInput, Controller, Diagnostics};
 pub use error::{Result, SimError};
 pub use log::{ImpactEvent, Log, RunSummary};
 pub use plant::{ContactSample, Energy, PlantParams, PlantState};

@@ -173,8 +173,8 @@ struct Sensed {
 /// configuration, and the loop that runs a [`Controller`] on it.
 ///
 /// ```no_run
-/// # use lwr_sim::{PlantConfig, Simulator};
-/// # fn demo(ctrl: &mut dyn control::Controller) -> lwr_sim::Result<()> {
+/// # use lwr_sim::{PlantConfig, Simulator, constraints, nalgebra, rbd};
+/// # fn demo(ctrl: &mut dyn lwr_sim::Controller) -> lwr_sim::Result<()> {
 /// let model = rbd::Model::from_urdf_file("models/lwr4plus.urdf")?;
 /// let plane = constraints::Plane::from_point_normal(
 ///     nalgebra::Vector3::new(0.0, 0.0, 0.3), nalgebra::Vector3::z())?;

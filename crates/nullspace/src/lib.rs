@@ -25,6 +25,9 @@
 //! | J^{M+} | M⁻¹JᵀΛ | [`TaskProjector::dyn_consistent_inverse`] |
 //! | N, Nᵀ | velocity / torque null-space projectors | [`TaskProjector::null_space_velocity`], [`TaskProjector::null_space_torque`] |
 
+// The linear-algebra crate of the API, at the version the types are built with.
+pub use nalgebra;
+
 pub mod dense;
 pub mod error;
 pub mod extended;

@@ -62,6 +62,10 @@
 //! workspace size) are listed in [`limits`]; finite inputs whose results overflow (e.g.
 //! q̇ ~ 1e155) are [`RbdError::Overflow`], never `Ok` with NaN.
 
+// The linear-algebra crate of the API (DVector, DMatrix, Vector3, …), at the version the types
+// are built with.
+pub use nalgebra;
+
 pub mod aba;
 mod check;
 pub mod cholesky;
