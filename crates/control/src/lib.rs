@@ -15,25 +15,47 @@
 //! [`gains`] in physical units (presets from Table I), a tangential [`mod@reference`] on the
 //! surface and a force profile F_des(t).
 //!
-//! ```
-//! use constraints::Plane;
-//! use control::{ContactTask, Controller, ControlInput, HybridController, HybridOptions, ImpedanceGains};
-//! use control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
-//! use nalgebra::{DVector, Vector3};
+//! The LWR IV+ with its tool pointing straight down on a table, at rest at the start of a
+//! circle: the first tick's τ stays within the URDF effort limits, and the contact force that
+//! eq. 14 predicts under it (ideal rigid table, exact model) is F_des.
 //!
-//! let model = rbd::Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/lwr4plus.urdf"))?;
-//! let table = Plane::from_point_normal(Vector3::new(0.55, 0.0, 0.30), Vector3::z())?;
-//! let task = ContactTask::new(&model, "lwr_tool_tip", Box::new(table), &[2])?; // null space: E1
-//! let circle = SurfaceTrajectory {
-//!     path: Path::Circle { center: [0.55, 0.0], radius: 0.05, phase: 0.0 },
-//!     timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.5, rate: 2.0 * std::f64::consts::PI },
+//! ```
+//! use std::f64::consts::PI;
+//! use control::constraints::{ConstraintWorkspace, ContactConstraint, Plane};
+//! use control::nalgebra::{DVector, Vector3};
+//! use control::rbd::{self, Model, Workspace};
+//! use control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
+//! use control::{ContactTask, ControlInput, Controller, HybridController, HybridOptions, ImpedanceGains};
+//!
+//! let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/lwr4plus.urdf"))?;
+//! // A2, A5 turn about −y and A3 about +y: −q₂ + q₄ − q₆ = π points the tool down (tool x = −x)
+//! let (q, qd) = (DVector::from_vec(vec![0.0, -0.6, 0.0, 1.4, 0.0, 2.0 - PI, 0.0]), DVector::zeros(7));
+//! let mut ws = Workspace::new(&model);
+//! let tip = rbd::frame_placement(&model, &mut ws, &q, model.frame_id("lwr_tool_tip")?)?.translation;
+//! let table = Plane::from_point_normal(tip, Vector3::z())?; // through the tip: (u, v) = (0, 0) there
+//! let circle = SurfaceTrajectory { // radius 5 cm, starting at the tool point
+//!     path: Path::Circle { center: [-0.05, 0.0], radius: 0.05, phase: 0.0 },
+//!     timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.5, rate: 2.0 * PI },
 //! };
+//! // null space: E1 (joint index 2); yaw π: the desired tool x axis is the tool's, −u
+//! let task = ContactTask::new(&model, "lwr_tool_tip", Box::new(table.clone()), &[2])?.with_yaw(PI);
 //! let mut law = HybridController::new(task, ImpedanceGains::paper_simulation(), circle,
 //!     ForceProfile::constant(10.0), HybridOptions::default())?;
-//! let (q, qd) = (DVector::from_vec(vec![0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]), DVector::zeros(7));
 //! let mut tau = DVector::zeros(7);
 //! law.step(&ControlInput::new(0.0, &q, &qd), &mut tau)?;
-//! assert!(tau.iter().all(|t| t.is_finite()));
+//! let d = law.diagnostics();
+//! assert!(d.phi.abs() < 1e-9 && (d.p_des - tip).norm() < 1e-12); // on the table, at the path start
+//! assert!(tau.iter().zip(model.effort_limits().iter()).all(|(t, max)| t.abs() < *max));
+//! // eq. 14: λ = Λ_Φ (J_Φ M⁻¹ (τ − C q̇ − g) + J̇_Φ q̇) along J_Φ = nᵀJ_p (outward); pressing −λ
+//! let minv = rbd::cholesky::mass_matrix_inverse(&model, &mut ws, &q)?.clone();
+//! let c_qd = rbd::coriolis_matrix(&model, &mut ws, &q, &qd)? * &qd;
+//! let g = rbd::generalized_gravity(&model, &mut ws, &q)?.clone();
+//! let mut cws = ConstraintWorkspace::new(&model);
+//! ContactConstraint::new(&model, "lwr_tool_tip", table)?.update(&model, &mut ws, &mut cws, &q, &qd)?;
+//! let j_phi = cws.j_phi().row(0).transpose();
+//! let w = &minv * &j_phi;
+//! let lambda = (w.dot(&(&tau - c_qd - g)) + cws.j_phi_dot_qd()[0]) / j_phi.dot(&w);
+//! assert!((-lambda - 10.0).abs() < 1e-9, "eq. 14 predicts {} N", -lambda);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
