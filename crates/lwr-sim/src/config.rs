@@ -24,8 +24,9 @@
 //! scenario that embeds it under `plant` should prefix them.
 //!
 //! ## Defaults and their sources
-//! Source keys P1..P20 are those of `shared/reference/lwr4plus.md` §0 (the "sheet"); the paper
-//! is Iskandar et al., RA-L 2023 ("paper"). \[U\] marks an assumption (no source value exists).
+//! Source keys P1..P20 are listed in the crate's `SOURCES.md` (shipped with the package), with
+//! the sections of the fact sheet ("sheet §n") compiled from them; the paper is Iskandar et al.,
+//! RA-L 2023 ("paper"). \[U\] marks an assumption (no source value exists).
 //!
 //! | key | default | source |
 //! |---|---|---|

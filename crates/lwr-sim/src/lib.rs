@@ -55,8 +55,9 @@
 //!   semi-implicit step at 3 kHz (6 kHz with rigid joints), or by RK4 at 6 kHz with the rigid
 //!   contact or when selected ([`config::RatesConfig`], [`config::Integrator`]).
 //!
-//! Sources of numbers: P1..P20 are the keys of `shared/reference/lwr4plus.md` §0; every
-//! default is listed with its source in [`config`].
+//! Sources of numbers: P1..P20 are the source keys listed in the crate's `SOURCES.md` (shipped
+//! with the package), which also says what "sheet §n" refers to; every default is listed with
+//! its source in [`config`].
 
 // The crates of the API (model, surface, vectors), at the versions the types are built with.
 pub use constraints;
