@@ -28,6 +28,11 @@
 //! LOCAL_WORLD_ALIGNED); the free coordinates are lengths (the surface's
 //! [`Surface::coordinate_scale`] turns angles into arc lengths), so stiffnesses are in N/m.
 
+// The README's example compiles and runs as a doctest of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 // The crates of the API (models and workspaces from rbd, vectors from nalgebra), at the
 // versions the types are built with.
 pub use nalgebra;

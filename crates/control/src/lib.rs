@@ -70,6 +70,11 @@
 //! | F_des(t) | desired force | [`reference::ForceProfile`] |
 //! | x_des(t) | desired free coordinates | [`reference::SurfaceTrajectory`] |
 
+// The README's example compiles and runs as a doctest of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 // One dependency is enough: the crates of the API, at the versions the types are built with.
 pub use constraints;
 pub use nalgebra;

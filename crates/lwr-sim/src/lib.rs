@@ -59,6 +59,11 @@
 //! with the package), which also says what "sheet §n" refers to; every default is listed with
 //! its source in [`config`].
 
+// The README's example compiles and runs as a doctest of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 // The crates of the API (model, surface, vectors), at the versions the types are built with.
 pub use constraints;
 pub use nalgebra;

@@ -25,6 +25,11 @@
 //! | J^{M+} | M⁻¹JᵀΛ | [`TaskProjector::dyn_consistent_inverse`] |
 //! | N, Nᵀ | velocity / torque null-space projectors | [`TaskProjector::null_space_velocity`], [`TaskProjector::null_space_torque`] |
 
+// The README's example compiles and runs as a doctest of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 // The linear-algebra crate of the API, at the version the types are built with.
 pub use nalgebra;
 

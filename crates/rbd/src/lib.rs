@@ -62,6 +62,11 @@
 //! workspace size) are listed in [`limits`]; finite inputs whose results overflow (e.g.
 //! q̇ ~ 1e155) are [`RbdError::Overflow`], never `Ok` with NaN.
 
+// The README's example compiles and runs as a doctest of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 // The linear-algebra crate of the API (DVector, DMatrix, Vector3, …), at the version the types
 // are built with.
 pub use nalgebra;
