@@ -8,7 +8,7 @@
 //!
 //! Flow: an [`rbd::Model`] + a tool frame + a [`constraints::Surface`] + a [`PlantConfig`] →
 //! [`Simulator::new`] (validates, allocates) → [`Simulator::run`] with any
-//! `&mut dyn` [`control::Controller`] → [`Log`] (struct of arrays, [`Log::write_csv`]). For a
+//! `&mut dyn` [`Controller`] → [`Log`] (struct of arrays, [`Log::write_csv`]). For a
 //! hand-driven loop: [`Simulator::start`], then [`Simulator::tick`] per control period (no
 //! allocation per tick).
 //!
@@ -55,8 +55,19 @@
 //!   semi-implicit step at 3 kHz (6 kHz with rigid joints), or by RK4 at 6 kHz with the rigid
 //!   contact or when selected ([`config::RatesConfig`], [`config::Integrator`]).
 //!
-//! Sources of numbers: P1..P20 are the keys of `shared/reference/lwr4plus.md` §0; every
-//! default is listed with its source in [`config`].
+//! Sources of numbers: P1..P20 are the source keys listed in the crate's `SOURCES.md` (shipped
+//! with the package), which also says what "sheet §n" refers to; every default is listed with
+//! its source in [`config`].
+
+// The README's example compiles and runs as a doctest of this crate.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
+// The crates of the API (model, surface, vectors), at the versions the types are built with.
+pub use constraints;
+pub use nalgebra;
+pub use rbd;
 
 pub mod config;
 pub mod contact;
@@ -74,8 +85,8 @@ pub use config::{
     Integrator, JointsConfig, LimitsConfig, ObserverConfig, ObserverMapping, PerJoint, PlantConfig,
     RatesConfig, RigidContact, SensorConfig, TorqueLoopConfig,
 };
-pub use control;
-pub use control::{ControlInput, Controller, Diagnostics};
+// The controller interface the simulator calls (its signatures use these items).
+pub use control::{ControlError, ControlInput, Controller, Diagnostics};
 pub use error::{Result, SimError};
 pub use log::{ImpactEvent, Log, RunSummary};
 pub use plant::{ContactSample, Energy, PlantParams, PlantState};
