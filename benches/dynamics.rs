@@ -257,16 +257,7 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
             b.iter(|| {
                 let k = next();
                 t += 1e-3;
-                let inp = ControlInput {
-                    t,
-                    q: &f.q[k],
-                    qd: &f.qd[k],
-                    f_phi_ext: Some(9.0),
-                    f_x_ext: None,
-                    f_v_ext: None,
-                    f_tool_ext: None,
-                    tau_ext: None,
-                };
+                let inp = ControlInput::new(t, &f.q[k], &f.qd[k]).with_f_phi_ext(9.0);
                 law.step(&inp, &mut tau).map(|_| tau[0])
             })
         });

@@ -286,16 +286,7 @@ fn control_steps_do_not_allocate() {
     let mut tau = DVector::zeros(7);
     for law in &mut laws {
         let mut sum = 0.0;
-        let inp = |t: f64| ControlInput {
-            t,
-            q: &q0,
-            qd: &qd,
-            f_phi_ext: Some(8.0),
-            f_x_ext: Some(&fx),
-            f_v_ext: None,
-            f_tool_ext: None,
-            tau_ext: None,
-        };
+        let inp = |t: f64| ControlInput::new(t, &q0, &qd).with_f_phi_ext(8.0).with_f_x_ext(&fx);
         law.step(&inp(0.0), &mut tau).unwrap();
         let count = allocations(|| {
             for k in 1..=10 {

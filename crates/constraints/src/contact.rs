@@ -3,7 +3,7 @@
 //! (Iskandar et al., RA-L 2023, Sec. III).
 //!
 //! With p(q) the tool point, J_p and J_ω the linear and angular rows of its world-aligned
-//! Jacobian, n = ∇φ and H = ∇²φ at p (DESIGN.md):
+//! Jacobian, n = ∇φ and H = ∇²φ at p (ARCHITECTURE.md):
 //! - Φ = φ(p), J_Φ = nᵀ J_p, J̇_Φ = nᵀ J̇_p + (H ṗ)ᵀ J_p, J̇_Φ q̇ = nᵀ J̇_p q̇ + ṗᵀ H ṗ;
 //! - free coordinates (m − c = 5 for a point contact): x_t = S (u, v) with S the surface's
 //!   coordinate scale (lengths), J_t = S ∂uv/∂p J_p, J̇_t q̇ = S (∂uv/∂p J̇_p q̇ + (ṗᵀH_u ṗ, ṗᵀH_v ṗ));

@@ -1,7 +1,7 @@
 //! The cylinder (Experiments 3–4): φ(p) = ρ − r with ρ the distance from the axis, on parry's
 //! `Cylinder` (axis along local +Y).
 //!
-//! With a the axis, e_ρ = n the radial unit vector and e_β = a × e_ρ (DESIGN.md):
+//! With a the axis, e_ρ = n the radial unit vector and e_β = a × e_ρ (ARCHITECTURE.md):
 //! - ∇φ = e_ρ, ∇²φ = (I − aaᵀ − nnᵀ)/ρ = e_β e_βᵀ/ρ (curvature 1/r on the surface);
 //! - coordinates (β, s): β = atan2(−z, x) the angle about +Y from local +X \[rad\], s = y the
 //!   axial position \[m\] (the paper's (β, x) of Experiment 4);

@@ -1,7 +1,7 @@
 //! The [`Surface`] abstraction: what the contact constraint needs to know about a surface at a
 //! point p of space (not only on the surface).
 //!
-//! Conventions (DESIGN.md): signed distance φ(p) > 0 outside, outward unit normal n = ∇φ,
+//! Conventions (ARCHITECTURE.md): signed distance φ(p) > 0 outside, outward unit normal n = ∇φ,
 //! Hessian ∇²φ (the shape operator, extended off the surface). All outputs are in world axes.
 
 use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};

@@ -2,7 +2,7 @@
 //! (Hunt–Crossley or Kelvin–Voigt normal force, regularised Coulomb + viscous friction) and the
 //! rigid unilateral constraint (λ from the constrained dynamics, inelastic impact).
 //!
-//! Signs (DESIGN.md): Φ = φ(p) > 0 outside, n the outward normal, J_Φ = nᵀJ_p. The surface
+//! Signs (ARCHITECTURE.md): Φ = φ(p) > 0 outside, n the outward normal, J_Φ = nᵀJ_p. The surface
 //! pushes the tool with f = f_n n + f_t (f_n ≥ 0), so τ^ext = J_pᵀ f, and the force the robot
 //! exerts on the surface is F^ext = −f (τ^ext = −J_pᵀ F^ext, eq. 2). The pressing force fed to
 //! the controller, F_Φ^ext (positive when pressing), is f_n (compliant) or λ (rigid).

@@ -22,7 +22,7 @@
 //! [`ExtendedJacobian::compute_singular_values`], on demand.
 //! Which subordinate tasks are well conditioned on the LWR IV+ (measured by
 //! `tests/extended.rs`, 6-D tool task, J₂ = e_kᵀ a joint selection):
-//! - e₃ᵀ (E1, the redundant "elbow" joint; the default of DESIGN.md) and e₁ᵀ, e₅ᵀ, e₇ᵀ:
+//! - e₃ᵀ (E1, the redundant "elbow" joint; the default of ARCHITECTURE.md) and e₁ᵀ, e₅ᵀ, e₇ᵀ:
 //!   σ_min(J̄) ≈ 0.1 at ordinary poses;
 //! - e₄ᵀ (A3, the elbow pitch) is **always** singular: with the tool pose fixed, the
 //!   shoulder–wrist distance fixes q₄, so the self-motion never moves it (σ_min ≈ 1e-16);
