@@ -2,28 +2,14 @@
 //!
 //! Runs `scenarios/sim1_circle.toml` on the simulated LWR IV+, prints the metrics table and writes
 //! the CSV logs, the figures, `report.md` and `summary.json` into `results/sim1_circle/` (relative
-//! to the working directory). The same as `hfic run scenarios/sim1_circle.toml`.
+//! to the working directory). The same as `hfic run scenarios/sim1_circle.toml --sweep`.
 //!
 //! ```text
 //! cargo run --release --example sim1_circle
 //! ```
 
-use std::path::Path;
+mod common;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sim1_circle.toml");
-    let out = Path::new("results/sim1_circle");
-    let run = hfic::reproduce::run_file(
-        &scenario,
-        out,
-        1.0,
-        true,
-        "cargo run --release --example sim1_circle",
-        |law| eprintln!("running {law}"),
-    )?;
-    println!("{}\nwritten to {}", run.report, out.display());
-    if run.failed {
-        return Err("a law did not complete (see report.md)".into());
-    }
-    Ok(())
+    common::run("sim1_circle")
 }

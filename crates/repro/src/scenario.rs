@@ -302,7 +302,7 @@ pub struct Scenario {
     /// Metrics.
     #[serde(default)]
     pub metrics: MetricsSpec,
-    /// Speed sweep (`reproduce`, `speed_sweep`): path-speed factors to run.
+    /// Speed sweep (`hfic reproduce`, `hfic run --sweep`, `hfic sweep speed`): path-speed factors to run.
     #[serde(default)]
     pub sweep: SweepSpec,
     /// Where the file was read from (set by [`Scenario::load`]).
