@@ -5,11 +5,14 @@
 
 use std::path::Path;
 
-pub fn run(name: &str) -> Result<(), Box<dyn std::error::Error>> {
+/// Run the shipped scenario `name` and print its report.
+pub(crate) fn run(name: &str) -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(format!("{name}.toml"));
     let out = Path::new("results").join(name);
     let generated_by = format!("cargo run --release --example {name}");
-    let run = hfic::reproduce::run_file(&scenario, &out, 1.0, true, &generated_by, |law| eprintln!("running {law}"))?;
+    let run = hfic::reproduce::run_file(&scenario, &out, 1.0, true, &generated_by, |law| {
+        eprintln!("running {law}")
+    })?;
     println!("{}\nwritten to {}", run.report, out.display());
     if run.failed {
         return Err("a law did not complete (see report.md)".into());
