@@ -86,6 +86,10 @@ pub(crate) fn run(a: &RunArgs) -> Result<bool, String> {
     if let Some(w) = stems.windows(2).find(|w| w[0] == w[1]) {
         return Err(format!("two scenarios are named `{}`: they would write the same folder", w[0]));
     }
+    // a case that cannot be set up (URDF, frames, joints, q0) is an error before anything runs
+    for s in &cases {
+        s.build().map_err(|e| e.to_string())?;
+    }
     let pb = bar(reproduce::count_runs(&cases, a.sweep), a.quiet);
     let mut ok = true;
     for s in &cases {

@@ -647,13 +647,15 @@ pub fn select_cases(
     let wanted: Vec<&str> = only.split(',').map(str::trim).filter(|n| !n.is_empty()).collect();
     let stem = |f: &Path| f.file_stem().map(|s| s.to_string_lossy().into_owned());
     let mut found: Vec<Scenario> = Vec::new();
+    // the case names (not the file stems) of every file read
+    let mut available: Vec<String> = Vec::new();
     for f in files.iter().filter(|f| stem(f).is_some_and(|s| wanted.contains(&s.as_str()))) {
         let s = Scenario::load(f)?;
+        available.push(s.name.clone());
         if wanted.contains(&s.name.as_str()) {
             found.push(s);
         }
     }
-    let mut available: Vec<String> = files.iter().filter_map(|f| stem(f)).collect();
     if wanted.iter().any(|w| !found.iter().any(|s| s.name == *w)) {
         for f in files.iter().filter(|f| !stem(f).is_some_and(|s| wanted.contains(&s.as_str()))) {
             match Scenario::load(f) {

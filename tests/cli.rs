@@ -1,0 +1,125 @@
+//! The `hfic` binary as a user runs it: from a folder outside the repository, on a scenario
+//! with its URDF beside it; every subcommand's own help; typed one-line errors and exit codes;
+//! deterministic reports.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn hfic(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hfic")).current_dir(dir).args(args).output().expect("run hfic")
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// A fresh folder outside the repository with Simulation #1 shortened to 0.3 s and the LWR
+/// model beside it (`urdf = "lwr4plus.urdf"`).
+fn user_folder(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hfic-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(repo().join("models/lwr4plus.urdf"), dir.join("lwr4plus.urdf")).unwrap();
+    let s = std::fs::read_to_string(repo().join("scenarios/sim1_circle.toml"))
+        .unwrap()
+        .replace("urdf = \"../models/lwr4plus.urdf\"", "urdf = \"lwr4plus.urdf\"")
+        .replace("duration = 4.0", "duration = 0.3")
+        .replace("from = 0.2", "from = 0.1");
+    std::fs::write(dir.join("scenario.toml"), s).unwrap();
+    dir
+}
+
+#[test]
+fn run_works_outside_the_repository_and_writes_there() {
+    let dir = user_folder("run");
+    let o = hfic(&dir, &["run", "scenario.toml", "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = dir.join("results/sim1_circle");
+    for f in ["report.md", "summary.json", "sim1_circle_0_proposed.csv", "sim1_circle_force.png"] {
+        assert!(out.join(f).is_file(), "{f} missing in {}", out.display());
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["failed"], false);
+    assert_eq!(summary["cases"][0]["laws"][0]["completed"], true);
+    assert!(summary["cases"][0]["laws"][0]["metrics"]["force_rms"].as_f64().unwrap() < 0.1);
+    // the same run again gives the same report and summary, byte for byte
+    let (r1, s1) =
+        (std::fs::read(out.join("report.md")).unwrap(), std::fs::read(out.join("summary.json")).unwrap());
+    let o = hfic(&dir, &["run", "scenario.toml", "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(std::fs::read(out.join("report.md")).unwrap(), r1);
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), s1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_missing_urdf_names_the_file_next_to_the_scenario() {
+    let dir = user_folder("nourdf");
+    std::fs::remove_file(dir.join("lwr4plus.urdf")).unwrap();
+    let o = hfic(&dir, &["run", "scenario.toml", "--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    let t = text(&o);
+    assert!(t.contains("hfic run: error:") && t.contains("lwr4plus.urdf"), "{t}");
+    assert!(!t.contains("panicked"), "{t}");
+    assert!(!dir.join("results").exists(), "nothing is written for a case that cannot be set up");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_subcommand_has_its_own_help() {
+    let dir = std::env::temp_dir();
+    let mut seen = Vec::new();
+    for c in ["reproduce", "run", "sweep", "check-urdf", "dump", "conformance", "init"] {
+        let o = hfic(&dir, &[c, "--help"]);
+        assert!(o.status.success(), "{c}: {}", text(&o));
+        let t = text(&o);
+        assert!(t.contains(&format!("Usage: hfic {c}")), "{c}: {t}");
+        // the first line is the command's own description, not the tool's
+        let first = t.lines().next().unwrap().to_owned();
+        assert!(!first.starts_with("Hybrid force-impedance control"), "{c}: {first}");
+        assert!(!seen.contains(&first), "{c} repeats another command's description: {first}");
+        seen.push(first);
+    }
+}
+
+#[test]
+fn unknown_cases_and_bad_input_are_one_line_errors() {
+    let dir = user_folder("bad");
+    let o = hfic(&dir, &["run", "nosuch.toml"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("sim1_circle"), "lists the built-in cases: {}", text(&o));
+    let o = hfic(&dir, &["reproduce", "--scenarios", ".", "--only", "nope", "--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("available: sim1_circle"), "{}", text(&o));
+    let o = hfic(&dir, &["conformance"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("manifest.json"), "{}", text(&o));
+    let o = hfic(&dir, &["check-urdf", "lwr4plus.urdf", "--tool", "nope"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("lwr_tool_tip"), "lists the frames: {}", text(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn init_writes_scenarios_that_run_where_they_are() {
+    let dir = user_folder("init");
+    let o = hfic(&dir, &["init", "mine"]);
+    assert!(o.status.success(), "{}", text(&o));
+    for (name, _) in [("sim1_circle", 0), ("exp3_cylinder", 0)] {
+        assert!(dir.join(format!("mine/scenarios/{name}.toml")).is_file());
+    }
+    // the written files are the repository's
+    assert_eq!(
+        std::fs::read(dir.join("mine/scenarios/exp2_arc.toml")).unwrap(),
+        std::fs::read(repo().join("scenarios/exp2_arc.toml")).unwrap()
+    );
+    // a second init into the same folder refuses to overwrite
+    let o = hfic(&dir, &["init", "mine"]);
+    assert_eq!(o.status.code(), Some(1));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
