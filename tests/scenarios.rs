@@ -211,3 +211,30 @@ fn paths_in_a_scenario_are_relative_to_its_file() {
     assert_eq!(s.resolve(&s.model.urdf), abs);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn tool_start_puts_every_surface_under_the_tool_with_zero_error() {
+    use hfic::constraints::{SurfacePoint, desired_tool_rotation, orientation_error};
+    use hfic::rbd::Workspace;
+    let surfaces = [
+        "kind = \"plane\"",
+        "kind = \"cylinder\"\nradius = 0.2\nhalf_height = 0.5",
+        "kind = \"sphere\"\nradius = 0.3",
+    ];
+    for surface in surfaces {
+        let text = base().replace("kind = \"plane\"\nplacement = \"tool_start\"", surface);
+        assert_ne!(text, base(), "the base scenario changed: update this test");
+        let s = Scenario::parse(&text, &root().join("scenarios/tool_start.toml")).unwrap();
+        let b = s.build().unwrap();
+        let m = &b.plant_model;
+        let x = hfic::rbd::frame_placement(m, &mut Workspace::new(m), &b.q0, m.frame_id(&b.tool).unwrap())
+            .unwrap();
+        let mut sp = SurfacePoint::default();
+        s.make_surface(&b).unwrap().query(&x.translation, &mut sp).unwrap();
+        let r_des = desired_tool_rotation(&sp.normal, &sp.tangent_u, &sp.tangent_v, s.reference.yaw);
+        let e = orientation_error(&x.rotation, &r_des).norm();
+        assert!(sp.phi.abs() < 1e-12, "{surface}: Φ = {}", sp.phi);
+        assert!(sp.uv.norm() < 1e-12, "{surface}: (u, v) = {:?}", sp.uv);
+        assert!(e < 1e-9, "{surface}: orientation error {e} rad at the start");
+    }
+}

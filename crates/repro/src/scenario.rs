@@ -170,7 +170,8 @@ pub enum SurfaceSpec {
         #[serde(default)]
         rpy: [f64; 3],
     },
-    /// A sphere (polar axis local +Z); with `tool_start` the tool starts on its equator.
+    /// A sphere (polar axis local +Z); with `tool_start` the tool starts on its equator with
+    /// the azimuth (the first coordinate) along the tool x axis.
     Sphere {
         /// Radius \[m\].
         radius: f64,
@@ -662,23 +663,28 @@ impl Scenario {
                 Placement::ToolStart => f0.compose(&offset(origin, rpy)),
                 Placement::World => offset(origin, rpy),
             },
-            SurfaceSpec::Cylinder { radius, placement, origin, rpy, .. }
-            | SurfaceSpec::Sphere { radius, placement, origin, rpy } => {
-                match placement {
-                    // local X = normal at the tool, local Y = tool-start y, local Z = −tool x; centre r below
-                    Placement::ToolStart => {
-                        let r = f0.rotation;
-                        let (x, y) = (r.column(2).into_owned(), r.column(1).into_owned());
-                        let frame = Se3::new(
-                            Matrix3::from_columns(&[x, y, x.cross(&y)]),
-                            x0.translation - n * *radius,
-                        );
-                        // for the sphere, put the tool on the equator: polar axis = local Z
-                        frame.compose(&offset(origin, rpy))
-                    }
-                    Placement::World => offset(origin, rpy),
+            SurfaceSpec::Cylinder { radius, placement, origin, rpy, .. } => match placement {
+                // local X = normal at the tool, local Y (the axis) = tool-start y, local Z = −tool
+                // x, so that β grows along the tool x axis; centre r below the tool point
+                Placement::ToolStart => {
+                    let r = f0.rotation;
+                    let (x, y) = (r.column(2).into_owned(), r.column(1).into_owned());
+                    Se3::new(Matrix3::from_columns(&[x, y, x.cross(&y)]), x0.translation - n * *radius)
+                        .compose(&offset(origin, rpy))
                 }
-            }
+                Placement::World => offset(origin, rpy),
+            },
+            SurfaceSpec::Sphere { radius, placement, origin, rpy } => match placement {
+                // the tool on the equator (local X = normal at the tool), the azimuth growing
+                // along the tool x axis (local Y = tool x) and the polar axis local Z = n × x
+                Placement::ToolStart => {
+                    let r = f0.rotation;
+                    let (x, y) = (r.column(2).into_owned(), r.column(0).into_owned());
+                    Se3::new(Matrix3::from_columns(&[x, y, x.cross(&y)]), x0.translation - n * *radius)
+                        .compose(&offset(origin, rpy))
+                }
+                Placement::World => offset(origin, rpy),
+            },
         };
         Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose })
     }
