@@ -46,3 +46,32 @@ fn figures_are_written() {
     assert!(svg.contains("F [N]") && svg.contains("t [s]"), "axis labels in the SVG");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn figure_text_keeps_derivatives_readable_and_ticks_clean() {
+    use hfic::plot::figure_text;
+    assert_eq!(figure_text("peak ‖q̇‖ [rad/s]"), "peak ‖dq/dt‖ [rad/s]");
+    assert_eq!(figure_text("‖ṗ‖ [m/s]"), "‖dp/dt‖ [m/s]");
+    assert_eq!(figure_text("proposed, q̇ = 0 in eq. 19"), "proposed, dq/dt = 0 in eq. 19");
+    assert_eq!(figure_text("Φ (tool–surface) [mm]"), "Φ (tool–surface) [mm]");
+    // a figure written with such labels has no dot-less letters and no "-0" tick
+    let dir = std::env::temp_dir().join(format!("hfic-plot-text-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
+    let y: Vec<f64> = t.iter().map(|t| (3.0 * t).sin()).collect();
+    let fig = Figure {
+        title: "q̇ test".into(),
+        xlabel: "t [s]".into(),
+        panels: vec![Panel {
+            ylabel: "‖q̇‖ [rad/s]".into(),
+            series: vec![Series::new("q̇ = 0", t.clone(), y, 1)],
+            shaded: vec![],
+        }],
+    };
+    save_figure(&fig, &dir.join("text"), 600).unwrap();
+    let svg = std::fs::read_to_string(dir.join("text.svg")).unwrap();
+    assert!(svg.contains("‖dq/dt‖ [rad/s]") && svg.contains("dq/dt = 0"), "labels and legend");
+    assert!(!svg.contains('\u{307}'), "no combining dot left");
+    assert!(!svg.contains(">-0<") && !svg.contains(">-0.0<"), "no negative zero tick");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -35,18 +35,25 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Index into the palette (same index, same colour across panels).
     pub color: usize,
-    /// Dashed (for desired/reference values).
+    /// Dashed (for desired/reference values; drawn on top of the solid lines).
     pub dashed: bool,
+    /// A marker at every point (sweeps: each point is a run).
+    pub markers: bool,
 }
 
 impl Series {
     /// A solid line.
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>, color: usize) -> Self {
-        Self { label: label.into(), x, y, color, dashed: false }
+        Self { label: label.into(), x, y, color, dashed: false, markers: false }
     }
     /// A dashed line (references).
     pub fn dashed(mut self) -> Self {
         self.dashed = true;
+        self
+    }
+    /// With a marker at every point.
+    pub fn with_markers(mut self) -> Self {
+        self.markers = true;
         self
     }
 }
@@ -117,36 +124,102 @@ type Chart<'a, DB> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-/// Draw the lines (dashed ones thinner) with their legend entries.
+/// Figure text as the embedded font renders it: a letter with a dot above (q̇ with the
+/// combining dot, Φ̇, or the precomposed ṗ, ẋ, ẏ, ż), whose dot the glyph renderer drops, is
+/// written as a derivative, `dq/dt`.
+pub fn figure_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 8);
+    let mut chars = s.chars().peekable();
+    let deriv = |out: &mut String, c: char| {
+        out.push('d');
+        out.push(c);
+        out.push_str("/dt");
+    };
+    while let Some(c) = chars.next() {
+        let base = match c {
+            'ṗ' => Some('p'),
+            'ẋ' => Some('x'),
+            'ẏ' => Some('y'),
+            'ż' => Some('z'),
+            _ => None,
+        };
+        if let Some(b) = base {
+            deriv(&mut out, b);
+        } else if chars.peek() == Some(&'\u{307}') {
+            chars.next();
+            deriv(&mut out, c);
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A tick label: at most four decimals, trailing zeros dropped, never `-0` (`0.05`, `500`).
+fn tick_label(v: f64) -> String {
+    let text = format!("{v:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" || text.is_empty() { "0".into() } else { text.to_owned() }
+}
+
+/// Draw the lines: solid ones first, the dashed references on top, markers where asked.
 fn draw_lines<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     series: &[Series],
 ) -> Result<(), String> {
-    for s in series {
-        let style = ShapeStyle {
-            color: color(s.color).to_rgba(),
-            filled: false,
-            stroke_width: if s.dashed { 1 } else { 2 },
-        };
-        let pts = s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| y.is_finite());
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)).map_err(|e| e.to_string())?
+    let order = series.iter().filter(|s| !s.dashed).chain(series.iter().filter(|s| s.dashed));
+    for s in order {
+        let style = ShapeStyle { color: color(s.color).to_rgba(), filled: false, stroke_width: 2 };
+        let pts = || s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| y.is_finite());
+        if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts(), 8, 5, style)).map_err(|e| e.to_string())?;
         } else {
-            chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?
-        };
-        let c = color(s.color);
-        anno.label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            chart.draw_series(LineSeries::new(pts(), style)).map_err(|e| e.to_string())?;
+        }
+        if s.markers {
+            let c = color(s.color);
+            chart.draw_series(pts().map(|p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
+        }
     }
-    if series.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(RGBColor(200, 200, 200))
-            .label_font(("sans-serif", 12))
-            .draw()
-            .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// One legend for the whole figure, in a strip of its own above the panels (never over data):
+/// each distinct (label, colour, dash) once, in order of appearance.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    series: &[&Series],
+) -> Result<(), String> {
+    let mut seen: Vec<(&str, usize, bool)> = Vec::new();
+    for s in series {
+        if !s.label.is_empty() && !seen.iter().any(|e| e.0 == s.label && e.1 == s.color && e.2 == s.dashed) {
+            seen.push((s.label.as_str(), s.color, s.dashed));
+        }
+    }
+    let font: TextStyle<'_> = ("sans-serif", 14).into_font().into();
+    let (w, _) = area.dim_in_pixel();
+    let (mut x, mut y) = (80i32, 6i32);
+    for (label, c, dashed) in seen {
+        let text = figure_text(label);
+        let tw = area.estimate_text_size(&text, &font).map(|d| d.0 as i32).unwrap_or(8 * text.len() as i32);
+        if x + 34 + tw > w as i32 - 10 {
+            x = 80;
+            y += 20;
+        }
+        let style = color(c).stroke_width(2);
+        let line = if dashed {
+            vec![
+                PathElement::new(vec![(x, y + 8), (x + 9, y + 8)], style),
+                PathElement::new(vec![(x + 15, y + 8), (x + 24, y + 8)], style),
+            ]
+        } else {
+            vec![PathElement::new(vec![(x, y + 8), (x + 24, y + 8)], style)]
+        };
+        for l in line {
+            area.draw(&l).map_err(|e| e.to_string())?;
+        }
+        area.draw(&Text::new(text, (x + 30, y), font.clone())).map_err(|e| e.to_string())?;
+        x += 30 + tw + 24;
     }
     Ok(())
 }
@@ -156,10 +229,12 @@ fn draw_stack<DB: DrawingBackend>(
     fig: &Figure,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root.titled(&fig.title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((fig.panels.len().max(1), 1));
-    let xr = range(fig.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied())))
-        .ok_or("no data")?;
+    let root = root.titled(&figure_text(&fig.title), ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let (legend, body) = root.split_vertically(LEGEND_HEIGHT);
+    let all: Vec<&Series> = fig.panels.iter().flat_map(|p| p.series.iter()).collect();
+    draw_legend(&legend, &all)?;
+    let areas = body.split_evenly((fig.panels.len().max(1), 1));
+    let xr = range(all.iter().flat_map(|s| s.x.iter().copied())).ok_or("no data")?;
     for (k, (panel, area)) in fig.panels.iter().zip(areas).enumerate() {
         let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((-1.0, 1.0));
         let last = k + 1 == fig.panels.len();
@@ -169,12 +244,17 @@ fn draw_stack<DB: DrawingBackend>(
             .y_label_area_size(70)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
             .map_err(|e| e.to_string())?;
+        let ylabel = figure_text(&panel.ylabel);
+        let xlabel = figure_text(&fig.xlabel);
+        let (fx, fy) = (|v: &f64| tick_label(*v), |v: &f64| tick_label(*v));
         let mut mesh = chart.configure_mesh();
-        mesh.y_desc(panel.ylabel.as_str())
+        mesh.y_desc(ylabel.as_str())
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 15));
         if last {
-            mesh.x_desc(fig.xlabel.as_str());
+            mesh.x_desc(xlabel.as_str());
         }
         mesh.light_line_style(RGBColor(235, 235, 235)).draw().map_err(|e| e.to_string())?;
         for &(a, b, c) in &panel.shaded {
@@ -188,13 +268,16 @@ fn draw_stack<DB: DrawingBackend>(
     root.present().map_err(|e| e.to_string())
 }
 
+/// Height of the legend strip between the title and the panels \[px\].
+const LEGEND_HEIGHT: u32 = 46;
+
 /// Write `fig` as `<stem>.png` and `<stem>.svg` (width × 220 px per panel).
 pub fn save_figure(fig: &Figure, stem: &Path, width: u32) -> Result<(), PlotError> {
     ensure_font();
     if fig.panels.iter().all(|p| p.series.iter().all(|s| s.x.is_empty())) {
         return Err(PlotError::Empty(stem.display().to_string()));
     }
-    let h = 60 + 220 * fig.panels.len() as u32;
+    let h = 60 + LEGEND_HEIGHT + 220 * fig.panels.len() as u32;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
     draw_stack(BitMapBackend::new(&png, (width, h)).into_drawing_area(), fig)
@@ -222,22 +305,28 @@ fn draw_xy<DB: DrawingBackend>(
     fig: &XyFigure,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root.titled(&figure_text(&fig.title), ("sans-serif", 20)).map_err(|e| e.to_string())?;
+    let (legend, body) = root.split_vertically(LEGEND_HEIGHT);
+    draw_legend(&legend, &fig.series.iter().collect::<Vec<_>>())?;
     let xr = range(fig.series.iter().flat_map(|s| s.x.iter().copied())).ok_or("no data")?;
     let yr = range(fig.series.iter().flat_map(|s| s.y.iter().copied())).ok_or("no data")?;
     // equal scales: grow the smaller range
     let (cx, cy) = (0.5 * (xr.0 + xr.1), 0.5 * (yr.0 + yr.1));
     let half = 0.5 * (xr.1 - xr.0).max(yr.1 - yr.0);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&fig.title, ("sans-serif", 20))
+    let mut chart = ChartBuilder::on(&body)
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(70)
         .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
         .map_err(|e| e.to_string())?;
+    let (xl, yl) = (figure_text(&fig.xlabel), figure_text(&fig.ylabel));
+    let f = |v: &f64| tick_label(*v);
     chart
         .configure_mesh()
-        .x_desc(fig.xlabel.as_str())
-        .y_desc(fig.ylabel.as_str())
+        .x_desc(xl.as_str())
+        .y_desc(yl.as_str())
+        .x_label_formatter(&f)
+        .y_label_formatter(&f)
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
         .light_line_style(RGBColor(235, 235, 235))
@@ -252,10 +341,9 @@ pub fn save_xy(fig: &XyFigure, stem: &Path, size: u32) -> Result<(), PlotError> 
     ensure_font();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    draw_xy(BitMapBackend::new(&png, (size, size)).into_drawing_area(), fig)
-        .map_err(|m| backend_error(&png, m))?;
-    draw_xy(SVGBackend::new(&svg, (size, size)).into_drawing_area(), fig)
-        .map_err(|m| backend_error(&svg, m))?;
+    let size = (size, size + LEGEND_HEIGHT);
+    draw_xy(BitMapBackend::new(&png, size).into_drawing_area(), fig).map_err(|m| backend_error(&png, m))?;
+    draw_xy(SVGBackend::new(&svg, size).into_drawing_area(), fig).map_err(|m| backend_error(&svg, m))?;
     Ok(())
 }
 

@@ -145,6 +145,12 @@ fn tcol(log: &Log) -> Vec<f64> {
     log.t[first(log)..].to_vec()
 }
 
+/// The contact-lost intervals inside the plotted time range (what the figures shade).
+fn lost_intervals(log: &Log) -> Vec<(f64, f64)> {
+    let k = first(log);
+    intervals(&log.t[k..], &log.in_contact[k..])
+}
+
 /// Surface coordinates (scaled, m) of world points, through a fresh surface of the case.
 fn surface_uv(case: &CaseRun, pts: &[[f64; 3]]) -> (Vec<f64>, Vec<f64>) {
     let Ok(surface) = case.scenario.make_surface(&case.built) else { return (Vec::new(), Vec::new()) };
@@ -215,7 +221,7 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
     for &(c, name, log) in &logs {
         force.series.push(Series::new(name, tcol(log), col(log, |i| log.f_true[i]), c));
         err.series.push(Series::new(name, tcol(log), col(log, |i| log.f_true[i] - log.f_des[i]), c));
-        for (a, b) in intervals(&log.t, &log.in_contact) {
+        for (a, b) in lost_intervals(log) {
             force.shaded.push((a, b, c));
             err.shaded.push((a, b, c));
         }
@@ -223,7 +229,11 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
     let stem = dir.join(format!("{name}_force"));
     save_figure(
         &Figure {
-            title: format!("{}: contact force (shaded: contact lost)", s.name),
+            title: if logs.iter().any(|l| !lost_intervals(l.2).is_empty()) {
+                format!("{}: contact force (shaded: contact lost)", s.name)
+            } else {
+                format!("{}: contact force", s.name)
+            },
             xlabel: "t [s]".into(),
             panels: vec![force, err],
         },
@@ -250,7 +260,7 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         rs.series.push(Series::new(name, t.clone(), rot[first(log)..].to_vec(), c));
         qn.series.push(Series::new(name, t.clone(), qdn[first(log)..].to_vec(), c));
         dev.series.push(Series::new(name, t, col(log, |i| 1e3 * log.phi[i]), c));
-        for (a, b) in intervals(&log.t, &log.in_contact) {
+        for (a, b) in lost_intervals(log) {
             qn.shaded.push((a, b, c));
             dev.shaded.push((a, b, c));
         }
@@ -509,24 +519,33 @@ pub fn write_sweep(
     for k in 0..nl {
         let name = &s.laws[k].name;
         let xs: Vec<f64> = pts.iter().map(|p| p.metrics[k].peak_qd_norm).collect();
-        pmax.series.push(Series::new(
-            name.clone(),
-            xs.clone(),
-            pts.iter().map(|p| p.metrics[k].force_max).collect(),
-            k + 1,
-        ));
-        prms.series.push(Series::new(
-            name.clone(),
-            xs.clone(),
-            pts.iter().map(|p| p.metrics[k].force_rms).collect(),
-            k + 1,
-        ));
-        plost.series.push(Series::new(
-            name.clone(),
-            xs.clone(),
-            pts.iter().map(|p| p.metrics[k].contact_lost).collect(),
-            k + 1,
-        ));
+        pmax.series.push(
+            Series::new(
+                name.clone(),
+                xs.clone(),
+                pts.iter().map(|p| p.metrics[k].force_max).collect(),
+                k + 1,
+            )
+            .with_markers(),
+        );
+        prms.series.push(
+            Series::new(
+                name.clone(),
+                xs.clone(),
+                pts.iter().map(|p| p.metrics[k].force_rms).collect(),
+                k + 1,
+            )
+            .with_markers(),
+        );
+        plost.series.push(
+            Series::new(
+                name.clone(),
+                xs.clone(),
+                pts.iter().map(|p| p.metrics[k].contact_lost).collect(),
+                k + 1,
+            )
+            .with_markers(),
+        );
         for p in pts {
             let m = &p.metrics[k];
             let _ = writeln!(
