@@ -238,3 +238,20 @@ fn tool_start_puts_every_surface_under_the_tool_with_zero_error() {
         assert!(e < 1e-9, "{surface}: orientation error {e} rad at the start");
     }
 }
+
+#[test]
+fn a_rigid_contact_run_starts_with_the_force_of_the_first_command() {
+    // Simulation #1 (rigid joints, rigid contact), every law, the first 50 ms: the first
+    // measurement is taken under the first command (not under τ = 0, which put the arm's
+    // weight, ≈ 40 N, on the plane), so every law starts at F_des and stays in contact
+    let text = base().replace("duration = 4.0", "duration = 0.05").replace("from = 0.2", "from = 0.0");
+    let s = Scenario::parse(&text, &root().join("scenarios/start.toml")).unwrap();
+    let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    for r in &run.runs {
+        let log = r.log.as_ref().unwrap();
+        assert!((log.f_true[0] - 10.0).abs() < 1e-6, "{}: first force {} N", r.law, log.f_true[0]);
+        assert!(log.in_contact.iter().all(|c| *c), "{}: lost contact at the start", r.law);
+        let worst = log.f_true.iter().map(|f| (f - 10.0).abs()).fold(0.0, f64::max);
+        assert!(worst < 0.5, "{}: start-up transient of {worst} N", r.law);
+    }
+}

@@ -223,6 +223,13 @@ pub struct Simulator<S: Surface> {
     ticks: u64,
 }
 
+/// Fixed-point steps of [`Simulator::start`]'s consistent start (rigid contact): a law
+/// without force feedback converges in one step; with a proportional force gain k_P the error
+/// shrinks by k_P per step (k_P = 0.5: 1e-10 relative in ≈ 40 steps of ≈ 20 µs).
+const START_ITERATIONS: usize = 200;
+/// Convergence of the start's held torque, relative to its largest entry.
+const START_TOLERANCE: f64 = 1e-10;
+
 impl<S: Surface> Simulator<S> {
     /// A simulator of `model` with the contact point at frame `tool_frame` on `surface`.
     /// Validates `config` (errors name the key) and allocates every buffer.
@@ -448,7 +455,10 @@ impl<S: Surface> Simulator<S> {
 
     /// Prepare a run from `initial`: reset the controller, the torque loop, the sensors and the
     /// counters; close the rigid contact when |Φ| ≤ tolerance (projecting an approaching
-    /// velocity as an impact). Errors if the state penetrates a rigid surface.
+    /// velocity as an impact). Errors if the state penetrates a rigid surface. With the rigid
+    /// contact closed, the held torque before the first tick is the controller's first command
+    /// with the contact force measured under it (see `consistent_start`), so the first
+    /// measurement is not the arm's weight under τ = 0.
     pub fn start(&mut self, controller: &mut dyn Controller, initial: &PlantState) -> Result<()> {
         let n = self.plant.params.n;
         if controller.nv() != n {
@@ -498,9 +508,12 @@ impl<S: Surface> Simulator<S> {
             ForceSensor::True | ForceSensor::None => {}
         }
         self.terms_at_x = false;
+        self.last_normal = Vector3::z();
+        if self.mode == Mode::Constrained && !self.plant.params.flexible {
+            self.consistent_start(controller).map_err(|e| e.at_time(0.0))?;
+        }
         let tj = self.plant.joint_torque_at(&self.x, &self.input);
         self.tau_j_prev.copy_from(tj);
-        self.last_normal = Vector3::z();
         self.started = true;
         Ok(())
     }
@@ -606,6 +619,32 @@ impl<S: Surface> Simulator<S> {
     /// (held for the period); torque clamps and joint-velocity violations counted in `log`.
     fn command(&mut self, controller: &mut dyn Controller, log: &mut Log) -> Result<()> {
         let n = self.plant.params.n;
+        self.step_controller(controller)?;
+        self.saturated = false;
+        for i in 0..n {
+            let v = self.tau_cmd[i];
+            let lim = self.plant.params.effort[i];
+            self.tau_d[i] = if v.abs() > lim {
+                self.saturated = true;
+                log.summary.torque_saturations[i] += 1;
+                if self.cfg.limits.clamp_torque { v.clamp(-lim, lim) } else { v }
+            } else {
+                v
+            };
+        }
+        self.vel_exceeded = false;
+        for i in 0..n {
+            if self.state.qd[i].abs() > self.plant.params.velocity[i] {
+                self.vel_exceeded = true;
+                log.summary.velocity_violations[i] += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// The controller's τ (`tau_cmd`) from the sensed state, checked for size and finiteness.
+    fn step_controller(&mut self, controller: &mut dyn Controller) -> Result<()> {
+        let n = self.plant.params.n;
         let t = self.sensed.t;
         let input = ControlInput {
             f_phi_ext: self.sensed.f_meas,
@@ -625,33 +664,61 @@ impl<S: Surface> Simulator<S> {
                 got: self.tau_cmd.len(),
             });
         }
-        self.saturated = false;
-        for i in 0..n {
-            let v = self.tau_cmd[i];
-            if !v.is_finite() {
-                return Err(SimError::NonFiniteCommand {
-                    controller: controller.name().to_string(),
-                    t,
-                    joint: i,
-                    value: v,
-                });
-            }
-            let lim = self.plant.params.effort[i];
-            self.tau_d[i] = if v.abs() > lim {
-                self.saturated = true;
-                log.summary.torque_saturations[i] += 1;
-                if self.cfg.limits.clamp_torque { v.clamp(-lim, lim) } else { v }
-            } else {
-                v
-            };
+        if let Some(i) = self.tau_cmd.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::NonFiniteCommand {
+                controller: controller.name().to_string(),
+                t,
+                joint: i,
+                value: self.tau_cmd[i],
+            });
         }
-        self.vel_exceeded = false;
-        for i in 0..n {
-            if self.state.qd[i].abs() > self.plant.params.velocity[i] {
-                self.vel_exceeded = true;
-                log.summary.velocity_violations[i] += 1;
+        Ok(())
+    }
+
+    /// A start consistent with the first command, for a closed rigid contact (rigid joints): the
+    /// held torque is the controller's command at t = 0 with the contact force measured under
+    /// that same torque (a fixed point: a law's τ depends on the measured force through its
+    /// force feedback), instead of a measurement under τ = 0 that sees the arm's weight on the
+    /// surface. The controller is reset after every trial step, so no integrator keeps what the
+    /// iteration saw; the F/T filter is reset once it is done.
+    fn consistent_start(&mut self, controller: &mut dyn Controller) -> Result<()> {
+        let n = self.plant.params.n;
+        let mut converged = false;
+        for k in 0..START_ITERATIONS {
+            self.sense()?;
+            self.step_controller(controller)?;
+            controller.reset();
+            let mut change: f64 = 0.0;
+            for i in 0..n {
+                let lim = self.plant.params.effort[i];
+                let v = if self.cfg.limits.clamp_torque {
+                    self.tau_cmd[i].clamp(-lim, lim)
+                } else {
+                    self.tau_cmd[i]
+                };
+                change = change.max((v - self.input[i]).abs());
+                self.input[i] = v;
+            }
+            if k == 0 {
+                // the fallback: the first command (measured under τ = 0)
+                self.tau_d.copy_from(&self.input);
+            }
+            if change <= START_TOLERANCE * (1.0 + self.input.amax()) {
+                converged = true;
+                break;
             }
         }
+        if converged {
+            self.tau_d.copy_from(&self.input);
+        } else {
+            // force feedback with a loop gain ≥ 1 has no convergent fixed point: start from the
+            // first command
+            self.input.copy_from(&self.tau_d);
+        }
+        if let ForceSensor::ForceTorque(f) = &mut self.sensor {
+            f.reset();
+        }
+        self.terms_at_x = false;
         Ok(())
     }
 
