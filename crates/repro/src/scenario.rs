@@ -658,33 +658,27 @@ impl Scenario {
         let n = -x0.rotation.column(2).into_owned();
         let f0 = Se3::new(Matrix3::from_columns(&[xt, n.cross(&xt), n]), x0.translation);
         let offset = |origin: &[f64; 3], rpy: &[f64; 3]| Se3::from_xyz_rpy(*origin, *rpy);
+        let curved = |y: nalgebra::Vector3<f64>, radius: f64| {
+            Se3::new(Matrix3::from_columns(&[n, y, n.cross(&y)]), x0.translation - n * radius)
+        };
         let surface_pose = match &self.surface {
             SurfaceSpec::Plane { placement, origin, rpy } => match placement {
                 Placement::ToolStart => f0.compose(&offset(origin, rpy)),
                 Placement::World => offset(origin, rpy),
             },
-            SurfaceSpec::Cylinder { radius, placement, origin, rpy, .. } => match placement {
-                // local X = normal at the tool, local Y (the axis) = tool-start y, local Z = −tool
-                // x, so that β grows along the tool x axis; centre r below the tool point
-                Placement::ToolStart => {
-                    let r = f0.rotation;
-                    let (x, y) = (r.column(2).into_owned(), r.column(1).into_owned());
-                    Se3::new(Matrix3::from_columns(&[x, y, x.cross(&y)]), x0.translation - n * *radius)
-                        .compose(&offset(origin, rpy))
-                }
-                Placement::World => offset(origin, rpy),
-            },
-            SurfaceSpec::Sphere { radius, placement, origin, rpy } => match placement {
-                // the tool on the equator (local X = normal at the tool), the azimuth growing
-                // along the tool x axis (local Y = tool x) and the polar axis local Z = n × x
-                Placement::ToolStart => {
-                    let r = f0.rotation;
-                    let (x, y) = (r.column(2).into_owned(), r.column(0).into_owned());
-                    Se3::new(Matrix3::from_columns(&[x, y, x.cross(&y)]), x0.translation - n * *radius)
-                        .compose(&offset(origin, rpy))
-                }
-                Placement::World => offset(origin, rpy),
-            },
+            // cylinder and sphere at the tool start: local X = the normal at the tool, the
+            // centre `radius` below the tool point, local Y as given, local Z = X × Y
+            SurfaceSpec::Cylinder { radius, placement: Placement::ToolStart, origin, rpy, .. } => {
+                // Y (the axis) = tool-start y, so Z = −tool x and β grows along the tool x axis
+                curved(f0.rotation.column(1).into_owned(), *radius).compose(&offset(origin, rpy))
+            }
+            SurfaceSpec::Sphere { radius, placement: Placement::ToolStart, origin, rpy } => {
+                // the tool on the equator, the azimuth growing along the tool x axis (Y = tool
+                // x), the polar axis Z = n × x
+                curved(f0.rotation.column(0).into_owned(), *radius).compose(&offset(origin, rpy))
+            }
+            SurfaceSpec::Cylinder { placement: Placement::World, origin, rpy, .. }
+            | SurfaceSpec::Sphere { placement: Placement::World, origin, rpy, .. } => offset(origin, rpy),
         };
         Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose })
     }
