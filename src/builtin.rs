@@ -48,21 +48,3 @@ pub(crate) fn init(dir: &Path) -> Result<(), String> {
     );
     Ok(())
 }
-
-#[cfg(test)]
-mod tests {
-    /// Every scenario of the repository's `scenarios/` is built in (a new case must be added to
-    /// [`super::SCENARIOS`] to be reproduced by `hfic reproduce`).
-    #[test]
-    fn every_shipped_scenario_is_built_in() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-        let mut files: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
-            .filter(|f| f.ends_with(".toml"))
-            .collect();
-        files.sort();
-        let built_in: Vec<&str> = super::SCENARIOS.iter().map(|(f, _)| *f).collect();
-        assert_eq!(files, built_in);
-    }
-}

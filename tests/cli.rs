@@ -113,7 +113,17 @@ fn init_writes_scenarios_that_run_where_they_are() {
     for (name, _) in [("sim1_circle", 0), ("exp3_cylinder", 0)] {
         assert!(dir.join(format!("mine/scenarios/{name}.toml")).is_file());
     }
-    // the written files are the repository's
+    // every scenario of the repository is built in, and the written files are the repository's
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+            .filter(|f| f.ends_with(".toml"))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&dir.join("mine/scenarios")), names(&repo().join("scenarios")));
     assert_eq!(
         std::fs::read(dir.join("mine/scenarios/exp2_arc.toml")).unwrap(),
         std::fs::read(repo().join("scenarios/exp2_arc.toml")).unwrap()
