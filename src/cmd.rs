@@ -133,9 +133,7 @@ pub(crate) fn sweep(k: &SweepKind) -> Result<bool, String> {
             if speeds.is_empty() {
                 return Err(format!("{}: no speeds: give --speeds or a [sweep] table", s.name));
             }
-            let target = out.clone().unwrap_or_else(|| {
-                PathBuf::from("results").join(format!("{}_speed_sweep", reproduce::file_stem(&s.name)))
-            });
+            let target = sweep_target(out, &s, "speed_sweep");
             let dir = OutputDir::new(&target).map_err(|e| e.to_string())?;
             let pb = bar((speeds.len() * s.laws.len()) as u64, *quiet);
             let pts = reproduce::speed_sweep(&s, &speeds, |v, law| {
@@ -152,9 +150,7 @@ pub(crate) fn sweep(k: &SweepKind) -> Result<bool, String> {
         }
         SweepKind::Robustness { scenario, out, quiet } => {
             let s = Scenario::load(&scenario_path(scenario, scratch.path())?).map_err(|e| e.to_string())?;
-            let target = out.clone().unwrap_or_else(|| {
-                PathBuf::from("results").join(format!("{}_robustness", reproduce::file_stem(&s.name)))
-            });
+            let target = sweep_target(out, &s, "robustness");
             let dir = OutputDir::new(&target).map_err(|e| e.to_string())?;
             let variants = reproduce::robustness_variants(&s).len();
             let pb = bar((variants * s.laws.len()) as u64, *quiet);
@@ -171,6 +167,12 @@ pub(crate) fn sweep(k: &SweepKind) -> Result<bool, String> {
     };
     println!("{text}\nwritten to {}\nwall time {:.1} s", target.display(), started.elapsed().as_secs_f64());
     Ok(ok)
+}
+
+/// `--out`, or `results/<case>_<what>`.
+fn sweep_target(out: &Option<PathBuf>, s: &Scenario, what: &str) -> PathBuf {
+    out.clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_{what}", reproduce::file_stem(&s.name))))
 }
 
 fn lock_list(s: &Option<String>) -> Vec<String> {

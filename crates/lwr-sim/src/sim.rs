@@ -622,15 +622,11 @@ impl<S: Surface> Simulator<S> {
         self.step_controller(controller)?;
         self.saturated = false;
         for i in 0..n {
-            let v = self.tau_cmd[i];
-            let lim = self.plant.params.effort[i];
-            self.tau_d[i] = if v.abs() > lim {
+            if self.tau_cmd[i].abs() > self.plant.params.effort[i] {
                 self.saturated = true;
                 log.summary.torque_saturations[i] += 1;
-                if self.cfg.limits.clamp_torque { v.clamp(-lim, lim) } else { v }
-            } else {
-                v
-            };
+            }
+            self.tau_d[i] = self.limited(i, self.tau_cmd[i]);
         }
         self.vel_exceeded = false;
         for i in 0..n {
@@ -640,6 +636,12 @@ impl<S: Surface> Simulator<S> {
             }
         }
         Ok(())
+    }
+
+    /// Joint `i`'s command as applied: clamped to the URDF effort when `limits.clamp_torque`.
+    fn limited(&self, i: usize, v: f64) -> f64 {
+        let lim = self.plant.params.effort[i];
+        if self.cfg.limits.clamp_torque { v.clamp(-lim, lim) } else { v }
     }
 
     /// The controller's τ (`tau_cmd`) from the sensed state, checked for size and finiteness.
@@ -690,12 +692,7 @@ impl<S: Surface> Simulator<S> {
             controller.reset();
             let mut change: f64 = 0.0;
             for i in 0..n {
-                let lim = self.plant.params.effort[i];
-                let v = if self.cfg.limits.clamp_torque {
-                    self.tau_cmd[i].clamp(-lim, lim)
-                } else {
-                    self.tau_cmd[i]
-                };
+                let v = self.limited(i, self.tau_cmd[i]);
                 change = change.max((v - self.input[i]).abs());
                 self.input[i] = v;
             }
