@@ -70,7 +70,15 @@ pub(crate) fn reproduce(a: &ReproduceArgs) -> Result<bool, String> {
     if run.failed {
         eprintln!("hfic reproduce: some cases or laws did not complete (see report.md)");
     }
-    Ok(!run.failed)
+    report_not_physical("hfic reproduce", &run.not_physical);
+    Ok(!run.failed && run.not_physical.is_empty())
+}
+
+/// A run that completed outside the plant's limits is not a result: say which, on stderr.
+fn report_not_physical(tool: &str, runs: &[String]) {
+    for r in runs {
+        eprintln!("{tool}: not physical: {r}");
+    }
 }
 
 /// `hfic run`.
@@ -112,12 +120,13 @@ pub(crate) fn run(a: &RunArgs) -> Result<bool, String> {
             println!("{}", run.report);
             println!("written to {}", target.display());
         });
-        ok &= !run.failed;
+        ok &= !run.failed && run.not_physical.is_empty();
+        pb.suspend(|| report_not_physical("hfic run", &run.not_physical));
     }
     pb.finish_and_clear();
     println!("wall time {:.1} s", started.elapsed().as_secs_f64());
     if !ok {
-        eprintln!("hfic run: some laws did not complete (see report.md)");
+        eprintln!("hfic run: some laws did not complete or were not physical (see report.md)");
     }
     Ok(ok)
 }

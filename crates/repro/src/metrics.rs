@@ -32,6 +32,121 @@ pub struct Metrics {
     pub first_loss: Option<f64>,
     /// ‖q̇‖ at the first contact loss \[rad/s\].
     pub qd_norm_at_first_loss: Option<f64>,
+    /// The highest ‖q̇‖ \[rad/s\], tool speed \[m/s\] and tool rotational speed \[rad/s\] reached
+    /// in the window before the first contact loss: the speeds at which the law could no longer
+    /// hold contact (the paper's "not able to maintain the contact at ≈ 0.8 rad/s", Exp. 3).
+    pub liftoff_speeds: Option<[f64; 3]>,
+    /// ‖q̇‖ at the lift-offs in the window \[rad/s\]: mean, min, max over the lift-off instants
+    /// (the joint speed at which contact is lost, Fig. 8 diagram 6 of the paper).
+    pub qd_norm_at_liftoffs: Option<[f64; 3]>,
+    /// Whether the run stayed physical (see [`Validity`]).
+    pub validity: Validity,
+}
+
+/// Largest share of control ticks with a clamped torque command for a run to count as the law's
+/// result (1 %): brief clamps at an impact are what a real drive does, a law that is clamped
+/// for longer is no longer the law. A threshold chosen here, not from the paper.
+pub const SATURATION_SHARE_MAX: f64 = 0.01;
+
+/// A run has blown up when its peak ‖q̇‖ exceeds this factor times the norm of the joint
+/// velocity limits (about 15 rad/s on the LWR IV+), or when a logged value is not finite.
+pub const BLOWUP_FACTOR: f64 = 2.0;
+
+/// Whether a run stayed physical: every joint within its URDF velocity limit at every control
+/// tick, the torque command clamped on at most [`SATURATION_SHARE_MAX`] of the ticks, no
+/// blow-up ([`BLOWUP_FACTOR`]), and the run completed. A run that is not physical is not a
+/// result, whatever its force error: the LWR's safety layer would have stopped it. Contact
+/// loss does not make a run unphysical (it is the result the laws are compared on); it is
+/// reported beside ([`Metrics::contact_lost`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Validity {
+    /// All checks passed.
+    pub physical: bool,
+    /// Time with some joint beyond its velocity limit \[s\].
+    pub velocity_limit_time: f64,
+    /// Largest |q̇ᵢ| / q̇ᵢ,max over the run and the joints (≤ 1: within the limits).
+    pub velocity_ratio: f64,
+    /// The joint of `velocity_ratio`.
+    pub velocity_joint: String,
+    /// Share of the ticks with a clamped torque command.
+    pub saturation_share: f64,
+    /// Peak ‖q̇‖ beyond [`BLOWUP_FACTOR`] × ‖q̇_max‖, or a value not finite.
+    pub blown_up: bool,
+    /// Why the run is not physical, one phrase per failed check (empty when physical).
+    pub reasons: Vec<String>,
+}
+
+impl Default for Validity {
+    fn default() -> Self {
+        Self {
+            physical: true,
+            velocity_limit_time: 0.0,
+            velocity_ratio: 0.0,
+            velocity_joint: String::new(),
+            saturation_share: 0.0,
+            blown_up: false,
+            reasons: Vec::new(),
+        }
+    }
+}
+
+impl Validity {
+    /// The checks on a completed run's `log` (`model`: the plant's, for the velocity limits).
+    pub fn of(log: &Log, model: &Model) -> Self {
+        let n = log.n;
+        let limits = model.velocity_limits();
+        let dt = if log.t.len() > 1 { log.t[1] - log.t[0] } else { 0.0 };
+        let mut v = Self::default();
+        let mut worst = 0usize;
+        for row in log.qd.chunks(n) {
+            for (i, &qd) in row.iter().enumerate() {
+                let r = qd.abs() / limits[i];
+                if r > v.velocity_ratio || !r.is_finite() {
+                    v.velocity_ratio = if r.is_finite() { r } else { f64::INFINITY };
+                    worst = i;
+                }
+            }
+        }
+        v.velocity_joint = model.joint_names().nth(worst).unwrap_or_default().to_owned();
+        let ticks = log.len().max(1) as f64;
+        v.velocity_limit_time = log.velocity_exceeded.iter().filter(|&&b| b).count() as f64 * dt;
+        v.saturation_share = log.torque_saturated.iter().filter(|&&b| b).count() as f64 / ticks;
+        let peak = qd_norms(log).into_iter().fold(0.0, f64::max);
+        let finite = log.qd.iter().chain(&log.q).chain(&log.f_true).chain(&log.phi).all(|x| x.is_finite());
+        v.blown_up = !finite || peak > BLOWUP_FACTOR * limits.norm();
+        if v.blown_up {
+            v.reasons.push(if finite {
+                format!("blew up (peak ‖q̇‖ {peak:.1} rad/s)")
+            } else {
+                "blew up (a value is not finite)".to_owned()
+            });
+        }
+        if v.velocity_ratio > 1.0 {
+            v.reasons.push(format!(
+                "joint-velocity limit exceeded for {:.3} s ({} at {:.3} × its limit)",
+                v.velocity_limit_time, v.velocity_joint, v.velocity_ratio
+            ));
+        }
+        if v.saturation_share > SATURATION_SHARE_MAX {
+            v.reasons.push(format!(
+                "torque clamped on {:.1} % of the ticks (more than {:.0} %)",
+                100.0 * v.saturation_share,
+                100.0 * SATURATION_SHARE_MAX
+            ));
+        }
+        v.physical = v.reasons.is_empty();
+        v
+    }
+
+    /// A run that stopped before its end (`why`: the error) at time `at` \[s\].
+    pub fn stopped(why: &str, at: f64) -> Self {
+        Self { physical: false, reasons: vec![format!("stopped at t = {at:.3} s: {why}")], ..Self::default() }
+    }
+
+    /// One cell of the metrics tables: `yes`, or `**NO**: ` and the reasons.
+    pub fn cell(&self) -> String {
+        if self.physical { "yes".into() } else { format!("**NO**: {}", self.reasons.join("; ")) }
+    }
 }
 
 /// ‖q̇‖ at every tick.
@@ -61,6 +176,8 @@ pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) ->
     let mut m = Metrics { law: law.to_owned(), ..Default::default() };
     let (mut sum2, mut count) = (0.0, 0usize);
     let mut was_in = true;
+    let mut before_loss = [0.0f64; 3];
+    let mut at_liftoffs = [0.0, f64::INFINITY, 0.0];
     for i in 0..log.len() {
         let v = log.tool_v[i];
         m.peak_speed = m.peak_speed.max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
@@ -76,31 +193,46 @@ pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) ->
         count += 1;
         m.force_max = m.force_max.max(e.abs());
         let inside = log.in_contact[i];
+        if m.first_loss.is_none() {
+            let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let [a, b, c] = before_loss;
+            before_loss = [a.max(qn[i]), b.max(speed), c.max(rot[i])];
+        }
         if !inside {
             m.contact_lost += dt;
             if m.first_loss.is_none() {
                 m.first_loss = Some(log.t[i]);
                 m.qd_norm_at_first_loss = Some(qn[i]);
+                m.liftoff_speeds = Some(before_loss);
             }
             if was_in {
                 m.liftoffs += 1;
+                let [sum, lo, hi] = at_liftoffs;
+                at_liftoffs = [sum + qn[i], lo.min(qn[i]), hi.max(qn[i])];
             }
         }
         was_in = inside;
     }
     m.force_rms = if count > 0 { (sum2 / count as f64).sqrt() } else { f64::NAN };
+    if m.liftoffs > 0 {
+        let [sum, lo, hi] = at_liftoffs;
+        m.qd_norm_at_liftoffs = Some([sum / m.liftoffs as f64, lo, hi]);
+    }
+    m.validity = Validity::of(log, model);
     m
 }
 
-/// A markdown table of several runs of one case.
+/// A markdown table of several runs of one case; a run that is not physical has its law struck
+/// through and the reasons in the last column.
 pub fn table(rows: &[Metrics], f_des: f64) -> String {
     let mut s = String::from(
-        "| law | force error RMS [N] | max [N] | max / F_des | contact lost [s] | lift-offs | peak tool speed [m/s] | peak rot. speed [rad/s] | peak ‖q̇‖ [rad/s] | torque sat. | vel. viol. |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| law | force error RMS [N] | max [N] | max / F_des | contact lost [s] | lift-offs | peak tool speed [m/s] | peak rot. speed [rad/s] | peak ‖q̇‖ [rad/s] | torque sat. | vel. viol. | physical |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
+        let law = if r.validity.physical { r.law.clone() } else { format!("~~{}~~", r.law) };
         s.push_str(&format!(
-            "| {} | {:.3} | {:.3} | {:.1} % | {:.3} | {} | {:.3} | {:.3} | {:.2} | {} | {} |\n",
-            r.law,
+            "| {} | {:.3} | {:.3} | {:.1} % | {:.3} | {} | {:.3} | {:.3} | {:.2} | {} | {} | {} |\n",
+            law,
             r.force_rms,
             r.force_max,
             100.0 * r.force_max / f_des.abs().max(1e-12),
@@ -110,7 +242,8 @@ pub fn table(rows: &[Metrics], f_des: f64) -> String {
             r.peak_rot_speed,
             r.peak_qd_norm,
             r.torque_saturations,
-            r.velocity_violations
+            r.velocity_violations,
+            r.validity.cell()
         ));
     }
     s

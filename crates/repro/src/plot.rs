@@ -39,12 +39,15 @@ pub struct Series {
     pub dashed: bool,
     /// A marker at every point (sweeps: each point is a run).
     pub markers: bool,
+    /// Points drawn as a cross instead of a dot (sweeps: runs that were not physical); empty:
+    /// none.
+    pub crossed: Vec<bool>,
 }
 
 impl Series {
     /// A solid line.
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>, color: usize) -> Self {
-        Self { label: label.into(), x, y, color, dashed: false, markers: false }
+        Self { label: label.into(), x, y, color, dashed: false, markers: false, crossed: Vec::new() }
     }
     /// A dashed line (references).
     pub fn dashed(mut self) -> Self {
@@ -54,6 +57,12 @@ impl Series {
     /// With a marker at every point.
     pub fn with_markers(mut self) -> Self {
         self.markers = true;
+        self
+    }
+    /// With markers, a cross at each point whose `crossed` flag is set.
+    pub fn with_crossed(mut self, crossed: Vec<bool>) -> Self {
+        self.markers = true;
+        self.crossed = crossed;
         self
     }
 }
@@ -67,6 +76,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Shaded x intervals (contact lost), in the colour of the series with the same index.
     pub shaded: Vec<(f64, f64, usize)>,
+    /// A logarithmic y axis (for quantities spanning decades; values ≤ 0 are not drawn).
+    pub log_y: bool,
 }
 
 /// A figure of stacked panels sharing the x axis.
@@ -114,15 +125,16 @@ fn range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     if !lo.is_finite() {
         return None;
     }
-    let pad = ((hi - lo) * 0.06).max(1e-9 * (1.0 + hi.abs()));
+    if hi - lo <= 1e-12 * (1.0 + hi.abs()) {
+        // a constant (e.g. no contact lost at all): centred, with readable ticks
+        let half = 0.5 * hi.abs().max(1.0);
+        return Some((lo - half, hi + half));
+    }
+    let pad = (hi - lo) * 0.06;
     Some((lo - pad, hi + pad))
 }
 
-type Chart<'a, DB> = ChartContext<
-    'a,
-    DB,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
+type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>;
 
 /// Figure text as the embedded font renders it: a letter with a dot above (q̇ with the
 /// combining dot, Φ̇, or the precomposed ṗ, ẋ, ẏ, ż), whose dot the glyph renderer drops, is
@@ -163,8 +175,8 @@ fn tick_label(v: f64) -> String {
 }
 
 /// Draw the lines: solid ones first, the dashed references on top, markers where asked.
-fn draw_lines<'a, DB: DrawingBackend + 'a>(
-    chart: &mut Chart<'a, DB>,
+fn draw_lines<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut Chart<'a, DB, Y>,
     series: &[Series],
 ) -> Result<(), String> {
     let order = series.iter().filter(|s| !s.dashed).chain(series.iter().filter(|s| s.dashed));
@@ -178,7 +190,18 @@ fn draw_lines<'a, DB: DrawingBackend + 'a>(
         }
         if s.markers {
             let c = color(s.color);
-            chart.draw_series(pts().map(|p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
+            let crossed = |i: usize| s.crossed.get(i).copied().unwrap_or(false);
+            let all = || {
+                s.x.iter().copied().zip(s.y.iter().copied()).enumerate().filter(|(_, (_, y))| y.is_finite())
+            };
+            chart
+                .draw_series(all().filter(|&(i, _)| !crossed(i)).map(|(_, p)| Circle::new(p, 4, c.filled())))
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(
+                    all().filter(|&(i, _)| crossed(i)).map(|(_, p)| Cross::new(p, 6, c.stroke_width(2))),
+                )
+                .map_err(|e| e.to_string())?;
         }
     }
     Ok(())
@@ -236,36 +259,61 @@ fn draw_stack<DB: DrawingBackend>(
     let areas = body.split_evenly((fig.panels.len().max(1), 1));
     let xr = range(all.iter().flat_map(|s| s.x.iter().copied())).ok_or("no data")?;
     for (k, (panel, area)) in fig.panels.iter().zip(areas).enumerate() {
-        let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((-1.0, 1.0));
         let last = k + 1 == fig.panels.len();
-        let mut chart = ChartBuilder::on(&area)
-            .margin(6)
-            .x_label_area_size(if last { 36 } else { 18 })
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(|e| e.to_string())?;
-        let ylabel = figure_text(&panel.ylabel);
-        let xlabel = figure_text(&fig.xlabel);
-        let (fx, fy) = (|v: &f64| tick_label(*v), |v: &f64| tick_label(*v));
-        let mut mesh = chart.configure_mesh();
-        mesh.y_desc(ylabel.as_str())
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15));
-        if last {
-            mesh.x_desc(xlabel.as_str());
+        let mut builder = ChartBuilder::on(&area);
+        builder.margin(6).x_label_area_size(if last { 36 } else { 18 }).y_label_area_size(70);
+        let xlabel = if last { figure_text(&fig.xlabel) } else { String::new() };
+        if panel.log_y {
+            let ys = panel.series.iter().flat_map(|s| s.y.iter().copied()).filter(|&y| y > 0.0);
+            let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+            let (lo, hi) = if lo.is_finite() { (lo / 1.5, hi * 1.5) } else { (0.1, 10.0) };
+            let chart =
+                builder.build_cartesian_2d(xr.0..xr.1, (lo..hi).log_scale()).map_err(|e| e.to_string())?;
+            // values ≤ 0 have no place on a log axis: not drawn
+            let mut positive = panel.clone();
+            for s in &mut positive.series {
+                s.y.iter_mut().filter(|y| **y <= 0.0).for_each(|y| *y = f64::NAN);
+            }
+            draw_panel(chart, &positive, &xlabel, (lo, hi))?;
+        } else {
+            let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((-1.0, 1.0));
+            let chart = builder.build_cartesian_2d(xr.0..xr.1, yr.0..yr.1).map_err(|e| e.to_string())?;
+            draw_panel(chart, panel, &xlabel, yr)?;
         }
-        mesh.light_line_style(RGBColor(235, 235, 235)).draw().map_err(|e| e.to_string())?;
-        for &(a, b, c) in &panel.shaded {
-            let col = color(c).mix(0.15);
-            chart
-                .draw_series(std::iter::once(Rectangle::new([(a, yr.0), (b, yr.1)], col.filled())))
-                .map_err(|e| e.to_string())?;
-        }
-        draw_lines(&mut chart, &panel.series)?;
     }
     root.present().map_err(|e| e.to_string())
+}
+
+/// One panel: grid and labels, the shaded intervals over `yr`, the lines.
+fn draw_panel<'a, DB, Y>(
+    mut chart: Chart<'a, DB, Y>,
+    panel: &Panel,
+    xlabel: &str,
+    yr: (f64, f64),
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let ylabel = figure_text(&panel.ylabel);
+    let (fx, fy) = (|v: &f64| tick_label(*v), |v: &f64| tick_label(*v));
+    let mut mesh = chart.configure_mesh();
+    mesh.y_desc(ylabel.as_str())
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15));
+    if !xlabel.is_empty() {
+        mesh.x_desc(xlabel);
+    }
+    mesh.light_line_style(RGBColor(235, 235, 235)).draw().map_err(|e| e.to_string())?;
+    for &(a, b, c) in &panel.shaded {
+        let col = color(c).mix(0.15);
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(a, yr.0), (b, yr.1)], col.filled())))
+            .map_err(|e| e.to_string())?;
+    }
+    draw_lines(&mut chart, &panel.series)
 }
 
 /// Height of the legend strip between the title and the panels \[px\].

@@ -75,6 +75,8 @@ pub struct CaseRun {
     pub built: Built,
     /// Runs, in the scenario's law order.
     pub runs: Vec<LawRun>,
+    /// The path speed factor of the runs.
+    pub speed: f64,
 }
 
 /// Run every law of `s` with the path speed scaled by `speed`.
@@ -117,6 +119,7 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
                         law: l.name.clone(),
                         force_rms: f64::NAN,
                         force_max: f64::NAN,
+                        validity: metrics::Validity::stopped(&p.error.to_string(), failed_at),
                         ..Default::default()
                     },
                     error: Some(p.error.to_string()),
@@ -126,7 +129,7 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
             }
         }
     }
-    Ok(CaseRun { scenario: s.clone(), built, runs })
+    Ok(CaseRun { scenario: s.clone(), built, runs, speed })
 }
 
 /// Figures start after the first ticks (the rigid contact's start-up transient at t = 0 would
@@ -183,6 +186,26 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
     let rows: Vec<Metrics> = case.runs.iter().map(|r| r.metrics.clone()).collect();
     md.push_str(&metrics::table(&rows, f_des_ref));
     let name = file_stem(&s.name);
+    for r in case.runs.iter().filter(|r| r.error.is_none()) {
+        let m = &r.metrics;
+        if let (Some(t), Some([q, v, w]), Some([mean, lo, hi])) =
+            (m.first_loss, m.liftoff_speeds, m.qd_norm_at_liftoffs)
+        {
+            let _ = writeln!(
+                md,
+                "\n*{}*: {} lift-offs ({:.3} s without contact), at ‖q̇‖ {mean:.2} rad/s (mean; {lo:.2}–{hi:.2}); the first at t = {t:.3} s, after ‖q̇‖ had reached {q:.2} rad/s (tool {v:.3} m/s, rotation {w:.2} rad/s).",
+                r.law, m.liftoffs, m.contact_lost
+            );
+        }
+    }
+    for r in case.runs.iter().filter(|r| r.error.is_none() && !r.metrics.validity.physical) {
+        let _ = writeln!(
+            md,
+            "\n*{}*: **not physical** ({}): its numbers are not a result.",
+            r.law,
+            r.metrics.validity.reasons.join("; ")
+        );
+    }
     for (k, r) in case.runs.iter().enumerate() {
         if let Some(e) = &r.error {
             let at = r.failed_at.unwrap_or(0.0);
@@ -276,6 +299,12 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         1000,
     )
     .map_err(|e| out_err(&stem, e.to_string()))?;
+    // Fig. 8 of the paper in one figure: force, tool speed, rotation, ‖q̇‖, normal deviation
+    let fig8 = overview_figure(case, &logs, tool)?;
+    let stem = dir.join(format!("{name}_overview"));
+    save_figure(&fig8, &stem, 1000).map_err(|e| out_err(&stem, e.to_string()))?;
+    let _ = writeln!(md, "\n![{} overview]({name}_overview.png)", s.name);
+    md.push_str(&mechanism(case, dir, &name)?);
     // path in surface coordinates, desired vs actual (Fig. 4, 5, 9 bottom)
     let (du, dv) = surface_uv(case, &logs[0].2.p_des);
     let mut series = vec![Series::new("desired", du, dv, 0).dashed()];
@@ -301,6 +330,163 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         n = s.name,
         f = name
     );
+    Ok(md)
+}
+
+/// The paper's Fig. 8 layout: force with the lift-off phases shaded, tool speed, tool
+/// rotational speed, ‖q̇‖ and the tool–surface deviation Φ along the normal, every law.
+fn overview_figure(
+    case: &CaseRun,
+    logs: &[(usize, &str, &Log)],
+    tool: FrameId,
+) -> Result<Figure, ReproduceError> {
+    let mut force = Panel { ylabel: "contact force [N]".into(), ..Default::default() };
+    let mut sp = Panel { ylabel: "‖ṗ‖ [m/s]".into(), ..Default::default() };
+    let mut rs = Panel { ylabel: "‖ω‖ [rad/s]".into(), ..Default::default() };
+    let mut qn = Panel { ylabel: "‖q̇‖ [rad/s]".into(), ..Default::default() };
+    let mut dev = Panel { ylabel: "Φ (tool–surface) [mm]".into(), ..Default::default() };
+    let l0 = logs[0].2;
+    force.series.push(Series::new("desired", tcol(l0), col(l0, |i| l0.f_des[i]), 0).dashed());
+    for &(c, name, log) in logs {
+        let t = tcol(log);
+        force.series.push(Series::new(name, t.clone(), col(log, |i| log.f_true[i]), c));
+        sp.series.push(Series::new(name, t.clone(), col(log, |i| norm(log.tool_v[i])), c));
+        let (rot, qdn) = (metrics::rot_speeds(log, &case.built.plant_model, tool), metrics::qd_norms(log));
+        rs.series.push(Series::new(name, t.clone(), rot[first(log)..].to_vec(), c));
+        qn.series.push(Series::new(name, t.clone(), qdn[first(log)..].to_vec(), c));
+        dev.series.push(Series::new(name, t, col(log, |i| 1e3 * log.phi[i]), c));
+        for (a, b) in lost_intervals(log) {
+            for p in [&mut force, &mut sp, &mut rs, &mut qn, &mut dev] {
+                p.shaded.push((a, b, c));
+            }
+        }
+    }
+    let lost = logs.iter().any(|l| !lost_intervals(l.2).is_empty());
+    Ok(Figure {
+        title: format!("{}{}", case.scenario.name, if lost { " (shaded: contact lost)" } else { "" }),
+        xlabel: "t [s]".into(),
+        panels: vec![force, sp, rs, qn, dev],
+    })
+}
+
+/// Seconds before each lift-off over which [`mechanism`] averages the missing terms.
+const PRE_LIFTOFF: f64 = 0.02;
+
+/// Which term of eq. 19 a law that lost contact was missing: the proposed law of the case
+/// (its first `hybrid` law, without force feedback) is replayed along the logged states of each
+/// law that lost contact, and its model terms (the control coupling −Λ_Φ J_Φ M⁻¹(J_ẋᵀF_ẋ +
+/// J_vᵀF_v) and the velocity term Λ_Φ(J_Φ M⁻¹C − J̇_Φ)q̇) are averaged over the
+/// [`PRE_LIFTOFF`] s before each lift-off: a positive mean is pressing force the proposed law
+/// would have added and the other law did not command. The external-force term needs the
+/// measured free forces, which the log does not keep: not replayed. Writes
+/// `<case>_eq19_terms.png` and returns the report's paragraph (empty when no law lost contact
+/// or the case has no hybrid law).
+fn mechanism(case: &CaseRun, dir: &Path, name: &str) -> Result<String, ReproduceError> {
+    use crate::scenario::LawKind;
+    let s = &case.scenario;
+    let Some(hybrid) = s.laws.iter().find(|l| l.kind == LawKind::Hybrid) else { return Ok(String::new()) };
+    let spec =
+        crate::scenario::LawSpec { force_feedback: Default::default(), activation: None, ..hybrid.clone() };
+    let mut md = String::new();
+    let mut panels = Vec::new();
+    for (k, r) in case.runs.iter().enumerate() {
+        let Some(log) =
+            r.log.as_ref().filter(|_| r.metrics.contact_lost > 0.0 && s.laws[k].kind != LawKind::Hybrid)
+        else {
+            continue;
+        };
+        let mut ctrl = s.make_controller(&case.built, &spec, case.speed)?;
+        let n = log.n;
+        let mut tau = nalgebra::DVector::zeros(n);
+        let (mut coupling, mut velocity) = (Vec::with_capacity(log.len()), Vec::with_capacity(log.len()));
+        for i in 0..log.len() {
+            let q = nalgebra::DVector::from_column_slice(log.joint_row(&log.q, i));
+            let qd = nalgebra::DVector::from_column_slice(log.joint_row(&log.qd, i));
+            let input = control::ControlInput::new(log.t[i], &q, &qd);
+            match ctrl.step(&input, &mut tau) {
+                Ok(()) => {
+                    let d = ctrl.diagnostics();
+                    coupling.push(d.terms.coupling);
+                    velocity.push(d.terms.velocity);
+                }
+                Err(_) => {
+                    coupling.push(f64::NAN);
+                    velocity.push(f64::NAN);
+                }
+            }
+        }
+        // mean of each term over the window before every lift-off inside the metrics window
+        let window = (PRE_LIFTOFF / (log.t[1] - log.t[0])).round().max(1.0) as usize;
+        let (mut sum_c, mut sum_v, mut count) = (0.0, 0.0, 0usize);
+        for i in 1..log.len() {
+            if log.t[i] >= s.metrics.from && log.in_contact[i - 1] && !log.in_contact[i] {
+                for j in i.saturating_sub(window)..i {
+                    if coupling[j].is_finite() && velocity[j].is_finite() {
+                        sum_c += coupling[j];
+                        sum_v += velocity[j];
+                        count += 1;
+                    }
+                }
+            }
+        }
+        if count == 0 {
+            continue;
+        }
+        let (mc, mv) = (sum_c / count as f64, sum_v / count as f64);
+        let rms = |v: &[f64]| {
+            let w: Vec<f64> = v
+                .iter()
+                .zip(&log.t)
+                .filter(|(x, t)| **t >= s.metrics.from && x.is_finite())
+                .map(|(x, _)| *x)
+                .collect();
+            (w.iter().map(|x| x * x).sum::<f64>() / w.len().max(1) as f64).sqrt()
+        };
+        let (damage, value) =
+            if mc.abs() >= mv.abs() { ("the control coupling", mc) } else { ("the velocity term", mv) };
+        let _ = writeln!(
+            md,
+            "\n**Why *{}* lost contact** (eq. 19 replayed along its run, {} lift-offs): in the {:.0} ms before each lift-off the proposed law would have added on average **{:+.2} N** of pressing force through the control coupling −Λ_Φ J_Φ M⁻¹(J_ẋᵀF_ẋ + J_vᵀF_v) and **{:+.2} N** through the velocity term Λ_Φ(J_Φ M⁻¹C − J̇_Φ)q̇ (RMS over the run {:.2} N and {:.2} N; F_des = {:.1} N). The larger missing term is {damage} ({value:+.2} N).",
+            r.law,
+            r.metrics.liftoffs,
+            1e3 * PRE_LIFTOFF,
+            mc,
+            mv,
+            rms(&coupling),
+            rms(&velocity),
+            s.reference.force.eval(s.metrics.from).x,
+        );
+        let c = k + 1;
+        let mut f = Panel { ylabel: format!("{}: force [N]", r.law), ..Default::default() };
+        f.series.push(Series::new("desired", tcol(log), col(log, |i| log.f_des[i]), 0).dashed());
+        f.series.push(Series::new(r.law.clone(), tcol(log), col(log, |i| log.f_true[i]), c));
+        let mut t = Panel { ylabel: "missing terms [N]".into(), ..Default::default() };
+        t.series.push(Series::new(
+            "control coupling (replayed)",
+            tcol(log),
+            coupling[first(log)..].to_vec(),
+            4,
+        ));
+        t.series.push(Series::new("velocity term (replayed)", tcol(log), velocity[first(log)..].to_vec(), 5));
+        for (a, b) in lost_intervals(log) {
+            f.shaded.push((a, b, c));
+            t.shaded.push((a, b, c));
+        }
+        panels.push(f);
+        panels.push(t);
+    }
+    if panels.is_empty() {
+        return Ok(md);
+    }
+    let stem = dir.join(format!("{name}_eq19_terms"));
+    let fig = Figure {
+        title: format!("{}: the terms of eq. 19 the lift-offs miss (shaded: contact lost)", s.name),
+        xlabel: "t [s]".into(),
+        panels,
+    };
+    save_figure(&fig, &stem, 1000)
+        .map_err(|e| ReproduceError::Output { path: stem.display().to_string(), message: e.to_string() })?;
+    let _ = writeln!(md, "\n![{} eq. 19 terms]({name}_eq19_terms.png)", s.name);
     Ok(md)
 }
 
@@ -498,8 +684,9 @@ pub fn speed_sweep(
     Ok(out)
 }
 
-/// Figures and table of a speed sweep: force error (max, RMS) and contact-lost time against
-/// the peak joint-velocity norm, per law; and the speed at which each law first loses contact.
+/// Figures and table of a speed sweep: force error (max, RMS; log axes) and contact-lost time
+/// against the peak joint-velocity norm, per law, runs that were not physical crossed out; and
+/// per law the speed at which it first loses contact, from the physical runs only.
 pub fn write_sweep(
     s: &Scenario,
     pts: &[SweepPoint],
@@ -509,81 +696,77 @@ pub fn write_sweep(
     let out_err = |p: &Path, m: String| ReproduceError::Output { path: p.display().to_string(), message: m };
     std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e.to_string()))?;
     let nl = s.laws.len();
-    let mut pmax = Panel { ylabel: "max |force error| [N]".into(), ..Default::default() };
-    let mut prms = Panel { ylabel: "force error RMS [N]".into(), ..Default::default() };
+    let mut pmax = Panel { ylabel: "max |force error| [N]".into(), log_y: true, ..Default::default() };
+    let mut prms = Panel { ylabel: "force error RMS [N]".into(), log_y: true, ..Default::default() };
     let mut plost = Panel { ylabel: "contact lost [s]".into(), ..Default::default() };
     let mut md = format!(
-        "### {title}\n\nCase `{}`, path speed scaled; one row per law and speed.\n\n| law | speed × | peak ‖q̇‖ [rad/s] | peak tool speed [m/s] | force error max [N] | RMS [N] | contact lost [s] | torque sat. |\n|---|---|---|---|---|---|---|---|\n",
+        "### {title}\n\nCase `{}`, path speed scaled; one row per law and speed; a run that was not physical is struck through (crossed in the figure) and is not a result.\n\n| law | speed × | peak ‖q̇‖ [rad/s] | peak tool speed [m/s] | force error max [N] | RMS [N] | contact lost [s] | torque sat. | physical |\n|---|---|---|---|---|---|---|---|---|\n",
         s.name
     );
     for k in 0..nl {
         let name = &s.laws[k].name;
         let xs: Vec<f64> = pts.iter().map(|p| p.metrics[k].peak_qd_norm).collect();
-        pmax.series.push(
-            Series::new(
-                name.clone(),
-                xs.clone(),
-                pts.iter().map(|p| p.metrics[k].force_max).collect(),
-                k + 1,
-            )
-            .with_markers(),
-        );
-        prms.series.push(
-            Series::new(
-                name.clone(),
-                xs.clone(),
-                pts.iter().map(|p| p.metrics[k].force_rms).collect(),
-                k + 1,
-            )
-            .with_markers(),
-        );
-        plost.series.push(
-            Series::new(
-                name.clone(),
-                xs.clone(),
-                pts.iter().map(|p| p.metrics[k].contact_lost).collect(),
-                k + 1,
-            )
-            .with_markers(),
-        );
+        let crossed: Vec<bool> = pts.iter().map(|p| !p.metrics[k].validity.physical).collect();
+        let series = |f: fn(&Metrics) -> f64| {
+            Series::new(name.clone(), xs.clone(), pts.iter().map(|p| f(&p.metrics[k])).collect(), k + 1)
+                .with_crossed(crossed.clone())
+        };
+        pmax.series.push(series(|m| m.force_max));
+        prms.series.push(series(|m| m.force_rms));
+        plost.series.push(series(|m| m.contact_lost));
         for p in pts {
             let m = &p.metrics[k];
+            let law = if m.validity.physical { name.clone() } else { format!("~~{name}~~") };
             let _ = writeln!(
                 md,
-                "| {name} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {} |",
+                "| {law} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
                 p.speed,
                 m.peak_qd_norm,
                 m.peak_speed,
                 m.force_max,
                 m.force_rms,
                 m.contact_lost,
-                m.torque_saturations
+                m.torque_saturations,
+                m.validity.cell()
             );
         }
     }
     md.push('\n');
     for k in 0..nl {
-        let first = pts.iter().find(|p| p.metrics[k].contact_lost > 0.0);
-        let _ = match first {
-            Some(p) => writeln!(
+        let law = &s.laws[k].name;
+        let physical: Vec<&SweepPoint> = pts.iter().filter(|p| p.metrics[k].validity.physical).collect();
+        let first = physical.iter().find(|p| p.metrics[k].contact_lost > 0.0);
+        let _ = match (first, physical.last()) {
+            (_, None) => writeln!(md, "- **{law}**: no run of the sweep was physical."),
+            (Some(p), _) => {
+                let m = &p.metrics[k];
+                let [q, v, w] = m.liftoff_speeds.unwrap_or([f64::NAN; 3]);
+                let [mean, lo, hi] = m.qd_norm_at_liftoffs.unwrap_or([f64::NAN; 3]);
+                writeln!(
+                    md,
+                    "- **{law}** first loses contact at speed × {:.2}: {} lift-offs at ‖q̇‖ {mean:.2} rad/s (mean; {lo:.2}–{hi:.2}), after ‖q̇‖ had reached {q:.2} rad/s (tool {v:.3} m/s, rotation {w:.2} rad/s; peak ‖q̇‖ of the run {:.2} rad/s).",
+                    p.speed, m.liftoffs, m.peak_qd_norm,
+                )
+            }
+            (None, Some(_)) => writeln!(
                 md,
-                "- **{}** first loses contact at speed × {:.2} (peak ‖q̇‖ {:.2} rad/s; ‖q̇‖ {:.2} rad/s at the first loss).",
-                s.laws[k].name,
-                p.speed,
-                p.metrics[k].peak_qd_norm,
-                p.metrics[k].qd_norm_at_first_loss.unwrap_or(f64::NAN)
-            ),
-            None => writeln!(
-                md,
-                "- **{}** keeps contact at every speed of the sweep (up to peak ‖q̇‖ {:.2} rad/s).",
-                s.laws[k].name,
-                pts.iter().map(|p| p.metrics[k].peak_qd_norm).fold(0.0, f64::max)
+                "- **{law}** keeps contact in every physical run of the sweep (up to peak ‖q̇‖ {:.2} rad/s).",
+                physical.iter().map(|p| p.metrics[k].peak_qd_norm).fold(0.0, f64::max)
             ),
         };
+        let invalid: Vec<String> = pts
+            .iter()
+            .filter(|p| !p.metrics[k].validity.physical)
+            .map(|p| format!("× {:.2}", p.speed))
+            .collect();
+        if !invalid.is_empty() {
+            let _ = writeln!(md, "  Not physical at speed {}.", invalid.join(", "));
+        }
     }
     let stem = dir.join(slug(title));
+    let any_crossed = pts.iter().any(|p| p.metrics.iter().any(|m| !m.validity.physical));
     let fig = Figure {
-        title: format!("{title}: force error and contact loss vs peak joint-velocity norm"),
+        title: format!("{title}{}", if any_crossed { " (×: not physical)" } else { "" }),
         xlabel: "peak ‖q̇‖ [rad/s]".into(),
         panels: vec![pmax, prms, plost],
     };
@@ -721,6 +904,9 @@ pub struct Outcome {
     pub summary: serde_json::Value,
     /// Whether a case or a law failed.
     pub failed: bool,
+    /// The runs of the cases (not of the sweeps) that completed but were not physical
+    /// ([`metrics::Validity`]), as `case / law: reasons`.
+    pub not_physical: Vec<String>,
     /// Wall time of each case \[s\] (not in the files: printed by the tool).
     pub timings: Vec<(String, f64)>,
 }
@@ -750,6 +936,7 @@ pub fn run_cases(
     }
     let mut report = format!("# Reproduction report\n\nGenerated by `{generated_by}`; do not edit.\n\n");
     let (mut failed, mut summaries, mut timings) = (false, Vec::new(), Vec::new());
+    let mut not_physical = Vec::new();
     for s in cases {
         let started = std::time::Instant::now();
         let mut case_json = json!({ "name": s.name, "description": s.description, "speed": speed });
@@ -765,6 +952,12 @@ pub fn run_cases(
             }
         };
         failed |= case.runs.iter().any(|r| r.error.is_some());
+        not_physical.extend(
+            case.runs
+                .iter()
+                .filter(|r| r.error.is_none() && !r.metrics.validity.physical)
+                .map(|r| format!("{} / {}: {}", s.name, r.law, r.metrics.validity.reasons.join("; "))),
+        );
         report.push_str(&write_case(&case, dir)?);
         let stem = file_stem(&s.name);
         case_json["error"] = serde_json::Value::Null;
@@ -805,6 +998,7 @@ pub fn run_cases(
         "generated_by": generated_by,
         "version": env!("CARGO_PKG_VERSION"),
         "failed": failed,
+        "not_physical": not_physical,
         "cases": summaries,
     });
     let write = |name: &str, text: &str| {
@@ -816,7 +1010,7 @@ pub fn run_cases(
     let json_text = serde_json::to_string_pretty(&summary)
         .map_err(|e| ReproduceError::Output { path: "summary.json".into(), message: e.to_string() })?;
     write("summary.json", &(json_text + "\n"))?;
-    Ok(Outcome { report, summary, failed, timings })
+    Ok(Outcome { report, summary, failed, not_physical, timings })
 }
 
 /// The variants of the robustness sweep (beyond the paper): the case as written, the

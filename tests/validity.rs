@@ -1,0 +1,89 @@
+//! Only valid runs count (issue #14 item 4): a run beyond the joint-velocity limits or that
+//! blew up is flagged in its metrics, the report and the sweep table; Exp. 3's lift-offs are
+//! explained by the replayed terms of eq. 19.
+
+use std::path::Path;
+
+use hfic::metrics::Validity;
+use hfic::reproduce;
+use hfic::scenario::Scenario;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn sim1(duration: &str) -> Scenario {
+    let text = std::fs::read_to_string(root().join("scenarios/sim1_circle.toml")).unwrap();
+    Scenario::parse(&text.replace("duration = 4.0", duration), &root().join("scenarios/x.toml")).unwrap()
+}
+
+#[test]
+fn a_run_beyond_the_velocity_limits_is_not_physical_and_says_which_joint() {
+    // Simulation #1 at 1.3 × its speed: the conventional law drives the elbow over its limit
+    let s = sim1("duration = 2.0");
+    let run = reproduce::run_case(&s, 1.3, |_| {}).unwrap();
+    let (prop, conv) = (&run.runs[0].metrics.validity, &run.runs[2].metrics.validity);
+    assert!(prop.velocity_ratio < conv.velocity_ratio, "{prop:?} {conv:?}");
+    assert!(!conv.physical && conv.velocity_ratio > 1.0 && conv.velocity_limit_time > 0.0, "{conv:?}");
+    assert_eq!(conv.velocity_joint, "lwr_a3_joint");
+    assert!(conv.reasons.iter().any(|r| r.contains("lwr_a3_joint")), "{:?}", conv.reasons);
+    // the report strikes the law through and says why
+    let dir = std::env::temp_dir().join(format!("hfic-validity-{}", std::process::id()));
+    let md = reproduce::write_case(&run, &dir).unwrap();
+    assert!(md.contains("| ~~conventional~~ |"), "{md}");
+    assert!(md.contains("**not physical**"), "{md}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn at_its_nominal_speed_every_simulation_1_law_stays_physical() {
+    let run = reproduce::run_case(&sim1("duration = 2.0"), 1.0, |_| {}).unwrap();
+    for r in &run.runs {
+        let v = &r.metrics.validity;
+        assert!(v.physical && v.velocity_ratio < 1.0, "{}: {v:?}", r.law);
+    }
+}
+
+#[test]
+fn a_stopped_run_is_not_physical() {
+    let v = Validity::stopped("J̄ singular", 1.25);
+    assert!(!v.physical);
+    assert!(v.cell().starts_with("**NO**") && v.cell().contains("1.250 s"), "{}", v.cell());
+}
+
+#[test]
+fn sweep_conclusions_use_only_physical_runs() {
+    let s = sim1("duration = 2.0");
+    let pts = reproduce::speed_sweep(&s, &[1.0, 1.3], |_, _| {}).unwrap();
+    let dir = std::env::temp_dir().join(format!("hfic-validity-sweep-{}", std::process::id()));
+    let md = reproduce::write_sweep(&s, &pts, &dir, "sim1 sweep").unwrap();
+    // the conventional law at 1.3 × is struck through and named as not physical
+    assert!(md.contains("| ~~conventional~~ | 1.30 |"), "{md}");
+    assert!(md.contains("Not physical at speed × 1.30"), "{md}");
+    // its claim stops at the last physical run's peak ‖q̇‖
+    let peak_1 = pts[0].metrics[2].peak_qd_norm;
+    assert!(md.contains(&format!("(up to peak ‖q̇‖ {peak_1:.2} rad/s)")), "{md}");
+    assert!(dir.join("sim1_sweep.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn experiment_3_lift_offs_are_explained_by_the_missing_coupling_term() {
+    let text = std::fs::read_to_string(root().join("scenarios/exp3_rigid_joints.toml")).unwrap();
+    let s =
+        Scenario::parse(&text.replace("duration = 6.0", "duration = 3.0"), &root().join("scenarios/x.toml"))
+            .unwrap();
+    let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    let (prop, conv) = (&run.runs[0].metrics, &run.runs[1].metrics);
+    assert_eq!(prop.liftoffs, 0, "{prop:?}");
+    assert!(conv.liftoffs >= 2, "{conv:?}");
+    // the paper's operating point: lift-offs near ‖q̇‖ ≈ 0.8 rad/s (± 30 %)
+    let [mean, _, _] = conv.qd_norm_at_liftoffs.unwrap();
+    assert!((0.56..=1.04).contains(&mean), "{mean}");
+    let dir = std::env::temp_dir().join(format!("hfic-validity-exp3-{}", std::process::id()));
+    let md = reproduce::write_case(&run, &dir).unwrap();
+    assert!(md.contains("The larger missing term is the control coupling"), "{md}");
+    assert!(dir.join("exp3_rigid_joints_eq19_terms.png").exists());
+    assert!(dir.join("exp3_rigid_joints_overview.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
