@@ -87,3 +87,42 @@ fn experiment_3_lift_offs_are_explained_by_the_missing_coupling_term() {
     assert!(dir.join("exp3_rigid_joints_overview.png").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_map_varies_its_parameter_and_refuses_one_the_case_does_not_have() {
+    use hfic::scenario::{MapParameter, MapSpec, ScenarioError};
+    let text = std::fs::read_to_string(root().join("scenarios/exp3_cylinder.toml")).unwrap();
+    let s =
+        Scenario::parse(&text.replace("duration = 6.0", "duration = 2.5"), &root().join("scenarios/x.toml"))
+            .unwrap();
+    // a weak torque loop costs the proposed law its contact, a strong one does not (K_T map)
+    let m = MapSpec {
+        parameter: MapParameter::TorqueLoopGain,
+        values: vec![2.0, 50.0],
+        speeds: vec![1.0],
+        laws: vec!["proposed".into()],
+    };
+    let (base, rows) = reproduce::run_map(&s, &m, |_, _, _| {}).unwrap();
+    assert_eq!(base.laws.len(), 1);
+    let (weak, strong) = (&rows[0].points[0].metrics[0], &rows[1].points[0].metrics[0]);
+    assert!(weak.contact_lost > 0.0 && strong.contact_lost == 0.0, "{weak:?} {strong:?}");
+    let dir = std::env::temp_dir().join(format!("hfic-validity-map-{}", std::process::id()));
+    let md = reproduce::write_map(&base, &m, &rows, &dir).unwrap();
+    assert!(md.contains("| 2 | —, lost at × 1 |"), "{md}");
+    std::fs::remove_dir_all(&dir).ok();
+    // Simulation #1 has rigid joints and a rigid contact: no K_T, no pad
+    let sim1 = sim1("duration = 1.0");
+    for p in [MapParameter::TorqueLoopGain, MapParameter::PadStiffness] {
+        match sim1.with_parameter(p, 10.0) {
+            Err(ScenarioError::Invalid { key, .. }) => assert!(key.starts_with("plant."), "{key}"),
+            other => panic!("{other:?}"),
+        }
+    }
+    // and a map over it fails when the scenario is read, naming the map
+    let text = std::fs::read_to_string(root().join("scenarios/sim1_circle.toml")).unwrap()
+        + "\n[[maps]]\nparameter = \"pad_stiffness\"\nvalues = [1000.0]\nspeeds = [1.0]\n";
+    match Scenario::parse(&text, &root().join("scenarios/x.toml")) {
+        Err(e) => assert!(e.to_string().contains("maps[0]") && e.to_string().contains("compliant"), "{e}"),
+        Ok(_) => panic!("accepted a pad map on a rigid contact"),
+    }
+}

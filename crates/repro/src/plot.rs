@@ -134,7 +134,7 @@ fn range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((lo - pad, hi + pad))
 }
 
-type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>;
+type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
 
 /// Figure text as the embedded font renders it: a letter with a dot above (q̇ with the
 /// combining dot, Φ̇, or the precomposed ṗ, ẋ, ẏ, ż), whose dot the glyph renderer drops, is
@@ -175,8 +175,8 @@ fn tick_label(v: f64) -> String {
 }
 
 /// Draw the lines: solid ones first, the dashed references on top, markers where asked.
-fn draw_lines<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
-    chart: &mut Chart<'a, DB, Y>,
+fn draw_lines<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut Chart<'a, DB, X, Y>,
     series: &[Series],
 ) -> Result<(), String> {
     let order = series.iter().filter(|s| !s.dashed).chain(series.iter().filter(|s| s.dashed));
@@ -250,6 +250,7 @@ fn draw_legend<DB: DrawingBackend>(
 fn draw_stack<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     fig: &Figure,
+    log_x: bool,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root.titled(&figure_text(&fig.title), ("sans-serif", 22)).map_err(|e| e.to_string())?;
@@ -257,42 +258,82 @@ fn draw_stack<DB: DrawingBackend>(
     let all: Vec<&Series> = fig.panels.iter().flat_map(|p| p.series.iter()).collect();
     draw_legend(&legend, &all)?;
     let areas = body.split_evenly((fig.panels.len().max(1), 1));
-    let xr = range(all.iter().flat_map(|s| s.x.iter().copied())).ok_or("no data")?;
+    let xr = if log_x {
+        let xs = all.iter().flat_map(|s| s.x.iter().copied()).filter(|&x| x > 0.0 && x.is_finite());
+        let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        if !lo.is_finite() {
+            return Err("no positive x for a log axis".into());
+        }
+        (lo / 1.3, hi * 1.3)
+    } else {
+        range(all.iter().flat_map(|s| s.x.iter().copied())).ok_or("no data")?
+    };
     for (k, (panel, area)) in fig.panels.iter().zip(areas).enumerate() {
         let last = k + 1 == fig.panels.len();
         let mut builder = ChartBuilder::on(&area);
         builder.margin(6).x_label_area_size(if last { 36 } else { 18 }).y_label_area_size(70);
         let xlabel = if last { figure_text(&fig.xlabel) } else { String::new() };
-        if panel.log_y {
+        // values ≤ 0 have no place on a log axis: not drawn
+        let mut panel = panel.clone();
+        let log_y = panel.log_y;
+        for s in &mut panel.series {
+            let n = s.x.len().min(s.y.len());
+            for i in 0..n {
+                if (log_x && s.x[i] <= 0.0) || (log_y && s.y[i] <= 0.0) {
+                    s.y[i] = f64::NAN;
+                }
+            }
+        }
+        let yr = if log_y {
             let ys = panel.series.iter().flat_map(|s| s.y.iter().copied()).filter(|&y| y > 0.0);
             let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-            let (lo, hi) = if lo.is_finite() { (lo / 1.5, hi * 1.5) } else { (0.1, 10.0) };
-            let chart =
-                builder.build_cartesian_2d(xr.0..xr.1, (lo..hi).log_scale()).map_err(|e| e.to_string())?;
-            // values ≤ 0 have no place on a log axis: not drawn
-            let mut positive = panel.clone();
-            for s in &mut positive.series {
-                s.y.iter_mut().filter(|y| **y <= 0.0).for_each(|y| *y = f64::NAN);
-            }
-            draw_panel(chart, &positive, &xlabel, (lo, hi))?;
+            if lo.is_finite() { (lo / 1.5, hi * 1.5) } else { (0.1, 10.0) }
         } else {
-            let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((-1.0, 1.0));
-            let chart = builder.build_cartesian_2d(xr.0..xr.1, yr.0..yr.1).map_err(|e| e.to_string())?;
-            draw_panel(chart, panel, &xlabel, yr)?;
+            range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((-1.0, 1.0))
+        };
+        let (x, y) = (xr.0..xr.1, yr.0..yr.1);
+        let e = |e: plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        match (log_x, log_y) {
+            (false, false) => {
+                draw_panel(builder.build_cartesian_2d(x, y).map_err(e)?, &panel, &xlabel, yr, (log_x, log_y))?
+            }
+            (false, true) => draw_panel(
+                builder.build_cartesian_2d(x, y.log_scale()).map_err(e)?,
+                &panel,
+                &xlabel,
+                yr,
+                (log_x, log_y),
+            )?,
+            (true, false) => draw_panel(
+                builder.build_cartesian_2d(x.log_scale(), y).map_err(e)?,
+                &panel,
+                &xlabel,
+                yr,
+                (log_x, log_y),
+            )?,
+            (true, true) => draw_panel(
+                builder.build_cartesian_2d(x.log_scale(), y.log_scale()).map_err(e)?,
+                &panel,
+                &xlabel,
+                yr,
+                (log_x, log_y),
+            )?,
         }
     }
     root.present().map_err(|e| e.to_string())
 }
 
 /// One panel: grid and labels, the shaded intervals over `yr`, the lines.
-fn draw_panel<'a, DB, Y>(
-    mut chart: Chart<'a, DB, Y>,
+fn draw_panel<'a, DB, X, Y>(
+    mut chart: Chart<'a, DB, X, Y>,
     panel: &Panel,
     xlabel: &str,
     yr: (f64, f64),
+    log: (bool, bool),
 ) -> Result<(), String>
 where
     DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
 {
     let ylabel = figure_text(&panel.ylabel);
@@ -305,6 +346,13 @@ where
         .axis_desc_style(("sans-serif", 15));
     if !xlabel.is_empty() {
         mesh.x_desc(xlabel);
+    }
+    // a log axis labels every decade's 1…9 by default: fewer, so they do not overlap
+    if log.0 {
+        mesh.x_labels(4);
+    }
+    if log.1 {
+        mesh.y_labels(4);
     }
     mesh.light_line_style(RGBColor(235, 235, 235)).draw().map_err(|e| e.to_string())?;
     for &(a, b, c) in &panel.shaded {
@@ -321,6 +369,11 @@ const LEGEND_HEIGHT: u32 = 46;
 
 /// Write `fig` as `<stem>.png` and `<stem>.svg` (width × 220 px per panel).
 pub fn save_figure(fig: &Figure, stem: &Path, width: u32) -> Result<(), PlotError> {
+    save_figure_x(fig, stem, width, false)
+}
+
+/// [`save_figure`] with a logarithmic x axis when `log_x` (points at x ≤ 0 not drawn).
+pub fn save_figure_x(fig: &Figure, stem: &Path, width: u32, log_x: bool) -> Result<(), PlotError> {
     ensure_font();
     if fig.panels.iter().all(|p| p.series.iter().all(|s| s.x.is_empty())) {
         return Err(PlotError::Empty(stem.display().to_string()));
@@ -328,9 +381,9 @@ pub fn save_figure(fig: &Figure, stem: &Path, width: u32) -> Result<(), PlotErro
     let h = 60 + LEGEND_HEIGHT + 220 * fig.panels.len() as u32;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    draw_stack(BitMapBackend::new(&png, (width, h)).into_drawing_area(), fig)
+    draw_stack(BitMapBackend::new(&png, (width, h)).into_drawing_area(), fig, log_x)
         .map_err(|m| backend_error(&png, m))?;
-    draw_stack(SVGBackend::new(&svg, (width, h)).into_drawing_area(), fig)
+    draw_stack(SVGBackend::new(&svg, (width, h)).into_drawing_area(), fig, log_x)
         .map_err(|m| backend_error(&svg, m))?;
     Ok(())
 }

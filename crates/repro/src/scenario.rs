@@ -276,6 +276,53 @@ pub struct SweepSpec {
     pub speeds: Vec<f64>,
 }
 
+/// What a robustness map varies (beyond the paper: where each law holds contact).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapParameter {
+    /// The torque-loop gain K_T of every joint \[-\] (flexible joints).
+    TorqueLoopGain,
+    /// The controller model's inertia scale \[-\] (1 = exact; 0.9, 1.1 = ±10 % mass error).
+    ControllerMass,
+    /// The compliant pad's stiffness \[N/m\] (compliant contact).
+    PadStiffness,
+    /// The force-feedback gains (k_P, k_I) of every law that has them, times the value \[-\]
+    /// (0 = no force feedback): a ray through the (k_P, k_I) plane along the scenario's ratio.
+    ForceFeedbackScale,
+}
+
+impl MapParameter {
+    /// Axis label with unit.
+    pub fn label(self) -> &'static str {
+        match self {
+            MapParameter::TorqueLoopGain => "torque-loop gain K_T [-]",
+            MapParameter::ControllerMass => "controller model mass × [-]",
+            MapParameter::PadStiffness => "pad stiffness [N/m]",
+            MapParameter::ForceFeedbackScale => "force-feedback gains × [-]",
+        }
+    }
+    /// Whether the values span decades (log axis).
+    pub fn logarithmic(self) -> bool {
+        matches!(self, MapParameter::TorqueLoopGain | MapParameter::PadStiffness)
+    }
+}
+
+/// A robustness map: every value of `parameter` × every path-speed factor of `speeds`, for the
+/// laws named in `laws` (all when empty).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSpec {
+    /// What is varied.
+    pub parameter: MapParameter,
+    /// Its values.
+    pub values: Vec<f64>,
+    /// Path-speed factors.
+    pub speeds: Vec<f64>,
+    /// Laws to run (names of `[[laws]]`); all when empty.
+    #[serde(default)]
+    pub laws: Vec<String>,
+}
+
 /// A complete case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -306,6 +353,9 @@ pub struct Scenario {
     /// Speed sweep (`hfic reproduce`, `hfic run --sweep`, `hfic sweep speed`): path-speed factors to run.
     #[serde(default)]
     pub sweep: SweepSpec,
+    /// Robustness maps (`hfic reproduce`, `hfic run --sweep`).
+    #[serde(default)]
+    pub maps: Vec<MapSpec>,
     /// Where the file was read from (set by [`Scenario::load`]).
     #[serde(skip)]
     pub source: PathBuf,
@@ -393,8 +443,48 @@ impl Scenario {
         if self.laws.is_empty() {
             return bad("laws", "at least one law".into());
         }
-        // the whole scenario: every law at 1× and at every sweep speed
-        let runs = (self.laws.len() * (1 + self.sweep.speeds.len())) as f64;
+        for (m, map) in self.maps.iter().enumerate() {
+            v.count(&format!("maps[{m}].values"), map.values.len(), limits::MAX_SWEEP_POINTS)?;
+            v.count(&format!("maps[{m}].speeds"), map.speeds.len(), limits::MAX_SWEEP_POINTS)?;
+            if map.values.is_empty() || map.speeds.is_empty() {
+                return bad(&format!("maps[{m}]"), "needs at least one value and one speed".into());
+            }
+            for (i, &f) in map.speeds.iter().enumerate() {
+                let key = format!("maps[{m}].speeds[{i}]");
+                if !(f.is_finite() && f > 0.0) {
+                    return bad(&key, format!("speed factor {} must be positive and finite", num(f)));
+                }
+                v.at_most(&key, f, limits::MAX_SPEED_FACTOR, "times the scenario's path speed")?;
+            }
+            for l in &map.laws {
+                if !self.laws.iter().any(|x| &x.name == l) {
+                    let names: Vec<&str> = self.laws.iter().map(|x| x.name.as_str()).collect();
+                    return bad(
+                        &format!("maps[{m}].laws"),
+                        format!("no law named `{l}` (laws: {})", names.join(", ")),
+                    );
+                }
+            }
+            for &x in &map.values {
+                self.with_parameter(map.parameter, x).map_err(|e| match e {
+                    ScenarioError::Invalid { why, .. } => {
+                        ScenarioError::Invalid { path: path.into(), key: format!("maps[{m}].values"), why }
+                    }
+                    e => e,
+                })?;
+            }
+        }
+        // the whole scenario: every law at 1×, at every sweep speed and every map point
+        let map_runs: usize = self
+            .maps
+            .iter()
+            .map(|m| {
+                m.values.len()
+                    * m.speeds.len()
+                    * if m.laws.is_empty() { self.laws.len() } else { m.laws.len() }
+            })
+            .sum();
+        let runs = (self.laws.len() * (1 + self.sweep.speeds.len()) + map_runs) as f64;
         let total = runs * self.duration * f64::from(self.plant.integrator_hz());
         if total > limits::MAX_TOTAL_STEPS {
             return Err(ScenarioError::TooLarge {
@@ -403,8 +493,8 @@ impl Scenario {
                 value: total,
                 limit: limits::MAX_TOTAL_STEPS,
                 why: format!(
-                    "integrator steps of the whole scenario ({runs} runs: laws × (1 + sweep.speeds)); \
-                     shorten the duration or the sweep"
+                    "integrator steps of the whole scenario ({runs} runs: laws × (1 + sweep.speeds) + maps); \
+                     shorten the duration, the sweep or the maps"
                 ),
             });
         }
@@ -681,6 +771,64 @@ impl Scenario {
             | SurfaceSpec::Sphere { placement: Placement::World, origin, rpy, .. } => offset(origin, rpy),
         };
         Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose })
+    }
+
+    /// This case with `parameter` set to `value` (a point of a robustness map, [`MapSpec`]).
+    /// Fails with [`ScenarioError::Invalid`] when the case has no such parameter (K_T with rigid
+    /// joints, a pad stiffness without the compliant contact) or the value is out of range.
+    pub fn with_parameter(&self, parameter: MapParameter, value: f64) -> Result<Scenario, ScenarioError> {
+        let bad = |key: &str, why: String| ScenarioError::Invalid { path: self.path(), key: key.into(), why };
+        let positive = |key: &str| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(key, format!("{} must be positive and finite", num(value))))
+            }
+        };
+        let mut x = self.clone();
+        match parameter {
+            MapParameter::TorqueLoopGain => {
+                if !matches!(x.plant.joints, lwr_sim::config::JointsConfig::Flexible(_)) {
+                    return Err(bad("plant.joints", "a torque-loop gain needs flexible joints".into()));
+                }
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(bad(
+                        "plant.torque_loop.k_t",
+                        format!("{} must be ≥ 0 and finite", num(value)),
+                    ));
+                }
+                x.plant.torque_loop.k_t = lwr_sim::config::PerJoint::All(value);
+            }
+            MapParameter::ControllerMass => {
+                positive("model.controller_inertia_scale")?;
+                x.model.controller_inertia_scale = value;
+            }
+            MapParameter::PadStiffness => {
+                positive("plant.contact.stiffness")?;
+                match &mut x.plant.contact {
+                    lwr_sim::config::ContactConfig::Compliant(c) => c.stiffness = value,
+                    _ => {
+                        return Err(bad(
+                            "plant.contact",
+                            "a pad stiffness needs the compliant contact".into(),
+                        ));
+                    }
+                }
+            }
+            MapParameter::ForceFeedbackScale => {
+                if !(value.is_finite() && value >= 0.0) {
+                    return Err(bad(
+                        "force_feedback",
+                        format!("scale {} must be ≥ 0 and finite", num(value)),
+                    ));
+                }
+                for l in &mut x.laws {
+                    l.force_feedback.kp *= value;
+                    l.force_feedback.ki *= value;
+                }
+            }
+        }
+        Ok(x)
     }
 
     /// The surface (a fresh instance: one for the plant, one per controller).
