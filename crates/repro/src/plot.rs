@@ -347,11 +347,11 @@ where
     if !xlabel.is_empty() {
         mesh.x_desc(xlabel);
     }
-    // a log axis labels every decade's 1…9 by default: fewer, so they do not overlap
+    // a log axis over decades labels every decade's 1…9 by default: fewer, so they do not overlap
     if log.0 {
         mesh.x_labels(4);
     }
-    if log.1 {
+    if log.1 && yr.1 / yr.0 > 100.0 {
         mesh.y_labels(4);
     }
     mesh.light_line_style(RGBColor(235, 235, 235)).draw().map_err(|e| e.to_string())?;

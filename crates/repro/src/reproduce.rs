@@ -807,8 +807,13 @@ pub fn update_readme(root: &Path, out: &Path, report: &str) -> Result<(), Reprod
             // ![alt](file.png): copy the figure, link it from docs/results
             if let (Some(a), Some(b)) = (rest.find("]("), rest.rfind(')')) {
                 let file = &rest[a + 2..b];
-                // the key figures only (force tracking, sweeps); the rest stay in the report
-                if !(file.ends_with("_force.png") || file.ends_with("_speed_sweep.png")) {
+                // the key figures only (force tracking, Fig. 8 overviews of the lift-offs and
+                // their eq. 19 terms, sweeps, maps); the rest stay in the report
+                let key =
+                    ["_force.png", "_speed_sweep.png", "_eq19_terms.png"].iter().any(|k| file.ends_with(k))
+                        || file.contains("_map_over_")
+                        || (file.ends_with("_overview.png") && file.starts_with("exp3"));
+                if !key {
                     continue;
                 }
                 let src = out.join(file);
