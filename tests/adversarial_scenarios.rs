@@ -13,11 +13,17 @@ fn root() -> &'static Path {
 }
 
 /// Simulation #1 (rigid joints, rigid contact), 0.05 s.
+/// Simulation #1, short and without its sweep (the tests add their own).
 fn sim1() -> String {
-    std::fs::read_to_string(root().join("scenarios/sim1_circle.toml"))
-        .unwrap()
-        .replace("duration = 4.0", "duration = 0.05")
-        .replace("from = 0.2", "from = 0.0")
+    let text = std::fs::read_to_string(root().join("scenarios/sim1_circle.toml")).unwrap();
+    let text = match text.find("\n[sweep]") {
+        Some(i) => text[..i].to_owned(),
+        None => text,
+    };
+    for key in ["duration = 4.0", "from = 0.2", "rate = 3.351032"] {
+        assert!(text.contains(key), "sim1_circle.toml no longer has `{key}`: update the edits below");
+    }
+    text.replace("duration = 4.0", "duration = 0.05").replace("from = 0.2", "from = 0.0")
 }
 
 /// Experiment 1 (flexible joints, compliant pad), 0.05 s.
@@ -183,9 +189,9 @@ fn paths_timings_yaw_surface_and_metrics_are_checked() {
         limits::MAX_LENGTH,
     );
     invalid(&b.replace("center = [-0.1, 0.0]", "center = [inf, 0.0]"), "reference.trajectory.path.center[0]");
-    invalid(&b.replace("rate = 4.18879", "rate = nan"), "reference.trajectory.timing.rate");
+    invalid(&b.replace("rate = 3.351032", "rate = nan"), "reference.trajectory.timing.rate");
     too_large(
-        &b.replace("rate = 4.18879", "rate = 1e300"),
+        &b.replace("rate = 3.351032", "rate = 1e300"),
         "reference.trajectory.timing.rate",
         limits::MAX_RATE,
     );

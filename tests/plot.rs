@@ -22,11 +22,13 @@ fn figures_are_written() {
                     Series::new("desired", t.clone(), vec![10.0; 500], 0).dashed(),
                 ],
                 shaded,
+                log_y: false,
             },
             Panel {
                 ylabel: "e [N]".into(),
                 series: vec![Series::new("error", t.clone(), f.iter().map(|x| x - 10.0).collect(), 2)],
                 shaded: vec![],
+                log_y: false,
             },
         ],
     };
@@ -66,6 +68,7 @@ fn figure_text_keeps_derivatives_readable_and_ticks_clean() {
             ylabel: "‖q̇‖ [rad/s]".into(),
             series: vec![Series::new("q̇ = 0", t.clone(), y, 1)],
             shaded: vec![],
+            log_y: false,
         }],
     };
     save_figure(&fig, &dir.join("text"), 600).unwrap();
@@ -73,5 +76,49 @@ fn figure_text_keeps_derivatives_readable_and_ticks_clean() {
     assert!(svg.contains("‖dq/dt‖ [rad/s]") && svg.contains("dq/dt = 0"), "labels and legend");
     assert!(!svg.contains('\u{307}'), "no combining dot left");
     assert!(!svg.contains(">-0<") && !svg.contains(">-0.0<"), "no negative zero tick");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_log_axis_spans_decades_skips_non_positive_values_and_crosses_marked_points() {
+    use hfic::plot::save_figure_x;
+    let dir = std::env::temp_dir().join(format!("hfic-plot-log-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let x = vec![1.0, 10.0, 100.0, 1000.0];
+    // one value 0 (no place on a log axis) and one outlier four decades up
+    let y = vec![0.0, 0.5, 5.0, 5000.0];
+    let fig = Figure {
+        title: "log".into(),
+        xlabel: "K [-]".into(),
+        panels: vec![Panel {
+            ylabel: "e [N]".into(),
+            series: vec![Series::new("law", x, y, 1).with_crossed(vec![false, false, false, true])],
+            log_y: true,
+            ..Default::default()
+        }],
+    };
+    save_figure_x(&fig, &dir.join("log"), 600, true).unwrap();
+    let svg = std::fs::read_to_string(dir.join("log.svg")).unwrap();
+    // the texts of the SVG (tick labels among them)
+    let texts: Vec<&str> = svg
+        .split("</text>")
+        .filter_map(|t| t.rsplit('>').next())
+        .map(str::trim)
+        .filter(|t| !t.is_empty())
+        .collect();
+    // decade labels on both axes, no label at or below zero
+    for label in ["1", "10", "100", "1000"] {
+        assert_eq!(texts.iter().filter(|t| **t == label).count(), 2, "{label} on both axes: {texts:?}");
+    }
+    assert!(!texts.iter().any(|t| *t == "0" || t.starts_with('-')), "a non-positive tick: {texts:?}");
+    // a figure with only non-positive x values cannot have a log x axis: an error, not a panic
+    let bad = Figure {
+        panels: vec![Panel {
+            series: vec![Series::new("law", vec![0.0, -1.0], vec![1.0, 2.0], 1)],
+            ..Default::default()
+        }],
+        ..fig
+    };
+    assert!(save_figure_x(&bad, &dir.join("bad"), 600, true).is_err());
     std::fs::remove_dir_all(&dir).ok();
 }

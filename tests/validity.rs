@@ -126,3 +126,19 @@ fn a_map_varies_its_parameter_and_refuses_one_the_case_does_not_have() {
         Ok(_) => panic!("accepted a pad map on a rigid contact"),
     }
 }
+
+#[test]
+fn experiment_4_starts_pressed_at_its_first_desired_force() {
+    // F_des(0) = 5 N on the compliant pad: the run starts with the pad carrying it (was an 8.5 N
+    // spike at 0.05 s from the uncompressed pad)
+    let text = std::fs::read_to_string(root().join("scenarios/exp4_force_profile.toml")).unwrap();
+    let text = text.replace("duration = 8.0", "duration = 0.3").replace("from = 1.0", "from = 0.0");
+    let s = Scenario::parse(&text, &root().join("scenarios/x.toml")).unwrap();
+    let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    for r in &run.runs {
+        let log = r.log.as_ref().unwrap();
+        assert!((log.f_true[0] - 5.0).abs() < 1e-6, "{}: {}", r.law, log.f_true[0]);
+        let worst = log.f_true.iter().map(|f| (f - 5.0).abs()).fold(0.0, f64::max);
+        assert!(worst < 0.75, "{}: start transient {worst} N", r.law);
+    }
+}

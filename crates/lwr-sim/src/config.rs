@@ -40,6 +40,7 @@
 //! | `friction.v_s` | 0.01 rad/s | \[U\] tanh regularisation |
 //! | `contact.stiffness` | 3000 N/m | \[U\] wool pad, see [`CompliantContact::stiffness`] |
 //! | `sensor.gain` (observer) | 100 1/s | P4 (sheet §6) |
+//! | `measurement_delay` | 0 s | none given in the paper; a robustness map varies it |
 //! | `rates` | 1000 / 3000 Hz; integrator `auto` (semi-implicit at 3 kHz; RK4 at 6 kHz with the rigid contact) | paper Sec. IV (1 kHz, 3 kHz); integrator: see [`RatesConfig`], [`Integrator`] |
 
 use nalgebra::DVector;
@@ -141,6 +142,10 @@ pub struct PlantConfig {
     pub rates: RatesConfig,
     /// Actuator limits.
     pub limits: LimitsConfig,
+    /// Delay of the force measurement fed to the controller \[s\], rounded to whole control
+    /// ticks (the pressing force, the 3-D tool force and the observer's residual alike).
+    /// Default 0: the paper gives none; a robustness map varies it.
+    pub measurement_delay: f64,
 }
 
 /// The joint model.
@@ -481,6 +486,9 @@ impl Default for RatesConfig {
     }
 }
 
+/// Longest accepted `measurement_delay` \[s\].
+pub const MAX_MEASUREMENT_DELAY: f64 = 1.0;
+
 /// Highest accepted rate \[Hz\] of `rates.control_hz`, `torque_loop_hz` and `integrator_hz`.
 pub const MAX_RATE_HZ: u32 = 1_000_000;
 /// Lowest accepted integrator rate \[Hz\] with flexible joints (rigid joints: no minimum
@@ -503,6 +511,10 @@ impl RatesConfig {
     /// Control period \[s\].
     pub fn control_period(&self) -> f64 {
         1.0 / f64::from(self.control_hz)
+    }
+    /// Control ticks of a delay of `seconds` (rounded).
+    pub fn delay_ticks(&self, seconds: f64) -> usize {
+        (seconds * f64::from(self.control_hz)).round() as usize
     }
     /// Torque-loop ticks per control tick.
     pub fn torque_ticks_per_control(&self) -> u32 {
@@ -584,6 +596,13 @@ impl PlantConfig {
     /// Check value ranges and combinations; the error names the key. Lengths of per-joint
     /// lists are checked against the model when the simulator is built.
     pub fn validate(&self) -> Result<()> {
+        let d = self.measurement_delay;
+        if !(d.is_finite() && (0.0..=MAX_MEASUREMENT_DELAY).contains(&d)) {
+            return Err(SimError::config(
+                "measurement_delay",
+                format!("{d} s must be between 0 and {MAX_MEASUREMENT_DELAY} s"),
+            ));
+        }
         // rates: the step divides both periods
         let r = &self.rates;
         if r.control_hz == 0 {

@@ -131,6 +131,17 @@ impl MomentumObserver {
         Ok(())
     }
 
+    /// Start (after a reset at rest) as if the external torque `tau_ext` had acted for long:
+    /// r = τ^ext from the first sample on, and it stays there while τ^ext does (the offsets of
+    /// the discrete update chosen accordingly: R₀ = −τ^ext / K_O). A run that starts pressed
+    /// on a surface then measures the force it starts with, not a lag from zero.
+    pub fn assume_steady(&mut self, tau_ext: &DVector<f64>) {
+        for i in 0..self.r.len() {
+            self.r[i] = tau_ext[i];
+            self.r_sum[i] = -tau_ext[i] / self.gain[i];
+        }
+    }
+
     fn start_sums(&mut self) {
         self.p0.copy_from(&self.p);
         self.f_prev.copy_from(&self.f);

@@ -11,8 +11,11 @@
 //!   y_k = y_{k−1} + a (f_s − y_{k−1}), a = 1 − exp(−2π f_c Δt) (exact discretisation of a
 //!   first-order lag sampled with hold). The pressing force is F̂_Φ = nᵀ R y_k. Moments are not
 //!   modelled (the controllers use the normal force only).
+//! - **Measurement delay.** Any of the force measurements (pressing force, 3-D tool force, the
+//!   observer's residual) can reach the controller a whole number of control ticks late
+//!   ([`MeasurementDelay`]; `plant.measurement_delay`), as a bus or a filter's group delay would.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{DVector, Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -77,5 +80,69 @@ impl ForceTorqueModel {
             self.started = true;
         }
         self.y
+    }
+}
+
+/// A pure delay of the force measurement by `ticks` control ticks: a ring of the last
+/// `ticks + 1` samples (allocated once). The first sample after [`MeasurementDelay::reset`]
+/// fills the ring, so the controller sees the first measurement until the delay has passed
+/// (no start-up transient of its own).
+#[derive(Clone, Debug)]
+pub struct MeasurementDelay {
+    ticks: usize,
+    force: Vec<(Option<f64>, Option<Vector3<f64>>)>,
+    residual: Vec<DVector<f64>>,
+    head: usize,
+    filled: bool,
+}
+
+impl MeasurementDelay {
+    /// A delay of `ticks` control ticks for measurements of an `n`-joint robot.
+    pub fn new(ticks: usize, n: usize) -> Self {
+        Self {
+            ticks,
+            force: vec![(None, None); ticks + 1],
+            residual: vec![DVector::zeros(n); ticks + 1],
+            head: 0,
+            filled: false,
+        }
+    }
+
+    /// The delay in control ticks.
+    pub fn ticks(&self) -> usize {
+        self.ticks
+    }
+
+    /// Forget the stored samples (the next [`MeasurementDelay::push`] fills the ring).
+    pub fn reset(&mut self) {
+        self.filled = false;
+        self.head = 0;
+    }
+
+    /// Store this tick's pressing force, tool force and (observer) residual; returns the
+    /// forces of `ticks` ticks ago, whose residual [`MeasurementDelay::residual`] then gives.
+    pub fn push(
+        &mut self,
+        f_meas: Option<f64>,
+        f_tool: Option<Vector3<f64>>,
+        residual: Option<&DVector<f64>>,
+    ) -> (Option<f64>, Option<Vector3<f64>>) {
+        let len = self.ticks + 1;
+        let slots = if self.filled { self.head..self.head + 1 } else { 0..len };
+        for k in slots {
+            self.force[k] = (f_meas, f_tool);
+            if let Some(r) = residual {
+                self.residual[k].copy_from(r);
+            }
+        }
+        self.filled = true;
+        // the oldest sample is the next one to be overwritten
+        self.head = (self.head + 1) % len;
+        self.force[self.head]
+    }
+
+    /// The residual of the sample [`MeasurementDelay::push`] returned last.
+    pub fn residual(&self) -> &DVector<f64> {
+        &self.residual[self.head]
     }
 }

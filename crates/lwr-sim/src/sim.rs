@@ -31,7 +31,7 @@ use crate::integrator::{OdeSystem, Rk4};
 use crate::log::{ImpactEvent, Log};
 use crate::observer::{self, MomentumObserver};
 use crate::plant::{ContactParams, ContactSample, Energy, Mode, Plant, PlantParams, PlantState};
-use crate::sensors::ForceTorqueModel;
+use crate::sensors::{ForceTorqueModel, MeasurementDelay};
 use crate::torque_loop::TorqueLoop;
 
 /// Most contact events handled inside one integration step.
@@ -190,6 +190,8 @@ pub struct Simulator<S: Surface> {
     cfg: PlantConfig,
     torque_loop: TorqueLoop,
     sensor: ForceSensor,
+    /// The measurement's delay to the controller.
+    delay: MeasurementDelay,
     /// The resolved integration scheme, its step and steps per torque-loop tick.
     scheme: Integrator,
     h: f64,
@@ -229,6 +231,11 @@ pub struct Simulator<S: Surface> {
 const START_ITERATIONS: usize = 200;
 /// Convergence of the start's held torque, relative to its largest entry.
 const START_TOLERANCE: f64 = 1e-10;
+/// Newton steps of [`Simulator::pressed_state`] (the constraint is nearly linear over the
+/// millimetres of a pad's compression: 2–3 steps reach 1e-12 m).
+const PRESS_ITERATIONS: usize = 20;
+/// Largest |Φ(q0)| \[m\] for which [`Simulator::pressed_state`] presses the tool into the pad.
+const PRESS_MAX_GAP: f64 = 1e-3;
 
 impl<S: Surface> Simulator<S> {
     /// A simulator of `model` with the contact point at frame `tool_frame` on `surface`.
@@ -247,6 +254,7 @@ impl<S: Surface> Simulator<S> {
             }
         };
         let n = params.n;
+        let delay = MeasurementDelay::new(config.rates.delay_ticks(config.measurement_delay), n);
         let dim = params.state_dim();
         let z = || DVector::zeros(n);
         let zx = || DVector::zeros(dim);
@@ -257,6 +265,7 @@ impl<S: Surface> Simulator<S> {
             plant,
             torque_loop,
             sensor,
+            delay,
             scheme,
             h: config.integrator_dt(),
             substeps: config.steps_per_torque_tick(),
@@ -382,6 +391,61 @@ impl<S: Surface> Simulator<S> {
         Ok(s)
     }
 
+    /// The state at rest at `q0` pressed into the compliant pad with the force `force` \[N\]:
+    /// q moves along the surface normal until the pad carries `force` (Newton on
+    /// Φ(q) = −δ, δ = (force / k)^(1/n), minimum-norm steps Δq = −J_Φᵀ (Φ + δ) / (J_Φ J_Φᵀ)),
+    /// and for flexible joints θ = q + K⁻¹ (g(q) − τ^ext), τ^ext = J_pᵀ f the pad's force on
+    /// the tool: the springs carry gravity and the contact, so a law that presses with `force`
+    /// from its first tick starts in equilibrium. Returns [`Simulator::equilibrium_state`]
+    /// unchanged without a compliant contact, for `force` ≤ 0, or when the tool does not start
+    /// on the surface (|Φ(q0)| > 1 mm).
+    pub fn pressed_state(&mut self, q0: &DVector<f64>, force: f64) -> Result<PlantState> {
+        let mut s = self.equilibrium_state(q0)?;
+        let ContactParams::Compliant(c) = self.plant.params.contact else { return Ok(s) };
+        if !(force.is_finite() && force > 0.0) {
+            return Ok(s);
+        }
+        let (n, flexible) = (self.plant.params.n, self.plant.params.flexible);
+        let delta = (force / c.stiffness).powf(1.0 / c.exponent);
+        for k in 0..PRESS_ITERATIONS {
+            s.pack(flexible, &mut self.x);
+            if !self.contact_at_x()? {
+                return Ok(s);
+            }
+            let phi = self.plant.ws.out.phi;
+            if k == 0 && phi.abs() > PRESS_MAX_GAP {
+                return Ok(s);
+            }
+            let err = phi + delta;
+            if err.abs() <= 1e-12 {
+                break;
+            }
+            let j = &self.plant.ws.j_phi;
+            let jj: f64 = (0..n).map(|i| j[(0, i)] * j[(0, i)]).sum();
+            for i in 0..n {
+                s.q[i] -= j[(0, i)] * err / jj;
+            }
+        }
+        s.pack(flexible, &mut self.x);
+        self.contact_at_x()?;
+        if flexible {
+            let g = self.plant.ws.rbd.gravity_torques();
+            for i in 0..n {
+                s.theta[i] = s.q[i] + (g[i] - self.plant.ws.tau_c[i]) / self.plant.params.k[i];
+            }
+        }
+        Ok(s)
+    }
+
+    /// One pass and the contact at the state `self.x`: false when the surface reports no contact.
+    fn contact_at_x(&mut self) -> Result<bool> {
+        self.plant.compute_terms(&self.x)?;
+        let tool = self.plant.contact.tool_frame();
+        rbd::get_frame_jacobian(&self.plant.model, &mut self.plant.ws.rbd, tool)?;
+        let p = rbd::get_frame_placement(&self.plant.model, &mut self.plant.ws.rbd, tool)?.translation;
+        self.plant.contact_at_terms(&p)
+    }
+
     // ---- runs ----
 
     /// Run `controller` for `duration` seconds from rest at `q0` in gravity equilibrium
@@ -423,7 +487,8 @@ impl<S: Surface> Simulator<S> {
         run_ticks(&self.cfg, self.plant.params.n, duration)
     }
 
-    fn run_from_partial(
+    /// [`Simulator::run_from`] keeping the log up to a failure (see [`Simulator::run_partial`]).
+    pub fn run_from_partial(
         &mut self,
         controller: &mut dyn Controller,
         initial: &PlantState,
@@ -503,7 +568,17 @@ impl<S: Surface> Simulator<S> {
             ForceSensor::ForceTorque(f) => f.reset(),
             ForceSensor::Observer(o, _) => {
                 self.plant.compute_terms(&self.x)?;
-                o.reset_from_pass(&self.plant.model, &mut self.plant.ws.rbd, &self.state.qd)?
+                o.reset_from_pass(&self.plant.model, &mut self.plant.ws.rbd, &self.state.qd)?;
+                // a run that starts pressed on the pad starts with the residual of that force
+                if matches!(self.plant.params.contact, ContactParams::Compliant(_)) {
+                    let tool = self.plant.contact.tool_frame();
+                    rbd::get_frame_jacobian(&self.plant.model, &mut self.plant.ws.rbd, tool)?;
+                    let p = rbd::get_frame_placement(&self.plant.model, &mut self.plant.ws.rbd, tool)?
+                        .translation;
+                    if self.plant.contact_at_terms(&p)? && self.state.qd.iter().all(|v| *v == 0.0) {
+                        o.assume_steady(&self.plant.ws.tau_c);
+                    }
+                }
             }
             ForceSensor::True | ForceSensor::None => {}
         }
@@ -512,6 +587,7 @@ impl<S: Surface> Simulator<S> {
         if self.mode == Mode::Constrained && !self.plant.params.flexible {
             self.consistent_start(controller).map_err(|e| e.at_time(0.0))?;
         }
+        self.delay.reset();
         let tj = self.plant.joint_torque_at(&self.x, &self.input);
         self.tau_j_prev.copy_from(tj);
         self.started = true;
@@ -608,6 +684,12 @@ impl<S: Surface> Simulator<S> {
                 }
             }
         };
+        // what reaches the controller: the measurement of `delay` ticks ago
+        let residual = match &self.sensor {
+            ForceSensor::Observer(o, _) => Some(o.residual()),
+            _ => None,
+        };
+        let (f_meas, f_tool) = self.delay.push(f_meas, f_tool, residual);
         self.tau_int.fill(0.0);
         self.terms_at_x = true;
         self.sensed =
@@ -653,7 +735,7 @@ impl<S: Surface> Simulator<S> {
             f_tool_ext: self.sensed.f_tool,
             // the observer's residual r ≈ τ^ext (generalized torque of all external forces)
             tau_ext: match &self.sensor {
-                ForceSensor::Observer(o, _) => Some(o.residual()),
+                ForceSensor::Observer(..) => Some(self.delay.residual()),
                 _ => None,
             },
             ..ControlInput::new(t, &self.state.q, &self.state.qd)
@@ -687,6 +769,8 @@ impl<S: Surface> Simulator<S> {
         let n = self.plant.params.n;
         let mut converged = false;
         for k in 0..START_ITERATIONS {
+            // a static equilibrium: the delayed measurement is the current one
+            self.delay.reset();
             self.sense()?;
             self.step_controller(controller)?;
             controller.reset();

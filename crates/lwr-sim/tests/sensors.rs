@@ -103,3 +103,63 @@ fn torque_feedback_scales_the_motor_inertia() {
     // the 3 kHz sampling of τ_J adds a small phase lag
     assert!((w3 / 200.0 - 1.0).abs() < 0.02, "{w3}");
 }
+
+#[test]
+fn a_measurement_delay_shifts_what_the_controller_sees_by_whole_ticks() {
+    let m = lwr();
+    let p = tool_point(&m, &q_work());
+    let run = |delay: f64| {
+        let cfg = PlantConfig { measurement_delay: delay, ..PlantConfig::simulation1() };
+        let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z), cfg).unwrap();
+        // a law that ignores the measurement: the same motion with and without the delay
+        let mut ctrl = Push::new(&m, 0.0, |t| 5.0 + 10.0 * t);
+        sim.run(&mut ctrl, &q_work(), 0.5).unwrap()
+    };
+    let (now, late) = (run(0.0), run(0.0054));
+    assert_eq!(now.f_true, late.f_true);
+    let d = 5; // 5.4 ms at 1 kHz: 5 ticks
+    for k in 0..now.len() {
+        let expected = now.f_meas[k.saturating_sub(d)];
+        assert_eq!(late.f_meas[k], expected, "tick {k}");
+    }
+    assert_ne!(now.f_meas, late.f_meas);
+    // out of range: a typed error naming the key
+    let bad = PlantConfig { measurement_delay: -0.001, ..PlantConfig::simulation1() };
+    match Simulator::new(m.clone(), TOOL, plane_at(p.z), bad) {
+        Err(e) => assert!(e.to_string().contains("measurement_delay"), "{e}"),
+        Ok(_) => panic!("accepted a negative delay"),
+    }
+}
+
+#[test]
+fn a_pressed_start_is_in_equilibrium_with_the_pad_and_the_observer() {
+    let m = lwr();
+    let p = tool_point(&m, &q_work());
+    // the default plant: flexible joints, the compliant pad; the momentum observer measures
+    let cfg =
+        PlantConfig { sensor: SensorConfig::Observer(ObserverConfig::default()), ..PlantConfig::default() };
+    let run = |pressed: bool| {
+        let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z), cfg.clone()).unwrap();
+        let mut ctrl = Push::new(&m, 5.0, |_| 10.0);
+        let start = if pressed {
+            sim.pressed_state(&q_work(), 10.0).unwrap()
+        } else {
+            sim.equilibrium_state(&q_work()).unwrap()
+        };
+        sim.run_from(&mut ctrl, &start, 0.1).unwrap()
+    };
+    let (pressed, loose) = (run(true), run(false));
+    // the pad carries the commanded force from the first tick and the observer measures it
+    assert!((pressed.f_true[0] - 10.0).abs() < 1e-6, "{}", pressed.f_true[0]);
+    assert!((pressed.f_meas[0] - 10.0).abs() < 0.05, "{}", pressed.f_meas[0]);
+    let worst = pressed.f_true.iter().map(|f| (f - 10.0).abs()).fold(0.0, f64::max);
+    assert!(worst < 0.5, "start transient {worst} N");
+    // from the uncompressed pad and a zero residual the same command overshoots
+    assert!(loose.f_true[0].abs() < 1e-9 && loose.f_meas[0].abs() < 1e-9);
+    let overshoot = loose.f_true.iter().map(|f| (f - 10.0).abs()).fold(0.0, f64::max);
+    assert!(overshoot > 4.0 * worst, "loose start {overshoot} N vs pressed {worst} N");
+    // no compliant contact (or no force): the gravity equilibrium, unchanged
+    let rigid = PlantConfig::simulation1();
+    let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z), rigid).unwrap();
+    assert_eq!(sim.pressed_state(&q_work(), 10.0).unwrap().q, sim.equilibrium_state(&q_work()).unwrap().q);
+}

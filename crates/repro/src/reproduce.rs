@@ -98,7 +98,10 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
         };
         let mut sim = Simulator::new(built.plant_model.clone(), &built.tool, surface, s.plant.clone())
             .map_err(sim_err)?;
-        match sim.run_partial(ctrl.as_mut(), &built.q0, s.duration) {
+        // at rest on the surface, the pad already carrying F_des(0) (a consistent start)
+        let f0 = s.reference.force.eval(0.0).x;
+        let start = sim.pressed_state(&built.q0, f0).map_err(sim_err)?;
+        match sim.run_from_partial(ctrl.as_mut(), &start, s.duration) {
             Ok(log) => {
                 let m = metrics::compute(&l.name, &log, &built.plant_model, tool, s.metrics.from);
                 runs.push(LawRun {
@@ -266,28 +269,15 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
     .map_err(|e| out_err(&stem, e.to_string()))?;
     // motion: position error, speeds, joint-velocity norm, tool–surface deviation (Fig. 4, 7, 8)
     let mut pe = Panel { ylabel: "|p − p_des| [mm]".into(), ..Default::default() };
-    let mut sp = Panel { ylabel: "‖ṗ‖ [m/s]".into(), ..Default::default() };
-    let mut rs = Panel { ylabel: "‖ω‖ [rad/s]".into(), ..Default::default() };
-    let mut qn = Panel { ylabel: "‖q̇‖ [rad/s]".into(), ..Default::default() };
-    let mut dev = Panel { ylabel: "Φ (tool–surface) [mm]".into(), ..Default::default() };
     for &(c, name, log) in &logs {
-        let t = tcol(log);
         pe.series.push(Series::new(
             name,
-            t.clone(),
+            tcol(log),
             col(log, |i| 1e3 * dist(log.tool_p[i], log.p_des[i])),
             c,
         ));
-        sp.series.push(Series::new(name, t.clone(), col(log, |i| norm(log.tool_v[i])), c));
-        let (rot, qdn) = (metrics::rot_speeds(log, &case.built.plant_model, tool), metrics::qd_norms(log));
-        rs.series.push(Series::new(name, t.clone(), rot[first(log)..].to_vec(), c));
-        qn.series.push(Series::new(name, t.clone(), qdn[first(log)..].to_vec(), c));
-        dev.series.push(Series::new(name, t, col(log, |i| 1e3 * log.phi[i]), c));
-        for (a, b) in lost_intervals(log) {
-            qn.shaded.push((a, b, c));
-            dev.shaded.push((a, b, c));
-        }
     }
+    let [sp, rs, qn, dev] = speed_panels(case, &logs, tool);
     let stem = dir.join(format!("{name}_motion"));
     save_figure(
         &Figure {
@@ -341,32 +331,44 @@ fn overview_figure(
     tool: FrameId,
 ) -> Result<Figure, ReproduceError> {
     let mut force = Panel { ylabel: "contact force [N]".into(), ..Default::default() };
-    let mut sp = Panel { ylabel: "‖ṗ‖ [m/s]".into(), ..Default::default() };
-    let mut rs = Panel { ylabel: "‖ω‖ [rad/s]".into(), ..Default::default() };
-    let mut qn = Panel { ylabel: "‖q̇‖ [rad/s]".into(), ..Default::default() };
-    let mut dev = Panel { ylabel: "Φ (tool–surface) [mm]".into(), ..Default::default() };
     let l0 = logs[0].2;
     force.series.push(Series::new("desired", tcol(l0), col(l0, |i| l0.f_des[i]), 0).dashed());
     for &(c, name, log) in logs {
-        let t = tcol(log);
-        force.series.push(Series::new(name, t.clone(), col(log, |i| log.f_true[i]), c));
-        sp.series.push(Series::new(name, t.clone(), col(log, |i| norm(log.tool_v[i])), c));
-        let (rot, qdn) = (metrics::rot_speeds(log, &case.built.plant_model, tool), metrics::qd_norms(log));
-        rs.series.push(Series::new(name, t.clone(), rot[first(log)..].to_vec(), c));
-        qn.series.push(Series::new(name, t.clone(), qdn[first(log)..].to_vec(), c));
-        dev.series.push(Series::new(name, t, col(log, |i| 1e3 * log.phi[i]), c));
+        force.series.push(Series::new(name, tcol(log), col(log, |i| log.f_true[i]), c));
         for (a, b) in lost_intervals(log) {
-            for p in [&mut force, &mut sp, &mut rs, &mut qn, &mut dev] {
-                p.shaded.push((a, b, c));
-            }
+            force.shaded.push((a, b, c));
         }
     }
+    let [sp, rs, qn, dev] = speed_panels(case, logs, tool);
     let lost = logs.iter().any(|l| !lost_intervals(l.2).is_empty());
     Ok(Figure {
         title: format!("{}{}", case.scenario.name, if lost { " (shaded: contact lost)" } else { "" }),
         xlabel: "t [s]".into(),
         panels: vec![force, sp, rs, qn, dev],
     })
+}
+
+/// The panels of the paper's Fig. 8 after the force: tool speed ‖ṗ‖, rotational speed ‖ω‖,
+/// ‖q̇‖ and the tool–surface deviation Φ, every law, its contact-lost phases shaded.
+fn speed_panels(case: &CaseRun, logs: &[(usize, &str, &Log)], tool: FrameId) -> [Panel; 4] {
+    let mut sp = Panel { ylabel: "‖ṗ‖ [m/s]".into(), ..Default::default() };
+    let mut rs = Panel { ylabel: "‖ω‖ [rad/s]".into(), ..Default::default() };
+    let mut qn = Panel { ylabel: "‖q̇‖ [rad/s]".into(), ..Default::default() };
+    let mut dev = Panel { ylabel: "Φ (tool–surface) [mm]".into(), ..Default::default() };
+    for &(c, name, log) in logs {
+        let t = tcol(log);
+        sp.series.push(Series::new(name, t.clone(), col(log, |i| norm(log.tool_v[i])), c));
+        let (rot, qdn) = (metrics::rot_speeds(log, &case.built.plant_model, tool), metrics::qd_norms(log));
+        rs.series.push(Series::new(name, t.clone(), rot[first(log)..].to_vec(), c));
+        qn.series.push(Series::new(name, t.clone(), qdn[first(log)..].to_vec(), c));
+        dev.series.push(Series::new(name, t, col(log, |i| 1e3 * log.phi[i]), c));
+        for (a, b) in lost_intervals(log) {
+            for p in [&mut sp, &mut rs, &mut qn, &mut dev] {
+                p.shaded.push((a, b, c));
+            }
+        }
+    }
+    [sp, rs, qn, dev]
 }
 
 /// Seconds before each lift-off over which [`mechanism`] averages the missing terms.
@@ -1016,6 +1018,14 @@ pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Resu
                 md,
                 "- **{}** never loses contact in a physical run; the speed is bounded by the joint-velocity limits (held up to ‖q̇‖ {:.2}–{:.2} rad/s over the values), not by the parameter.",
                 l.name, lo.1, hi.1
+            ),
+            (Some(lo), Some(hi)) if hi.1 - lo.1 <= 0.05 * hi.1 => writeln!(
+                md,
+                "- **{}** holds contact up to ‖q̇‖ {:.2}–{:.2} rad/s whatever the {} (within 5 %).",
+                l.name,
+                lo.1,
+                hi.1,
+                m.parameter.label().split(" [").next().unwrap_or(""),
             ),
             (Some(lo), Some(hi)) => writeln!(
                 md,

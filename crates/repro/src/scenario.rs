@@ -289,6 +289,8 @@ pub enum MapParameter {
     /// The force-feedback gains (k_P, k_I) of every law that has them, times the value \[-\]
     /// (0 = no force feedback): a ray through the (k_P, k_I) plane along the scenario's ratio.
     ForceFeedbackScale,
+    /// The delay of the force measurement fed to the controller \[s\] (`plant.measurement_delay`).
+    MeasurementDelay,
 }
 
 impl MapParameter {
@@ -299,6 +301,7 @@ impl MapParameter {
             MapParameter::ControllerMass => "controller model mass × [-]",
             MapParameter::PadStiffness => "pad stiffness [N/m]",
             MapParameter::ForceFeedbackScale => "force-feedback gains × [-]",
+            MapParameter::MeasurementDelay => "force-measurement delay [s]",
         }
     }
     /// Whether the values span decades (log axis).
@@ -814,6 +817,19 @@ impl Scenario {
                         ));
                     }
                 }
+            }
+            MapParameter::MeasurementDelay => {
+                if !(value.is_finite() && (0.0..=lwr_sim::config::MAX_MEASUREMENT_DELAY).contains(&value)) {
+                    return Err(bad(
+                        "plant.measurement_delay",
+                        format!(
+                            "{} s must be between 0 and {} s",
+                            num(value),
+                            lwr_sim::config::MAX_MEASUREMENT_DELAY
+                        ),
+                    ));
+                }
+                x.plant.measurement_delay = value;
             }
             MapParameter::ForceFeedbackScale => {
                 if !(value.is_finite() && value >= 0.0) {
