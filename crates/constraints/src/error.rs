@@ -57,6 +57,36 @@ pub enum ConstraintError {
         /// What is wrong (degenerate triangle, non-manifold edge, inconsistent orientation, …).
         what: String,
     },
+    /// A mesh file that could not be read (missing, unreadable).
+    #[error("mesh file {path}: {source}")]
+    MeshFileRead {
+        /// The file, as given.
+        path: String,
+        /// Cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A mesh file that is not a mesh this crate reads: unknown extension, not OBJ/STL syntax,
+    /// no triangles, an invalid scale or weld tolerance.
+    #[error("mesh file {path}: {what}")]
+    MeshFileFormat {
+        /// The file, as given.
+        path: String,
+        /// What is wrong, in the file's terms.
+        what: String,
+    },
+    /// A mesh file whose triangles cannot carry smooth normals and curvatures (degenerate or
+    /// collapsed triangles, non-manifold edges, inconsistent orientation): `source` is the
+    /// [`ConstraintError::BadMesh`] of [`crate::Mesh::new`], its triangles counted from 0 in
+    /// file order (polygons split into fans), its vertices after welding.
+    #[error("mesh file {path}: {source}")]
+    MeshFileGeometry {
+        /// The file, as given.
+        path: String,
+        /// The mesh error.
+        #[source]
+        source: Box<ConstraintError>,
+    },
     /// An operation this surface does not provide.
     #[error("{surface}: {what} is not available")]
     Unsupported {

@@ -108,6 +108,11 @@
 //! (their normals are only first-order accurate, and the estimator differences them over one
 //! edge); use [`VertexNormals::QuadricFit`] for meshes from CAD or scans.
 //!
+//! # Files
+//! [`Mesh::from_file`] reads OBJ and STL files (binary or ASCII) and welds their duplicate
+//! vertices first, so that the normals and curvatures are smooth across the file's triangles
+//! ([`file`]).
+//!
 //! # Limitations
 //! - Beyond an open boundary the closest point lies on the boundary edge: φ is then only the
 //!   normal component of p − c and the derivatives are those of the edge's smooth normal. Keep
@@ -120,6 +125,8 @@
 //!   ∇S = 0), not the exact derivatives of the piecewise interpolation.
 
 use std::collections::HashMap;
+
+pub mod file;
 
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, SMatrix, SVector, Vector2, Vector3};
 use parry3d_f64::query::PointQueryWithLocation;
@@ -465,6 +472,59 @@ impl Mesh {
         Mesh::new(vertices, triangles, pose)
     }
 
+    /// Triangulate the height field z = `height(x, y)` \[m\] over the rectangle `x_range` ×
+    /// `y_range` \[m\] of the mesh frame on a uniform grid of `nx` × `ny` quads, each split into
+    /// two triangles along one diagonal, counter-clockwise seen from above (outward = local +Z
+    /// side): the coordinates (u, v) of the [`Surface`] are then the grid's (x, y).
+    ///
+    /// Fails with [`ConstraintError::InvalidGeometry`] for an empty or reversed range, zero
+    /// segments or a grid above 2³² vertices, and with [`ConstraintError::BadMesh`] for a
+    /// height that is not finite; then as [`Mesh::new`].
+    pub fn height_field(
+        height: impl Fn(f64, f64) -> f64,
+        x_range: (f64, f64),
+        y_range: (f64, f64),
+        nx: usize,
+        ny: usize,
+        pose: Se3,
+    ) -> Result<Mesh> {
+        let invalid = |what: String| ConstraintError::InvalidGeometry { surface: KIND, what };
+        for (name, (a, b)) in [("x", x_range), ("y", y_range)] {
+            if !(a.is_finite() && b.is_finite() && b > a) {
+                return Err(invalid(format!("height field {name} range ({a}, {b}) must be increasing")));
+            }
+        }
+        let (cols, rows) = (nx.saturating_add(1), ny.saturating_add(1));
+        if nx == 0 || ny == 0 || cols.checked_mul(rows).is_none_or(|n| n > u32::MAX as usize) {
+            return Err(invalid(format!(
+                "height field needs 1 ≤ nx, ny and < 2³² vertices, got {nx} × {ny}"
+            )));
+        }
+        let mut vertices = Vec::with_capacity(cols * rows);
+        for j in 0..rows {
+            let y = y_range.0 + (y_range.1 - y_range.0) * j as f64 / ny as f64;
+            for i in 0..cols {
+                let x = x_range.0 + (x_range.1 - x_range.0) * i as f64 / nx as f64;
+                let z = height(x, y);
+                if !z.is_finite() {
+                    return Err(bad(format!("height field: z({x}, {y}) = {z} is not finite")));
+                }
+                vertices.push(Vector3::new(x, y, z));
+            }
+        }
+        // (i, j) → (i+1, j) → (i+1, j+1) runs counter-clockwise seen from +z
+        let idx = |i: usize, j: usize| (j * cols + i) as u32;
+        let mut triangles = Vec::with_capacity(2 * nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
+                triangles.push([a, b, c]);
+                triangles.push([a, c, d]);
+            }
+        }
+        Mesh::new(vertices, triangles, pose)
+    }
+
     /// Reject query points farther than `d` \[m\] from the mesh (Euclidean distance to the
     /// closest point) with [`ConstraintError::TooFar`]. Default: the bounding-box diagonal.
     pub fn with_max_distance(mut self, d: f64) -> Self {
@@ -475,6 +535,15 @@ impl Mesh {
     /// The maximum query distance \[m\].
     pub fn max_distance(&self) -> f64 {
         self.max_distance
+    }
+
+    /// The same mesh placed in world by `pose` (the normals and curvatures are kept: they are
+    /// in the mesh frame). Fails with [`ConstraintError::InvalidGeometry`] or
+    /// [`ConstraintError::NonFinite`] for a pose that is not a finite proper rigid motion.
+    pub fn with_pose(mut self, pose: Se3) -> Result<Mesh> {
+        check_pose(&pose)?;
+        self.pose = pose;
+        Ok(self)
     }
 
     /// Placement of the mesh frame in world.
