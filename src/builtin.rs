@@ -1,4 +1,4 @@
-//! The paper's scenarios and the LWR IV+ model, compiled into the binary so that `hfic
+//! The paper's scenarios, the LWR IV+ model and the freeform part, compiled into the binary so that `hfic
 //! reproduce` runs from any folder; `hfic init` writes them out to edit.
 
 use std::path::Path;
@@ -10,12 +10,14 @@ pub(crate) const SCENARIOS: &[(&str, &str)] = &[
     ("exp3_cylinder.toml", include_str!("../scenarios/exp3_cylinder.toml")),
     ("exp3_rigid_joints.toml", include_str!("../scenarios/exp3_rigid_joints.toml")),
     ("exp4_force_profile.toml", include_str!("../scenarios/exp4_force_profile.toml")),
+    ("freeform_panel.toml", include_str!("../scenarios/freeform_panel.toml")),
     ("sim1_circle.toml", include_str!("../scenarios/sim1_circle.toml")),
 ];
 
-/// The models the built-in scenarios refer to (`../models/<file>` from a scenario).
+/// The models and parts the built-in scenarios refer to (`../models/<file>` from a scenario).
 const MODELS: &[(&str, &str)] = &[
     ("lwr4plus.urdf", include_str!("../models/lwr4plus.urdf")),
+    ("freeform_panel.obj", include_str!("../models/freeform_panel.obj")),
     ("README.md", include_str!("../models/README.md")),
 ];
 
@@ -40,7 +42,7 @@ pub(crate) fn init(dir: &Path) -> Result<(), String> {
     }
     write(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     println!(
-        "wrote {} scenarios to {} and the LWR IV+ model to {}\nrun one with: hfic run {}",
+        "wrote {} scenarios to {} and the LWR IV+ model and the freeform part to {}\nrun one with: hfic run {}",
         SCENARIOS.len(),
         dir.join("scenarios").display(),
         dir.join("models").display(),

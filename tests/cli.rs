@@ -128,6 +128,13 @@ fn init_writes_scenarios_that_run_where_they_are() {
         std::fs::read(dir.join("mine/scenarios/exp2_arc.toml")).unwrap(),
         std::fs::read(repo().join("scenarios/exp2_arc.toml")).unwrap()
     );
+    // the models and parts the scenarios refer to are written beside them, as in the repository
+    for f in ["lwr4plus.urdf", "freeform_panel.obj"] {
+        assert!(
+            std::fs::read(dir.join("mine/models").join(f)).unwrap() == std::fs::read(repo().join("models").join(f)).unwrap(),
+            "models/{f} differs from the repository's"
+        );
+    }
     // a second init into the same folder refuses to overwrite
     let o = hfic(&dir, &["init", "mine"]);
     assert_eq!(o.status.code(), Some(1));

@@ -212,31 +212,156 @@ fn paths_in_a_scenario_are_relative_to_its_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn tool_start_puts_every_surface_under_the_tool_with_zero_error() {
+/// Φ, (u, v) and the orientation error of the tool at q₀ on the scenario's surface.
+fn start_errors(s: &Scenario) -> (f64, f64, f64) {
     use hfic::constraints::{SurfacePoint, desired_tool_rotation, orientation_error};
     use hfic::rbd::Workspace;
+    let b = s.build().unwrap_or_else(|e| panic!("{e}"));
+    let m = &b.plant_model;
+    let x =
+        hfic::rbd::frame_placement(m, &mut Workspace::new(m), &b.q0, m.frame_id(&b.tool).unwrap()).unwrap();
+    let mut sp = SurfacePoint::default();
+    s.make_surface(&b).unwrap().query(&x.translation, &mut sp).unwrap();
+    let r_des = desired_tool_rotation(&sp.normal, &sp.tangent_u, &sp.tangent_v, s.reference.yaw);
+    (sp.phi, sp.uv.norm(), orientation_error(&x.rotation, &r_des).norm())
+}
+
+/// A small tilted, doubly curved part whose normal at its frame's origin is not local +z
+/// (z = 0.3 x − 0.2 y − x²/0.8 − y²/0.6 in m), written as OBJ in millimetres into `dir`.
+fn tilted_part(dir: &Path) -> std::path::PathBuf {
+    use hfic::constraints::Mesh;
+    use hfic::constraints::mesh::file;
+    let f = |x: f64, y: f64| 0.3 * x - 0.2 * y - x * x / 0.8 - y * y / 0.6;
+    let m = Mesh::height_field(f, (-0.1, 0.12), (-0.09, 0.1), 22, 19, hfic::rbd::Se3::identity()).unwrap();
+    let mm: Vec<_> = m.vertices().iter().map(|v| v * 1000.0).collect();
+    let mut out = Vec::new();
+    file::write_obj(&mut out, &mm, m.triangles(), "tilted test part, mm").unwrap();
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join("tilted.obj");
+    std::fs::write(&p, out).unwrap();
+    p
+}
+
+#[test]
+fn tool_start_puts_every_surface_under_the_tool_with_zero_error() {
+    let dir = std::env::temp_dir().join(format!("hfic-tool-start-{}", std::process::id()));
+    let tilted = tilted_part(&dir);
     let surfaces = [
-        "kind = \"plane\"",
-        "kind = \"cylinder\"\nradius = 0.2\nhalf_height = 0.5",
-        "kind = \"sphere\"\nradius = 0.3",
+        "kind = \"plane\"".to_string(),
+        "kind = \"cylinder\"\nradius = 0.2\nhalf_height = 0.5".to_string(),
+        "kind = \"sphere\"\nradius = 0.3".to_string(),
+        // the shipped freeform part (relative to the scenario file), its top at the origin
+        "kind = \"mesh\"\nfile = \"../models/freeform_panel.obj\"".to_string(),
+        // a part tilted at its origin, in millimetres (scale), as an absolute path
+        format!(
+            "kind = \"mesh\"\nfile = {:?}\nscale = 0.001\nplacement = \"tool_start\"",
+            tilted.display().to_string()
+        ),
     ];
-    for surface in surfaces {
+    for surface in &surfaces {
         let text = base().replace("kind = \"plane\"\nplacement = \"tool_start\"", surface);
         assert_ne!(text, base(), "the base scenario changed: update this test");
-        let s = Scenario::parse(&text, &root().join("scenarios/tool_start.toml")).unwrap();
-        let b = s.build().unwrap();
-        let m = &b.plant_model;
-        let x = hfic::rbd::frame_placement(m, &mut Workspace::new(m), &b.q0, m.frame_id(&b.tool).unwrap())
-            .unwrap();
-        let mut sp = SurfacePoint::default();
-        s.make_surface(&b).unwrap().query(&x.translation, &mut sp).unwrap();
-        let r_des = desired_tool_rotation(&sp.normal, &sp.tangent_u, &sp.tangent_v, s.reference.yaw);
-        let e = orientation_error(&x.rotation, &r_des).norm();
-        assert!(sp.phi.abs() < 1e-12, "{surface}: Φ = {}", sp.phi);
-        assert!(sp.uv.norm() < 1e-12, "{surface}: (u, v) = {:?}", sp.uv);
-        assert!(e < 1e-9, "{surface}: orientation error {e} rad at the start");
+        for yaw in [0.0, 0.7] {
+            let text = text.replace("[reference]\n", &format!("[reference]\nyaw = {yaw}\n"));
+            let s = Scenario::parse(&text, &root().join("scenarios/tool_start.toml")).unwrap();
+            let (phi, uv, e) = start_errors(&s);
+            assert!(phi.abs() < 1e-12, "{surface}: Φ = {phi}");
+            assert!(uv < 1e-12, "{surface}: |(u, v)| = {uv}");
+            // yaw ≠ 0 asks for a turn about the normal at the start: the error is that turn
+            let want = 2.0 * (yaw / 2.0_f64).sin();
+            assert!((e - want).abs() < 1e-9, "{surface}, yaw {yaw}: orientation error {e} rad at the start");
+        }
     }
+    // a mesh placed in world: the file frame is origin/rpy, whatever the tool
+    let text = base().replace(
+        "kind = \"plane\"\nplacement = \"tool_start\"",
+        "kind = \"mesh\"\nfile = \"../models/freeform_panel.obj\"\nplacement = \"world\"\norigin = [0.5, 0.1, 0.2]\nrpy = [0.0, 0.0, 0.3]",
+    );
+    let s = Scenario::parse(&text, &root().join("scenarios/world.toml")).unwrap();
+    let b = s.build().unwrap();
+    let want = hfic::rbd::Se3::from_xyz_rpy([0.5, 0.1, 0.2], [0.0, 0.0, 0.3]);
+    assert!((b.surface_pose.translation - want.translation).norm() < 1e-15);
+    assert!((b.surface_pose.rotation - want.rotation).norm() < 1e-15);
+    let top = s.make_surface(&b).unwrap().point_at(&nalgebra::Vector2::zeros()).unwrap();
+    assert!((top - want.translation).norm() < 1e-12, "the dome's top is the file's origin: {top:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn mesh_surface_errors_name_the_key_and_the_file() {
+    let with = |surface: &str| base().replace("kind = \"plane\"\nplacement = \"tool_start\"", surface);
+    let path = root().join("scenarios/mesh.toml");
+    // values checked on load
+    for (surface, key) in [
+        ("kind = \"mesh\"\nfile = \"../models/freeform_panel.obj\"\nscale = 0.0", "surface.scale"),
+        ("kind = \"mesh\"\nfile = \"../models/freeform_panel.obj\"\nscale = 1e9", "surface.scale"),
+        (
+            "kind = \"mesh\"\nfile = \"../models/freeform_panel.obj\"\nweld_tolerance = -1.0",
+            "surface.weld_tolerance",
+        ),
+        ("kind = \"mesh\"\nfile = \"\"", "surface.file"),
+        ("kind = \"mesh\"", "file"),
+        ("kind = \"mesh\"\nfile = \"../models/freeform_panel.obj\"\nradius = 0.2", "radius"),
+    ] {
+        let e = Scenario::parse(&with(surface), &path).unwrap_err().to_string();
+        assert!(e.contains(key), "expected `{key}` in: {e}");
+    }
+    // the file, when built: missing, wrong format, a part not under the tool start
+    let dir = std::env::temp_dir().join(format!("hfic-mesh-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("part.ply"), "ply\n").unwrap();
+    // a square 1 m beside its frame's origin: nothing above local (0, 0)
+    std::fs::write(dir.join("beside.obj"), "v 1 1 0\nv 2 1 0\nv 2 2 0\nv 1 2 0\nf 1 2 3 4\n").unwrap();
+    for (file, needle) in [
+        (dir.join("missing.obj"), "missing.obj"),
+        (dir.join("part.ply"), "`.ply`"),
+        (dir.join("beside.obj"), "above the file frame's origin"),
+    ] {
+        let s = Scenario::parse(
+            &with(&format!("kind = \"mesh\"\nfile = {:?}", file.display().to_string())),
+            &path,
+        )
+        .unwrap();
+        let e = s.build().unwrap_err();
+        assert!(matches!(e, ScenarioError::Build { ref what, .. } if what == "surface.file"), "{e}");
+        let e = e.to_string();
+        assert!(e.contains(needle) && e.contains("surface.file"), "expected `{needle}` in: {e}");
+    }
+    // the same part in world placement builds (the tool need not start on it)
+    let s = Scenario::parse(
+        &with(&format!(
+            "kind = \"mesh\"\nfile = {:?}\nplacement = \"world\"",
+            dir.join("beside.obj").display().to_string()
+        )),
+        &path,
+    )
+    .unwrap();
+    s.build().unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_freeform_panel_case_is_physical_and_shows_the_laws_apart() {
+    // the shipped case at its speed (no sweep): every law completes in contact, within every
+    // joint's velocity limit and without torque saturation; the conventional law's force error
+    // is several times the proposed law's, the ablation in between
+    let s = Scenario::load(&root().join("scenarios/freeform_panel.toml")).unwrap();
+    assert_eq!(s.laws.len(), 5);
+    let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    let mut rms = std::collections::HashMap::new();
+    for r in &run.runs {
+        assert!(r.error.is_none(), "{}: {:?}", r.law, r.error);
+        let m = &r.metrics;
+        assert_eq!(m.velocity_violations, 0, "{}: joint velocity above its URDF limit", r.law);
+        let log = r.log.as_ref().unwrap();
+        assert!(log.velocity_exceeded.iter().all(|v| !*v), "{}", r.law);
+        assert_eq!(m.torque_saturations, 0, "{}", r.law);
+        assert_eq!((m.liftoffs, m.contact_lost), (0, 0.0), "{}: lost contact", r.law);
+        assert!(m.force_max < 10.0 && m.peak_qd_norm < 4.0, "{}: {m:?}", r.law);
+        rms.insert(r.law.clone(), m.force_rms);
+    }
+    let (prop, abl, conv) = (rms["proposed"], rms["proposed, q̇ = 0 in eq. 19"], rms["conventional"]);
+    assert!(conv > 2.5 * prop && abl > prop && abl < conv, "{rms:?}");
 }
 
 #[test]

@@ -7,13 +7,14 @@
 
 use std::path::{Path, PathBuf};
 
-use constraints::{Cylinder, Plane, Sphere, Surface};
+use constraints::mesh::file::{DEFAULT_WELD_TOLERANCE, MeshFileOptions};
+use constraints::{Cylinder, Mesh, Plane, Sphere, Surface};
 use control::reference::{ForceProfile, SurfaceTrajectory};
 use control::{
     Activated, ActivationConfig, ContactTask, Controller, ConventionalController, ForceGains,
     HybridController, HybridOptions, ImpedanceController, ImpedanceGains,
 };
-use nalgebra::{DVector, Matrix3};
+use nalgebra::{DVector, Matrix3, Vector2};
 use rbd::{LoadOptions, Model, Se3};
 use serde::{Deserialize, Serialize};
 
@@ -133,7 +134,7 @@ pub enum Placement {
     #[default]
     ToolStart,
     /// `origin`/`rpy` are the surface frame's world placement (plane: normal = local z;
-    /// cylinder and sphere: centre, cylinder axis = local y).
+    /// cylinder and sphere: centre, cylinder axis = local y; mesh: the file's frame).
     World,
 }
 
@@ -185,6 +186,35 @@ pub enum SurfaceSpec {
         #[serde(default)]
         rpy: [f64; 3],
     },
+    /// A triangle mesh read from an OBJ or STL file ([`constraints::Mesh::from_file`]), with
+    /// its smooth normals and curvature estimate; coordinates (u, v) = the file frame's local
+    /// (x, y). With `tool_start` the tool starts on the part's point above the file frame's
+    /// origin (the first hit of a ray down local −z through local (0, 0)), the part's normal
+    /// there against the tool z axis and its u direction (local +X projected on the tangent
+    /// plane) along the tool x axis; `origin`/`rpy` then move the part in that frame.
+    Mesh {
+        /// OBJ or STL file, relative to the scenario file's folder (or absolute).
+        file: String,
+        /// Factor from the file's length unit to metres (1e-3 for a file in mm).
+        #[serde(default = "one")]
+        scale: f64,
+        /// Vertices closer than this are welded into one \[m, after scaling\].
+        #[serde(default = "default_weld_tolerance")]
+        weld_tolerance: f64,
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+}
+
+fn default_weld_tolerance() -> f64 {
+    DEFAULT_WELD_TOLERANCE
 }
 
 /// Gains: a Table I preset or explicit values.
@@ -324,6 +354,9 @@ pub struct Built {
     pub q0: DVector<f64>,
     /// World placement of the surface frame.
     pub surface_pose: Se3,
+    /// The mesh of a `kind = "mesh"` surface, read once and placed at `surface_pose`
+    /// ([`Scenario::make_surface`] gives copies of it).
+    pub surface_mesh: Option<Mesh>,
 }
 
 impl Scenario {
@@ -496,6 +529,25 @@ impl Scenario {
                 v.positive_length("surface.radius", *radius)?;
                 (origin, rpy)
             }
+            SurfaceSpec::Mesh { file, scale, weld_tolerance, origin, rpy, .. } => {
+                if file.trim().is_empty() {
+                    return v.invalid("surface.file", "an OBJ or STL file is needed".into());
+                }
+                v.positive("surface.scale", *scale)?;
+                v.at_most("surface.scale", *scale, limits::MAX_MESH_SCALE, "from file units to m")?;
+                v.finite("surface.weld_tolerance", *weld_tolerance)?;
+                if *weld_tolerance < 0.0 {
+                    return v.invalid(
+                        "surface.weld_tolerance",
+                        format!(
+                            "{} m must not be negative (0 welds only equal vertices)",
+                            num(*weld_tolerance)
+                        ),
+                    );
+                }
+                v.length("surface.weld_tolerance", *weld_tolerance)?;
+                (origin, rpy)
+            }
         };
         for i in 0..3 {
             v.length(&format!("surface.origin[{i}]"), origin[i])?;
@@ -661,6 +713,16 @@ impl Scenario {
         let curved = |y: nalgebra::Vector3<f64>, radius: f64| {
             Se3::new(Matrix3::from_columns(&[n, y, n.cross(&y)]), x0.translation - n * radius)
         };
+        // a mesh is read once, in its file frame, and placed below
+        let surface_mesh = match &self.surface {
+            SurfaceSpec::Mesh { file, scale, weld_tolerance, .. } => {
+                let options = MeshFileOptions { scale: *scale, weld_tolerance: *weld_tolerance };
+                let mesh = Mesh::from_file_with(self.resolve(file), Se3::identity(), &options)
+                    .map_err(|e| self.mesh_error(e.to_string()))?;
+                Some(mesh)
+            }
+            _ => None,
+        };
         let surface_pose = match &self.surface {
             SurfaceSpec::Plane { placement, origin, rpy } => match placement {
                 Placement::ToolStart => f0.compose(&offset(origin, rpy)),
@@ -678,9 +740,26 @@ impl Scenario {
                 curved(f0.rotation.column(0).into_owned(), *radius).compose(&offset(origin, rpy))
             }
             SurfaceSpec::Cylinder { placement: Placement::World, origin, rpy, .. }
-            | SurfaceSpec::Sphere { placement: Placement::World, origin, rpy, .. } => offset(origin, rpy),
+            | SurfaceSpec::Sphere { placement: Placement::World, origin, rpy, .. }
+            | SurfaceSpec::Mesh { placement: Placement::World, origin, rpy, .. } => offset(origin, rpy),
+            SurfaceSpec::Mesh { placement: Placement::ToolStart, origin, rpy, .. } => {
+                // the part's frame at its start point: (t_u, t_v, n) at the point above the
+                // file frame's origin, which the tool-start frame then carries to the tool
+                let mesh = surface_mesh.as_ref().ok_or_else(|| self.mesh_error("mesh not loaded".into()))?;
+                let start = mesh_start_frame(mesh).map_err(|e| self.mesh_error(e))?;
+                f0.compose(&offset(origin, rpy)).compose(&start.inverse())
+            }
         };
-        Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose })
+        let surface_mesh = match surface_mesh {
+            Some(m) => Some(m.with_pose(surface_pose).map_err(|e| self.mesh_error(e.to_string()))?),
+            None => None,
+        };
+        Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose, surface_mesh })
+    }
+
+    /// A `ScenarioError::Build` of the mesh surface.
+    fn mesh_error(&self, message: String) -> ScenarioError {
+        ScenarioError::Build { path: self.path(), what: "surface.file".into(), message }
     }
 
     /// The surface (a fresh instance: one for the plant, one per controller).
@@ -698,6 +777,12 @@ impl Scenario {
             SurfaceSpec::Sphere { radius, .. } => {
                 Box::new(Sphere::new(*radius, b.surface_pose).map_err(err)?)
             }
+            SurfaceSpec::Mesh { .. } => match &b.surface_mesh {
+                Some(m) => Box::new(m.clone()),
+                None => {
+                    return Err(self.mesh_error("the built scenario holds no mesh (build it again)".into()));
+                }
+            },
         })
     }
 
@@ -767,6 +852,20 @@ impl Scenario {
     }
 }
 
+/// The frame (t_u, t_v, n) of a mesh (in its own frame) at its point above the frame's origin.
+fn mesh_start_frame(mesh: &Mesh) -> Result<Se3, String> {
+    let c0 = mesh.point_at(&Vector2::zeros()).map_err(|e| {
+        format!(
+            "{e}: with placement = \"tool_start\" the tool starts on the part above the file \
+             frame's origin (local x = y = 0); move the part in its file, or use placement = \"world\""
+        )
+    })?;
+    let mut sp = constraints::SurfacePoint::default();
+    mesh.query(&c0, &mut sp).map_err(|e| e.to_string())?;
+    let r = Matrix3::from_columns(&[sp.tangent_u, sp.tangent_v, sp.normal]);
+    Ok(Se3::new(r, sp.closest))
+}
+
 /// The trajectory with its timing `speed` times faster (path unchanged).
 pub fn scale_speed(t: &SurfaceTrajectory, speed: f64) -> SurfaceTrajectory {
     use control::reference::TimeScaling;
@@ -820,6 +919,8 @@ pub mod limits {
     pub const MAX_DAMPING_RATIO: f64 = 100.0;
     /// Largest `model.controller_inertia_scale`.
     pub const MAX_INERTIA_SCALE: f64 = 10.0;
+    /// Largest `surface.scale` of a mesh file (file units to m).
+    pub const MAX_MESH_SCALE: f64 = 1e3;
 }
 
 /// Range checks of scenario values; every error names the key.
