@@ -6,8 +6,8 @@
 //! (eq. 8), the derivative term J̇_Φ q̇ (eq. 13) that the conventional force laws leave out, and
 //! the free coordinates x on the surface with J_x and J̇_x q̇.
 //!
-//! Flow: a [`Surface`] (plane, cylinder, sphere, triangle mesh; parry3d-f64 geometry behind
-//! [`geom`]) + a tool frame of an [`rbd::Model`] → [`ContactConstraint`] →
+//! Flow: a [`Surface`] (plane, cylinder, sphere, triangle mesh — in code or from an OBJ/STL
+//! file with [`Mesh::from_file`]; parry3d-f64 geometry behind [`geom`]) + a tool frame of an [`rbd::Model`] → [`ContactConstraint`] →
 //! [`ConstraintWorkspace::new`] → [`ContactConstraint::update`] at each control tick (no
 //! allocation).
 //!
