@@ -131,7 +131,8 @@ fn init_writes_scenarios_that_run_where_they_are() {
     // the models and parts the scenarios refer to are written beside them, as in the repository
     for f in ["lwr4plus.urdf", "freeform_panel.obj"] {
         assert!(
-            std::fs::read(dir.join("mine/models").join(f)).unwrap() == std::fs::read(repo().join("models").join(f)).unwrap(),
+            std::fs::read(dir.join("mine/models").join(f)).unwrap()
+                == std::fs::read(repo().join("models").join(f)).unwrap(),
             "models/{f} differs from the repository's"
         );
     }
