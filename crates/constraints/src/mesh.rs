@@ -111,7 +111,7 @@
 //! # Files
 //! [`Mesh::from_file`] reads OBJ and STL files (binary or ASCII) and welds their duplicate
 //! vertices first, so that the normals and curvatures are smooth across the file's triangles
-//! ([`file`]).
+//! ([`mod@file`]).
 //!
 //! # Limitations
 //! - Beyond an open boundary the closest point lies on the boundary edge: φ is then only the
