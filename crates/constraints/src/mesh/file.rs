@@ -75,6 +75,13 @@ impl Default for MeshFileOptions {
 /// The default [`MeshFileOptions::weld_tolerance`] \[m\].
 pub const DEFAULT_WELD_TOLERANCE: f64 = 1e-6;
 
+/// Welded vertices \[m\] and triangles (vertex indices, counter-clockwise seen from outside),
+/// as [`Mesh::new`] takes them.
+pub type MeshData = (Vec<Vector3<f64>>, Vec<[u32; 3]>);
+
+/// Points as read and the three point indices of every triangle (before welding).
+type Soup = (Vec<Vector3<f64>>, Vec<[usize; 3]>);
+
 /// A mesh file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeshFormat {
@@ -120,7 +127,7 @@ impl Mesh {
 
 /// Read the welded vertices \[m\] and triangles of an OBJ or STL file (format by extension),
 /// ready for [`Mesh::new`]; errors as [`Mesh::from_file`].
-pub fn read(path: &Path, options: &MeshFileOptions) -> Result<(Vec<Vector3<f64>>, Vec<[u32; 3]>)> {
+pub fn read(path: &Path, options: &MeshFileOptions) -> Result<MeshData> {
     let Some(format) = MeshFormat::from_path(path) else {
         let ext =
             path.extension().map_or_else(|| "none".to_string(), |e| format!("`.{}`", e.to_string_lossy()));
@@ -135,12 +142,7 @@ pub fn read(path: &Path, options: &MeshFileOptions) -> Result<(Vec<Vector3<f64>>
 }
 
 /// [`read`] for a file's contents: `name` is the file named in messages.
-pub fn parse(
-    bytes: &[u8],
-    format: MeshFormat,
-    options: &MeshFileOptions,
-    name: &Path,
-) -> Result<(Vec<Vector3<f64>>, Vec<[u32; 3]>)> {
+pub fn parse(bytes: &[u8], format: MeshFormat, options: &MeshFileOptions, name: &Path) -> Result<MeshData> {
     let (scale, tol) = (options.scale, options.weld_tolerance);
     if !(scale.is_finite() && scale > 0.0) {
         return Err(format_error(name, format!("scale {scale} must be positive and finite")));
@@ -282,7 +284,10 @@ pub fn write_obj(
 }
 
 /// Positions and triangle corners (indices into the positions) of an OBJ file.
-fn parse_obj(bytes: &[u8], name: &Path) -> Result<(Vec<Vector3<f64>>, Vec<[usize; 3]>)> {
+fn parse_obj(bytes: &[u8], name: &Path) -> Result<Soup> {
+    // `..Default::default()` keeps this compiling when another crate enables tobj's
+    // `merging` or `reordering` features (each adds a field)
+    #[allow(clippy::needless_update)]
     let opts = tobj::LoadOptions {
         single_index: false,
         triangulate: true,
@@ -320,7 +325,7 @@ fn parse_obj(bytes: &[u8], name: &Path) -> Result<(Vec<Vector3<f64>>, Vec<[usize
 }
 
 /// Positions and triangle corners of an STL file (three new points per facet).
-fn parse_stl(bytes: &[u8], name: &Path) -> Result<(Vec<Vector3<f64>>, Vec<[usize; 3]>)> {
+fn parse_stl(bytes: &[u8], name: &Path) -> Result<Soup> {
     // stl_io tells ASCII from binary by a leading "solid ": binary files whose header starts
     // with "solid" (some exporters write that) are recognised by their exact size instead, and
     // an ASCII "solid" without a name gets one
