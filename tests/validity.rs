@@ -101,6 +101,8 @@ fn a_map_varies_its_parameter_and_refuses_one_the_case_does_not_have() {
         values: vec![2.0, 50.0],
         speeds: vec![1.0],
         laws: vec!["proposed".into()],
+        plant: None,
+        label: String::new(),
     };
     let (base, rows) = reproduce::run_map(&s, &m, |_, _, _| {}).unwrap();
     assert_eq!(base.laws.len(), 1);

@@ -202,7 +202,8 @@ impl Default for FlexibleJoints {
 }
 
 /// The DLR-type joint torque controller, run at `rates.torque_loop_hz` with zero-order hold
-/// (sheet §3, P10/P11): τ_m = u + K_T (u − τ_J) − K_S τ̇_J (+ τ̂_f), u = τ_d.
+/// (sheet §3, P10/P11): τ_m = u + K_T (u − τ_J) − K_S τ̇_J (+ τ̂_f), u = τ_d; optionally
+/// K_S (u̇ − τ̇_J) ([`TorqueLoopConfig::command_rate_feedforward`]).
 ///
 /// With the link held, the motor side becomes B/(1 + K_T) θ̈ + τ_J = u: the torque feedback
 /// scales the motor inertia (and the friction) by 1/(1 + K_T) (P10). τ̇_J is taken as
@@ -227,6 +228,14 @@ pub struct TorqueLoopConfig {
     /// Add the modelled friction τ̂_f(θ̇) to τ_m (model-based compensation, as assumed by the
     /// paper, footnote 1). Applies only when `friction.enabled`. Default `true`.
     pub friction_compensation: bool,
+    /// Feed the command's rate forward through the derivative term: K_S (u̇ − τ̇_J) instead of
+    /// −K_S τ̇_J, u̇ the backward difference of the 1 kHz command. The full-state torque
+    /// feedback of the DLR controllers (paper refs. [25], [26]; P17: joint torque *and its
+    /// derivative*) acts on the torque error; that u̇ is the desired derivative is our reading
+    /// **\[U\]**. It turns the locked-link loop τ_J/u = ω²/(s² + 2ζωs + ω²) into
+    /// (2ζωs + ω²)/(s² + 2ζωs + ω²): the phase lag at a frequency ν ≪ ω drops from ≈ 2ζν/ω to
+    /// second order. Default `false` (the loop as in the sheet).
+    pub command_rate_feedforward: bool,
 }
 
 impl Default for TorqueLoopConfig {
@@ -237,6 +246,7 @@ impl Default for TorqueLoopConfig {
             k_s: None,
             damping_ratio: 0.7,
             friction_compensation: true,
+            command_rate_feedforward: false,
         }
     }
 }

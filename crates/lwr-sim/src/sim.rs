@@ -842,6 +842,9 @@ impl<S: Surface> Simulator<S> {
         let flexible = self.plant.params.flexible;
         let h = self.h;
         let mut t_step = self.sensed.t;
+        if flexible {
+            self.torque_loop.command(&self.tau_d);
+        }
         for _ in 0..self.cfg.rates.torque_ticks_per_control() {
             if flexible {
                 let tau_m = self.torque_loop.update(&self.plant.params, &self.tau_d, &self.x);

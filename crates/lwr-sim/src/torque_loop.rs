@@ -8,6 +8,10 @@
 //! 1/(1 + K_T), and K_S damps the torque loop. τ_J is the torque-sensor signal
 //! K(θ − q) + D(θ̇ − q̇); τ̇_J is taken as K(θ̇ − q̇) from the motor and link velocities (no
 //! numerical differentiation). An optional motor torque limit clamps τ_m (counted).
+//!
+//! With `command_rate_feedforward` the derivative term acts on the torque error,
+//! K_S (u̇ − τ̇_J), u̇ = (u_k − u_{k−1}) / Δt_control held over the control period (zero at the
+//! first command).
 
 use nalgebra::DVector;
 
@@ -25,6 +29,11 @@ pub struct TorqueLoop {
     motor_limit: DVector<f64>,
     tau_m: DVector<f64>,
     saturations: Vec<u64>,
+    feedforward: bool,
+    dt_control: f64,
+    u_prev: DVector<f64>,
+    u_dot: DVector<f64>,
+    commanded: bool,
 }
 
 impl TorqueLoop {
@@ -58,6 +67,11 @@ impl TorqueLoop {
             motor_limit,
             tau_m: DVector::zeros(n),
             saturations: vec![0; n],
+            feedforward: t.command_rate_feedforward,
+            dt_control: cfg.rates.control_period(),
+            u_prev: DVector::zeros(n),
+            u_dot: DVector::zeros(n),
+            commanded: false,
         })
     }
 
@@ -81,10 +95,23 @@ impl TorqueLoop {
         &self.saturations
     }
 
-    /// Clear the held torque and the counters.
+    /// Clear the held torque, the command history and the counters.
     pub fn reset(&mut self) {
         self.tau_m.fill(0.0);
         self.saturations.iter_mut().for_each(|c| *c = 0);
+        self.u_dot.fill(0.0);
+        self.commanded = false;
+    }
+
+    /// A new control command `u` (once per control tick): its rate u̇ for the feedforward.
+    pub fn command(&mut self, u: &DVector<f64>) {
+        if self.commanded {
+            for i in 0..u.len() {
+                self.u_dot[i] = (u[i] - self.u_prev[i]) / self.dt_control;
+            }
+        }
+        self.u_prev.copy_from(u);
+        self.commanded = true;
     }
 
     /// One tick: τ_m from the command `u` = τ_d and the flexible state x = [q; q̇; θ; θ̇]; the
@@ -99,8 +126,9 @@ impl TorqueLoop {
                 // sensor signals: τ_J and τ̇_J ≈ K(θ̇ − q̇)
                 let tau_j = params.k[i] * (th - q) + params.d[i] * (thd - qd);
                 let tau_j_dot = params.k[i] * (thd - qd);
-                // τ_m = u + K_T (u − τ_J) − K_S τ̇_J (+ τ̂_f)
-                let mut v = u[i] + self.k_t[i] * (u[i] - tau_j) - self.k_s[i] * tau_j_dot;
+                // τ_m = u + K_T (u − τ_J) + K_S (u̇ − τ̇_J) (+ τ̂_f), u̇ = 0 without feedforward
+                let u_dot = if self.feedforward { self.u_dot[i] } else { 0.0 };
+                let mut v = u[i] + self.k_t[i] * (u[i] - tau_j) + self.k_s[i] * (u_dot - tau_j_dot);
                 if self.friction_compensation {
                     v += params.friction_torque(i, thd);
                 }

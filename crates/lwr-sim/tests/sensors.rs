@@ -163,3 +163,49 @@ fn a_pressed_start_is_in_equilibrium_with_the_pad_and_the_observer() {
     let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z), rigid).unwrap();
     assert_eq!(sim.pressed_state(&q_work(), 10.0).unwrap().q, sim.equilibrium_state(&q_work()).unwrap().q);
 }
+
+struct Sine(f64);
+impl Controller for Sine {
+    fn nv(&self) -> usize {
+        1
+    }
+    fn step(&mut self, input: &ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
+        tau[0] = 10.0 * (2.0 * std::f64::consts::PI * self.0 * input.t).sin();
+        Ok(())
+    }
+    fn name(&self) -> &str {
+        "sine"
+    }
+}
+
+/// Largest |τ_J − u| over the last half second of a 10 Nm sine command at `hz` on the locked
+/// link (K_T = 5, ζ = 0.7: ω = √(6K/B) ≈ 245 rad/s).
+fn tracking_error(hz: f64, feedforward: bool) -> f64 {
+    let m = rbd::Model::from_urdf_str(LOCKED_LINK).unwrap();
+    let mut cfg = PlantConfig { contact: ContactConfig::None {}, ..PlantConfig::default() };
+    cfg.joints = JointsConfig::Flexible(FlexibleJoints {
+        k: PerJoint::All(1e4),
+        d: PerJoint::All(0.0),
+        b: PerJoint::All(1.0),
+    });
+    cfg.friction.enabled = false;
+    cfg.torque_loop.k_t = PerJoint::All(5.0);
+    cfg.torque_loop.command_rate_feedforward = feedforward;
+    let plane =
+        constraints::Plane::from_point_normal(nalgebra::Vector3::new(0.0, 0.0, -1.0), nalgebra::Vector3::z())
+            .unwrap();
+    let mut sim = Simulator::new(m, "tip", plane, cfg).unwrap();
+    let log = sim.run(&mut Sine(hz), &DVector::zeros(1), 1.0).unwrap();
+    (log.len() / 2..log.len()).map(|k| (log.tau_j[k] - log.tau_d[k]).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn the_command_rate_feedforward_cuts_the_torque_loop_lag() {
+    for hz in [2.0, 5.0, 10.0] {
+        let (plain, ff) = (tracking_error(hz, false), tracking_error(hz, true));
+        eprintln!("{hz} Hz: |τ_J − u| {plain:.4} Nm plain, {ff:.4} Nm with u̇ fed forward");
+        // lag 2ζν/ω of the plain loop: 10 Nm × 2·0.7·2π·hz/245 ≈ 0.36 Nm per Hz
+        assert!(plain > 0.25 * hz, "{hz} Hz: {plain}");
+        assert!(ff < 0.35 * plain, "{hz} Hz: {ff} vs {plain}");
+    }
+}

@@ -911,6 +911,9 @@ fn map_laws(s: &Scenario, m: &MapSpec) -> Scenario {
     if !m.laws.is_empty() {
         x.laws.retain(|l| m.laws.contains(&l.name));
     }
+    if let Some(p) = &m.plant {
+        x.plant = p.clone();
+    }
     x
 }
 
@@ -957,9 +960,10 @@ pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Resu
     std::fs::create_dir_all(dir)
         .map_err(|e| ReproduceError::Output { path: dir.display().to_string(), message: e.to_string() })?;
     let title = format!(
-        "{} map over {}",
+        "{} map over {}{}",
         s.name,
-        m.parameter.label().split(" [").next().unwrap_or("").trim_end_matches(" ×")
+        m.parameter.label().split(" [").next().unwrap_or("").trim_end_matches(" ×"),
+        if m.label.is_empty() { String::new() } else { format!(" ({})", m.label) }
     );
     let mut md = format!(
         "### {title}\n\nCase `{}`, {} × path speed {}; a cell is the highest peak ‖q̇‖ \\[rad/s\\] of a physical run that kept contact (— none), then the first speed factor that lost contact.\n\n| {} |",

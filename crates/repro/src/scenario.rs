@@ -354,6 +354,13 @@ pub struct MapSpec {
     /// Laws to run (names of `[[laws]]`); all when empty.
     #[serde(default)]
     pub laws: Vec<String>,
+    /// The plant of this map's runs, replacing the scenario's `[plant]` (e.g. a torque-loop
+    /// option); the scenario's when absent.
+    #[serde(default)]
+    pub plant: Option<lwr_sim::PlantConfig>,
+    /// A label that tells this map from another over the same parameter (titles, file names).
+    #[serde(default)]
+    pub label: String,
 }
 
 /// A complete case.
@@ -501,8 +508,22 @@ impl Scenario {
                     );
                 }
             }
+            let mut base = self.clone();
+            if let Some(p) = &map.plant {
+                if let Err(e) = p.validate() {
+                    let key = e
+                        .key()
+                        .map_or_else(|| format!("maps[{m}].plant"), |k| format!("maps[{m}].plant.{k}"));
+                    let why = match e {
+                        lwr_sim::SimError::Config { message, .. } => message,
+                        e => e.to_string(),
+                    };
+                    return bad(&key, why);
+                }
+                base.plant = p.clone();
+            }
             for &x in &map.values {
-                self.with_parameter(map.parameter, x).map_err(|e| match e {
+                base.with_parameter(map.parameter, x).map_err(|e| match e {
                     ScenarioError::Invalid { why, .. } => {
                         ScenarioError::Invalid { path: path.into(), key: format!("maps[{m}].values"), why }
                     }
