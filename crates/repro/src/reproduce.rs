@@ -1025,7 +1025,7 @@ pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Resu
             ),
             (Some(lo), Some(hi)) if hi.1 - lo.1 <= 0.05 * hi.1 => writeln!(
                 md,
-                "- **{}** holds contact up to ‖q̇‖ {:.2}–{:.2} rad/s whatever the {} (within 5 %).",
+                "- **{}** holds contact up to ‖q̇‖ {:.2}–{:.2} rad/s: the {} does not move the limit (within 5 %) where contact holds at all.",
                 l.name,
                 lo.1,
                 hi.1,
@@ -1043,6 +1043,16 @@ pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Resu
             ),
             _ => writeln!(md, "- **{}** holds contact in no physical run of the map.", l.name),
         };
+        let none: Vec<String> =
+            held.iter().filter(|(_, h)| h.is_none()).map(|(x, _)| format!("{x}")).collect();
+        if !none.is_empty() && !known.is_empty() {
+            let _ = writeln!(
+                md,
+                "  At {} = {} no physical run kept contact, at any speed of the map.",
+                m.parameter.label().split(" [").next().unwrap_or(""),
+                none.join(", ")
+            );
+        }
     }
     let xs: Vec<f64> = rows.iter().map(|r| r.value).collect();
     for (k, l) in s.laws.iter().enumerate() {

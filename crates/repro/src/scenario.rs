@@ -321,6 +321,10 @@ pub enum MapParameter {
     ForceFeedbackScale,
     /// The delay of the force measurement fed to the controller \[s\] (`plant.measurement_delay`).
     MeasurementDelay,
+    /// The proportional force-feedback gain k_P \[-\] of every law that has force feedback.
+    ForceFeedbackKp,
+    /// The integral force-feedback gain k_I \[1/s\] of every law that has force feedback.
+    ForceFeedbackKi,
 }
 
 impl MapParameter {
@@ -332,6 +336,8 @@ impl MapParameter {
             MapParameter::PadStiffness => "pad stiffness [N/m]",
             MapParameter::ForceFeedbackScale => "force-feedback gains × [-]",
             MapParameter::MeasurementDelay => "force-measurement delay [s]",
+            MapParameter::ForceFeedbackKp => "force-feedback gain k_P [-]",
+            MapParameter::ForceFeedbackKi => "force-feedback gain k_I [1/s]",
         }
     }
     /// Whether the values span decades (log axis).
@@ -521,6 +527,9 @@ impl Scenario {
                     return bad(&key, why);
                 }
                 base.plant = p.clone();
+            }
+            if !map.laws.is_empty() {
+                base.laws.retain(|l| map.laws.contains(&l.name));
             }
             for &x in &map.values {
                 base.with_parameter(map.parameter, x).map_err(|e| match e {
@@ -930,6 +939,31 @@ impl Scenario {
                     ));
                 }
                 x.plant.measurement_delay = value;
+            }
+            MapParameter::ForceFeedbackKp | MapParameter::ForceFeedbackKi => {
+                let key = if parameter == MapParameter::ForceFeedbackKp {
+                    "force_feedback.kp"
+                } else {
+                    "force_feedback.ki"
+                };
+                if !(value.is_finite() && (0.0..=limits::MAX_GAIN).contains(&value)) {
+                    return Err(bad(key, format!("{} must be in [0, {}]", num(value), limits::MAX_GAIN)));
+                }
+                let mut any = false;
+                for l in x.laws.iter_mut().filter(|l| l.force_feedback.active()) {
+                    any = true;
+                    if parameter == MapParameter::ForceFeedbackKp {
+                        l.force_feedback.kp = value;
+                    } else {
+                        l.force_feedback.ki = value;
+                    }
+                }
+                if !any {
+                    return Err(bad(
+                        key,
+                        "no law of the map has force feedback (set `force_feedback` on one)".into(),
+                    ));
+                }
             }
             MapParameter::ForceFeedbackScale => {
                 if !(value.is_finite() && value >= 0.0) {
