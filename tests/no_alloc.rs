@@ -112,6 +112,9 @@ fn rbd_algorithms_do_not_allocate() {
     for path in ["models/lwr4plus.urdf", "tests/data/panda.urdf", "tests/data/two_arm_torso.urdf"] {
         let m = Model::from_urdf_file_with(root(path), opts).unwrap();
         let n = m.nv();
+        // the joint armature's code paths too (a nonzero armature on every model)
+        let a: Vec<f64> = (0..n).map(|i| 0.01 + 0.02 * i as f64).collect();
+        let m = m.with_armature(&a).unwrap();
         let mut ws = Workspace::new(&m);
         let q = DVector::from_fn(n, |i, _| 0.1 + 0.05 * i as f64);
         let qd = DVector::from_fn(n, |i, _| 0.3 - 0.07 * i as f64);

@@ -38,7 +38,8 @@ pub(crate) fn pass(
         let b = &model.bodies[i];
         let s = b.joint.motion_subspace().to_vector();
         let u_vec: Vector6<f64> = ws.ia[i] * s;
-        let d = s.dot(&u_vec);
+        // D_i = S_iᵀ I^A_i S_i + a_i: the armature adds to the joint-space articulated inertia
+        let d = s.dot(&u_vec) + model.armature[i];
         if d.is_nan() || d <= 0.0 {
             return Err(RbdError::NotPositiveDefinite { joint: b.joint.name.clone(), pivot: d });
         }
@@ -74,7 +75,9 @@ pub(crate) fn pass(
 }
 
 /// Forward dynamics by the Articulated-Body Algorithm (Chapter 7, RBDA, Featherstone 2008):
-/// `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`. Result in [`Workspace::qdd`].
+/// `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`, with M including the joint armature: the
+/// joint-space articulated inertia is `D_i = S_iᵀ I^A_i S_i + a_i` (Pinocchio's `aba`).
+/// Result in [`Workspace::qdd`].
 ///
 /// Fails with [`RbdError::NotPositiveDefinite`] when an articulated inertia about a joint axis
 /// is not positive (a massless subtree).
@@ -98,7 +101,7 @@ pub fn aba<'w>(
 /// "Analytical derivatives of rigid body dynamics algorithms", RSS 2018 (Pinocchio's
 /// `computeMinverse`), in world coordinates and O(n²): a backward pass over the articulated
 /// inertias I^A_i with U_i = I^A_i S_i, D_i = S_iᵀ U_i that fills row i of M⁻¹ on the subtree of
-/// i, `M⁻¹[i, i] = D_i⁻¹`, `M⁻¹[i, sub(i)∖i] = −D_i⁻¹ S_iᵀ F_i` (F_i the 6 × n map from τ to the
+/// i (with the armature, D_i = S_iᵀ U_i + a_i as in [`aba()`]), `M⁻¹[i, i] = D_i⁻¹`, `M⁻¹[i, sub(i)∖i] = −D_i⁻¹ S_iᵀ F_i` (F_i the 6 × n map from τ to the
 /// articulated bias force of body i, `F_λ += F_i + U_i M⁻¹[i, sub(i)]`), then a forward pass that completes each row from its ancestors,
 /// `M⁻¹[i, i..] −= D_i⁻¹ U_iᵀ A_λ(i)` with A_i = A_λ + S_i M⁻¹[i, ..] the map from τ to the
 /// acceleration of body i (stored over F_i). Same result as [`crate::cholesky::mass_matrix_inverse`]
@@ -130,7 +133,7 @@ fn minverse_pass(model: &Model, ws: &mut Workspace) -> Result<()> {
     for i in (0..n).rev() {
         let s = ws.s_o[i];
         let u: Vector6<f64> = ws.ia[i] * s;
-        let d = s.dot(&u);
+        let d = s.dot(&u) + model.armature[i]; // D_i = S_iᵀ U_i + a_i, as in ABA
         if d.is_nan() || d <= 0.0 {
             return Err(RbdError::NotPositiveDefinite {
                 joint: model.bodies[i].joint.name.clone(),

@@ -22,13 +22,14 @@ pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace) {
     }
 }
 
-/// M from the composite inertias: `M[i][j] = S_jᵀ I^c_i S_i` for j = i and every ancestor j.
+/// M from the composite inertias: `M[i][j] = S_jᵀ I^c_i S_i` for j = i and every ancestor j,
+/// plus the joint armature on the diagonal, `M[i][i] += a_i` (Pinocchio's `crba`).
 pub(crate) fn fill_mass_matrix(model: &Model, ws: &mut Workspace) {
     ws.stages.factor = false;
     for i in 0..model.bodies.len() {
-        // F = I^c_i S_i ; M[i][i] = S_iᵀ F
+        // F = I^c_i S_i ; M[i][i] = S_iᵀ F + a_i
         let f = ws.ic[i].mul_motion(&Motion::from_vector(&ws.s_o[i])).to_vector();
-        ws.m[(i, i)] = ws.s_o[i].dot(&f);
+        ws.m[(i, i)] = ws.s_o[i].dot(&f) + model.armature[i];
         // M[i][j] = S_jᵀ F along the path to the root (zero elsewhere)
         let mut j = model.parents[i];
         while j != usize::MAX {
@@ -52,6 +53,7 @@ pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
 /// Joint-space mass matrix M(q) by the Composite Rigid Body Algorithm (Chapter 6, RBDA,
 /// Featherstone 2008), full and symmetric (both triangles filled, unlike Pinocchio's `crba`).
 ///
+/// Includes the joint armature: `M = CRBA(q) + diag(a)` ([`Model::with_armature`]).
 /// Result in [`Workspace::mass_matrix`]. Column i equals `rnea(q, 0, e_i) − g(q)`.
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace, q: &DVector<f64>) -> Result<&'w DMatrix<f64>> {
     check::workspace(model, ws)?;

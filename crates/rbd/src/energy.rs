@@ -8,14 +8,17 @@ use crate::kinematics;
 use crate::model::Model;
 use crate::workspace::Workspace;
 
-/// Kinetic energy `T = ½ q̇ᵀ M(q) q̇ = Σ_i ½ v_iᵀ I_i v_i` \[J\].
+/// Kinetic energy `T = ½ q̇ᵀ M(q) q̇ = Σ_i ½ v_iᵀ I_i v_i + Σ_i ½ a_i q̇_i²` \[J\] (the second
+/// sum is the joint armature's, [`Model::armature`]).
 pub fn kinetic_energy(model: &Model, ws: &mut Workspace, q: &DVector<f64>, qd: &DVector<f64>) -> Result<f64> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     kinematics::velocities(model, ws, q, qd);
     kinematics::world_inertias(model, ws);
-    let t: f64 = (0..model.bodies.len()).map(|i| 0.5 * ws.ov[i].dot(&ws.oi[i].mul_motion(&ws.ov[i]))).sum();
+    let t: f64 = (0..model.bodies.len())
+        .map(|i| 0.5 * (ws.ov[i].dot(&ws.oi[i].mul_motion(&ws.ov[i])) + model.armature[i] * qd[i] * qd[i]))
+        .sum();
     check::output("kinetic energy", &[t])?;
     Ok(t)
 }

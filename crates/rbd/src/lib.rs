@@ -38,6 +38,9 @@
 //!   world axes at the frame origin (Pinocchio's LOCAL_WORLD_ALIGNED); the body-frame variant is
 //!   [`frame_jacobian_local`].
 //! - M is full and symmetric. C is the Christoffel-consistent Coriolis matrix: Ṁ = C + Cᵀ.
+//! - A joint armature a ([`Model::with_armature`], zeros by default) enters as in Pinocchio:
+//!   M = CRBA + diag(a), RNEA τ += a ∘ q̈, ABA and M⁻¹ with D_i += a_i, T += ½ Σ a_i q̇_i²;
+//!   C and g are unchanged.
 //! - Gravity enters RNEA and ABA as a base acceleration −g; `τ = M q̈ + C q̇ + g(q)`.
 //!
 //! ## Algorithms (one module each)

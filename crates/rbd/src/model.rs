@@ -261,6 +261,9 @@ pub struct Model {
     pub(crate) tree: crate::urdf::TreeDesc,
     pub(crate) options: LoadOptions,
     pub(crate) user_frames: Vec<UserFrame>,
+    /// Joint armature a (one entry per joint, ≥ 0), added to the diagonal of M; zeros unless
+    /// set with [`Model::with_armature`].
+    pub(crate) armature: DVector<f64>,
 }
 
 impl Model {
@@ -405,6 +408,46 @@ impl Model {
         &self.effort
     }
 
+    /// The joint armature a \[kg m² for revolute, kg for prismatic joints\], one entry per
+    /// joint in joint order; zeros unless set with [`Model::with_armature`].
+    pub fn armature(&self) -> &DVector<f64> {
+        &self.armature
+    }
+
+    /// A copy with the joint armature `a` (Pinocchio's `model.armature`): a rotor inertia
+    /// that each joint carries on its own axis, e.g. the reflected motor inertia
+    /// `a_i = B_i / (1 + K_T,i)` of a flexible joint with torque feedback (Albu-Schäffer, Ott &
+    /// Hirzinger, IJRR 2007, the "reduced motor inertia"). It enters every algorithm as in
+    /// Pinocchio: `M(q) = CRBA(q) + diag(a)`, RNEA `τ += a ∘ q̈`, ABA and both M⁻¹ recursions
+    /// with the joint-space articulated inertia `D_i = S_iᵀ I^A_i S_i + a_i`, and the kinetic
+    /// energy `T += ½ Σ a_i q̇_i²`. C(q, q̇) and g(q) are unchanged (a is constant), so
+    /// Ṁ = C + Cᵀ still holds. Other settings (gravity, frames) carry over.
+    ///
+    /// `a` has one entry per joint ([`RbdError::DimensionMismatch`]), each finite
+    /// ([`RbdError::NonFinite`]), `>= 0` and at most [`crate::limits::MAX_INERTIA`], not
+    /// subnormal ([`RbdError::OutOfRange`] naming the joint).
+    pub fn with_armature(&self, a: &[f64]) -> Result<Model> {
+        if a.len() != self.nv() {
+            return Err(RbdError::DimensionMismatch { what: "armature", expected: self.nv(), got: a.len() });
+        }
+        crate::check::finite("armature", a.iter().copied())?;
+        for (b, &x) in self.bodies.iter().zip(a) {
+            if !(0.0..=crate::limits::MAX_INERTIA).contains(&x) {
+                return Err(RbdError::OutOfRange {
+                    element: "joint",
+                    name: b.joint.name.clone(),
+                    quantity: "armature [kg m²]",
+                    value: x,
+                    bound: "0 <= a <= 1e12",
+                });
+            }
+            crate::check::not_subnormal("joint", &b.joint.name, "armature [kg m²]", &[x])?;
+        }
+        let mut m = self.clone();
+        m.armature = DVector::from_column_slice(a);
+        Ok(m)
+    }
+
     /// What loaded but deserves attention (see [`ModelWarning`]).
     pub fn warnings(&self) -> &[ModelWarning] {
         &self.warnings
@@ -454,7 +497,8 @@ impl Model {
 
     /// A copy with every link's mass, first moment and rotational inertia multiplied by
     /// `factor` (kinematics unchanged): the model a controller believes in when studying model
-    /// errors (e.g. ±10 % mass).
+    /// errors (e.g. ±10 % mass). The joint armature ([`Model::armature`]) is not a link
+    /// inertia and is kept as it is.
     ///
     /// `factor` must lie in \[[`crate::limits::MIN_INERTIA_SCALE`],
     /// [`crate::limits::MAX_INERTIA_SCALE`]\] and the scaled links must stay within the load
@@ -503,7 +547,8 @@ impl Model {
 
     /// A model with the named joints locked at the given positions and turned into fixed joints
     /// (their bodies merged into the parents), as Pinocchio's `buildReducedModel`. Gravity and
-    /// user frames carry over; every link and joint keeps its frame. Locked values must be
+    /// user frames carry over; every link and joint keeps its frame; the remaining joints keep
+    /// their armature (that of a locked joint is dropped). Locked values must be
     /// finite and at most [`crate::limits::MAX_LENGTH`] in magnitude.
     pub fn reduced(&self, joints: &[&str], values: &[f64]) -> Result<Model> {
         if joints.len() != values.len() {
@@ -529,6 +574,9 @@ impl Model {
         }
         let mut model = crate::urdf::build(tree, self.options)?;
         model.gravity = self.gravity;
+        for (k, name) in model.bodies.iter().map(|b| b.joint.name.as_str()).enumerate() {
+            model.armature[k] = self.armature[self.joint_index(name)?];
+        }
         for uf in &self.user_frames {
             model.add_frame(&uf.name, &uf.parent_frame, uf.offset)?;
         }

@@ -60,7 +60,8 @@ pub(crate) fn backward_step(model: &Model, ws: &mut Workspace, i: usize) {
     }
 }
 
-/// The RNEA passes into `ws.tau` (inputs validated).
+/// The RNEA passes into `ws.tau` (inputs validated), with the armature torque `a ∘ q̈` of
+/// each joint added (Pinocchio's `rnea`; `a` constant, so it adds nothing to C q̇ or g).
 pub(crate) fn pass(
     model: &Model,
     ws: &mut Workspace,
@@ -74,9 +75,15 @@ pub(crate) fn pass(
     for i in (0..model.bodies.len()).rev() {
         backward_step(model, ws, i);
     }
+    if let Some(qdd) = qdd {
+        for i in 0..model.bodies.len() {
+            ws.tau[i] += model.armature[i] * qdd[i];
+        }
+    }
 }
 
-/// Inverse dynamics `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)` by RNEA (RBDA Table 5.1).
+/// Inverse dynamics `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)` by RNEA (RBDA Table 5.1); M includes
+/// the joint armature, so τ has the term `a ∘ q̈` ([`Model::with_armature`]).
 ///
 /// Inputs of length `model.nv()`. Result in [`Workspace::tau`].
 pub fn rnea<'w>(

@@ -6,7 +6,7 @@
 //! [`compute_all_terms`] fills, at one (q, q̇):
 //! - per body: placement, world joint axis S_i and its rate Ṡ_i = v_i × S_i, world twist v_i,
 //!   bias acceleration a_i at q̈ = 0 (with the base offset a₀ = −g), world inertia;
-//! - M (CRBA, world composite inertias), C q̇ + g (RNEA at q̈ = 0) and g = S_iᵀ I^c_i a₀ (from the
+//! - M (CRBA, world composite inertias, plus the joint armature diag(a)), C q̇ + g (RNEA at q̈ = 0) and g = S_iᵀ I^c_i a₀ (from the
 //!   same composite inertias), read with [`Workspace::mass_matrix`],
 //!   [`Workspace::nonlinear_effects`] and [`Workspace::gravity_torques`].
 //!

@@ -478,5 +478,6 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
         options,
         tree,
         user_frames: Vec::new(),
+        armature: DVector::zeros(n),
     })
 }
