@@ -102,6 +102,7 @@ fn a_map_varies_its_parameter_and_refuses_one_the_case_does_not_have() {
         speeds: vec![1.0],
         laws: vec!["proposed".into()],
         plant: None,
+        model: None,
         label: String::new(),
     };
     let (base, rows) = reproduce::run_map(&s, &m, |_, _, _| {}).unwrap();

@@ -905,7 +905,7 @@ pub fn count_runs(cases: &[Scenario], sweeps: bool) -> u64 {
         .sum()
 }
 
-/// The case with only the laws a map runs.
+/// The case with only the laws a map runs, on the map's plant and model when it has them.
 fn map_laws(s: &Scenario, m: &MapSpec) -> Scenario {
     let mut x = s.clone();
     if !m.laws.is_empty() {
@@ -913,6 +913,10 @@ fn map_laws(s: &Scenario, m: &MapSpec) -> Scenario {
     }
     if let Some(p) = &m.plant {
         x.plant = p.clone();
+    }
+    // the map's robot; a "reflected_motor" armature is resolved when each point is built
+    if let Some(model) = &m.model {
+        x.model = model.clone();
     }
     x
 }

@@ -117,11 +117,34 @@ pub struct ModelSpec {
     /// Scale of every inertia in the controller's model (1 = exact; 1.1 = +10 % mass error).
     #[serde(default = "one")]
     pub controller_inertia_scale: f64,
+    /// Joint armature of the controller's model only (`rbd::Model::with_armature`: M + diag(a)
+    /// in every law's M, C stays the link model's); none when absent. `"reflected_motor"` is the
+    /// flexible-joint plant's motor inertia as the torque loop leaves it at the link,
+    /// a_i = B_i / (1 + K_T,i) (the "reduced motor inertia" of the DLR flexible-joint
+    /// controllers, paper refs. \[25\], \[26\]; B_i without the torque loop), from `[plant]`
+    /// `joints.b` and `torque_loop.k_t` when the case is built, so a map over
+    /// `torque_loop_gain` re-evaluates it at every K_T; it needs flexible joints. A list gives
+    /// a_i per joint \[kg·m²\] (≥ 0, in the model's joint order).
+    #[serde(default)]
+    pub controller_armature: Option<ControllerArmature>,
 }
 
 fn one() -> f64 {
     1.0
 }
+
+/// The joint armature of the controller's model ([`ModelSpec::controller_armature`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ControllerArmature {
+    /// A named source; only `"reflected_motor"`: a_i = B_i / (1 + K_T,i) of the plant.
+    Named(String),
+    /// One value per joint \[kg·m²\].
+    Each(Vec<f64>),
+}
+
+/// The one name [`ControllerArmature::Named`] accepts.
+pub const REFLECTED_MOTOR: &str = "reflected_motor";
 
 /// Where a surface is placed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -358,6 +381,11 @@ pub struct MapSpec {
     /// option); the scenario's when absent.
     #[serde(default)]
     pub plant: Option<lwr_sim::PlantConfig>,
+    /// The robot of this map's runs, replacing the scenario's `[model]` (e.g. a controller
+    /// model with `controller_armature`); the scenario's when absent. Built at every map
+    /// point, so a `"reflected_motor"` armature follows a map's K_T.
+    #[serde(default)]
+    pub model: Option<ModelSpec>,
     /// A label that tells this map from another over the same parameter (titles, file names).
     #[serde(default)]
     pub label: String,
@@ -406,7 +434,7 @@ pub struct Scenario {
 pub struct Built {
     /// The plant's model (exact).
     pub plant_model: Model,
-    /// The controller's model (possibly with scaled inertias).
+    /// The controller's model (possibly with scaled inertias and a joint armature).
     pub controller_model: Model,
     /// Tool frame name in both models.
     pub tool: String,
@@ -486,6 +514,8 @@ impl Scenario {
         if self.laws.is_empty() {
             return bad("laws", "at least one law".into());
         }
+        // the controller armature on this case's plant (before the maps, which vary it)
+        self.controller_armature(self.q0.len(), path)?;
         for (m, map) in self.maps.iter().enumerate() {
             v.count(&format!("maps[{m}].values"), map.values.len(), limits::MAX_SWEEP_POINTS)?;
             v.count(&format!("maps[{m}].speeds"), map.speeds.len(), limits::MAX_SWEEP_POINTS)?;
@@ -522,11 +552,35 @@ impl Scenario {
                 }
                 base.plant = p.clone();
             }
+            if let Some(mm) = &map.model {
+                base.model = mm.clone();
+                // the whole case with this robot (and plant), its errors under maps[m]
+                let mut one = base.clone();
+                one.maps.clear();
+                one.validate(path).map_err(|e| match e {
+                    ScenarioError::Invalid { path, key, why } => {
+                        ScenarioError::Invalid { path, key: format!("maps[{m}].{key}"), why }
+                    }
+                    ScenarioError::TooLarge { path, key, value, limit, why } => {
+                        ScenarioError::TooLarge { path, key: format!("maps[{m}].{key}"), value, limit, why }
+                    }
+                    e => e,
+                })?;
+            }
             for &x in &map.values {
-                base.with_parameter(map.parameter, x).map_err(|e| match e {
+                let point = base.with_parameter(map.parameter, x).map_err(|e| match e {
                     ScenarioError::Invalid { why, .. } => {
                         ScenarioError::Invalid { path: path.into(), key: format!("maps[{m}].values"), why }
                     }
+                    e => e,
+                })?;
+                // the controller armature at this point (e.g. B / (1 + K_T) at the map's K_T)
+                point.controller_armature(self.q0.len(), path).map_err(|e| match e {
+                    ScenarioError::Invalid { key, why, .. } => ScenarioError::Invalid {
+                        path: path.into(),
+                        key: format!("maps[{m}].{key}"),
+                        why: format!("{why} (at value {})", num(x)),
+                    },
                     e => e,
                 })?;
             }
@@ -759,6 +813,57 @@ impl Scenario {
         Ok(())
     }
 
+    /// The controller model's joint armature for `n` joints ([`ModelSpec::controller_armature`]):
+    /// `None` without one; `"reflected_motor"` is B / (1 + K_T) per joint from this case's
+    /// `[plant]` (B without the torque loop). Errors name `model.controller_armature` (rigid
+    /// joints, an unknown name, a wrong length, a negative, non-finite or too large value) or
+    /// the plant key whose list does not fit `n` joints.
+    pub fn controller_armature(&self, n: usize, path: &str) -> Result<Option<Vec<f64>>, ScenarioError> {
+        const KEY: &str = "model.controller_armature";
+        let bad = |key: &str, why: String| ScenarioError::Invalid { path: path.into(), key: key.into(), why };
+        let a = match &self.model.controller_armature {
+            None => return Ok(None),
+            Some(ControllerArmature::Named(name)) if name == REFLECTED_MOTOR => {
+                let lwr_sim::config::JointsConfig::Flexible(f) = &self.plant.joints else {
+                    return Err(bad(
+                        KEY,
+                        format!("\"{REFLECTED_MOTOR}\" needs flexible joints (plant.joints is rigid)"),
+                    ));
+                };
+                let sim = |e: lwr_sim::SimError| match e {
+                    lwr_sim::SimError::Config { key, message } => bad(&format!("plant.{key}"), message),
+                    e => bad("plant", e.to_string()),
+                };
+                let b = f.b.resolve(n, "joints.b").map_err(sim)?;
+                let k_t = if self.plant.torque_loop.enabled {
+                    self.plant.torque_loop.k_t.resolve(n, "torque_loop.k_t").map_err(sim)?
+                } else {
+                    DVector::zeros(n)
+                };
+                b.iter().zip(k_t.iter()).map(|(b, k)| b / (1.0 + k)).collect::<Vec<f64>>()
+            }
+            Some(ControllerArmature::Named(name)) => {
+                return Err(bad(
+                    KEY,
+                    format!("unknown armature \"{name}\" (\"{REFLECTED_MOTOR}\" or a list)"),
+                ));
+            }
+            Some(ControllerArmature::Each(v)) => {
+                if v.len() != n {
+                    return Err(bad(KEY, format!("{} values for a {n}-joint model", v.len())));
+                }
+                v.clone()
+            }
+        };
+        for (i, &x) in a.iter().enumerate() {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(bad(&format!("{KEY}[{i}]"), format!("{} kg·m² must be ≥ 0 and finite", num(x))));
+            }
+            Check { path }.at_most(&format!("{KEY}[{i}]"), x, limits::MAX_ARMATURE, "kg·m²")?;
+        }
+        Ok(Some(a))
+    }
+
     /// The impedance gains of a law.
     pub fn gains(&self, l: &LawSpec) -> ImpedanceGains {
         match &l.gains {
@@ -815,7 +920,12 @@ impl Scenario {
             });
         }
         let q0 = DVector::from_column_slice(&self.q0);
-        let controller_model = model.with_inertia_scale(self.model.controller_inertia_scale).map_err(me)?;
+        let mut controller_model =
+            model.with_inertia_scale(self.model.controller_inertia_scale).map_err(me)?;
+        // the armature from this case's plant as it is now (a map point's K_T included)
+        if let Some(a) = self.controller_armature(model.nv(), &path)? {
+            controller_model = controller_model.with_armature(&a).map_err(me)?;
+        }
         let mut ws = rbd::Workspace::new(&model);
         let x0 =
             rbd::frame_placement(&model, &mut ws, &q0, model.frame_id(&tool).map_err(me)?).map_err(me)?;
@@ -1104,6 +1214,8 @@ pub mod limits {
     pub const MAX_DAMPING_RATIO: f64 = 100.0;
     /// Largest `model.controller_inertia_scale`.
     pub const MAX_INERTIA_SCALE: f64 = 10.0;
+    /// Largest entry of `model.controller_armature` \[kg·m²\].
+    pub const MAX_ARMATURE: f64 = 1e3;
     /// Largest `surface.scale` of a mesh file (file units to m).
     pub const MAX_MESH_SCALE: f64 = 1e3;
 }
