@@ -230,7 +230,7 @@ pub struct TorqueLoopConfig {
     pub friction_compensation: bool,
     /// Feed the command's rate forward through the derivative term: K_S (u̇ − τ̇_J) instead of
     /// −K_S τ̇_J, u̇ the backward difference of the 1 kHz command. The full-state torque
-    /// feedback of the DLR controllers (paper refs. [25], [26]; P17: joint torque *and its
+    /// feedback of the DLR controllers (paper refs. \[25\], \[26\]; P17: joint torque *and its
     /// derivative*) acts on the torque error; that u̇ is the desired derivative is our reading
     /// **\[U\]**. It turns the locked-link loop τ_J/u = ω²/(s² + 2ζωs + ω²) into
     /// (2ζωs + ω²)/(s² + 2ζωs + ω²): the phase lag at a frequency ν ≪ ω drops from ≈ 2ζν/ω to
