@@ -1024,7 +1024,7 @@ pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Resu
         let _ = match (lo, hi) {
             (Some(lo), Some(hi)) if !lost_any => writeln!(
                 md,
-                "- **{}** never loses contact in a physical run; the speed is bounded by the joint-velocity limits (held up to ‖q̇‖ {:.2}–{:.2} rad/s over the values), not by the parameter.",
+                "- **{}** never loses contact in a physical run of the map, whatever the value: its fastest physical runs reach ‖q̇‖ {:.2}–{:.2} rad/s (the map's top speed or the joint-velocity limits end it, not a lift-off).",
                 l.name, lo.1, hi.1
             ),
             (Some(lo), Some(hi)) if hi.1 - lo.1 <= 0.05 * hi.1 => writeln!(
