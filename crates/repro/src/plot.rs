@@ -351,8 +351,9 @@ where
     if log.0 {
         mesh.x_labels(4);
     }
-    if log.1 && yr.1 / yr.0 > 100.0 {
-        mesh.y_labels(4);
+    if log.1 {
+        // over decades: the decades only; within about one: a few values, not every 1…9
+        mesh.y_labels(if yr.1 / yr.0 > 100.0 { 4 } else { 6 });
     }
     mesh.light_line_style(RGBColor(235, 235, 235)).draw().map_err(|e| e.to_string())?;
     for &(a, b, c) in &panel.shaded {
