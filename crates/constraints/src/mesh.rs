@@ -460,16 +460,7 @@ impl Mesh {
         }
 
         // two counter-clockwise triangles per quad: ∂β × ∂y points outward
-        let idx = |i: usize, j: usize| (j * cols + i % cols) as u32;
-        let mut triangles = Vec::with_capacity(2 * n_around * n_along);
-        for j in 0..n_along {
-            for i in 0..n_around {
-                let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
-                triangles.push([a, b, c]);
-                triangles.push([a, c, d]);
-            }
-        }
-        Mesh::new(vertices, triangles, pose)
+        Mesh::new(vertices, grid_triangles(cols, n_around, n_along), pose)
     }
 
     /// Triangulate the height field z = `height(x, y)` \[m\] over the rectangle `x_range` ×
@@ -513,16 +504,7 @@ impl Mesh {
             }
         }
         // (i, j) → (i+1, j) → (i+1, j+1) runs counter-clockwise seen from +z
-        let idx = |i: usize, j: usize| (j * cols + i) as u32;
-        let mut triangles = Vec::with_capacity(2 * nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
-                let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
-                triangles.push([a, b, c]);
-                triangles.push([a, c, d]);
-            }
-        }
-        Mesh::new(vertices, triangles, pose)
+        Mesh::new(vertices, grid_triangles(cols, nx, ny), pose)
     }
 
     /// Reject query points farther than `d` \[m\] from the mesh (Euclidean distance to the
@@ -579,6 +561,23 @@ impl Mesh {
 }
 
 /// A `BadMesh` error.
+/// The triangles of an `nu` × `nv` grid of quads over vertices stored row by row, `cols` per
+/// row: each quad (i, j) → (i+1, j) → (i+1, j+1) → (i, j+1) split into two triangles of that
+/// orientation. Column `cols` wraps to 0 (a closed tube has `cols = nu`; an open grid
+/// `cols = nu + 1`, where the wrap never applies).
+fn grid_triangles(cols: usize, nu: usize, nv: usize) -> Vec<[u32; 3]> {
+    let idx = |i: usize, j: usize| (j * cols + i % cols) as u32;
+    let mut triangles = Vec::with_capacity(2 * nu * nv);
+    for j in 0..nv {
+        for i in 0..nu {
+            let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
+        }
+    }
+    triangles
+}
+
 fn bad(what: String) -> ConstraintError {
     ConstraintError::BadMesh { what }
 }

@@ -68,8 +68,9 @@ impl Controller for Step {
     }
 }
 
-/// Ringing frequency of τ_J − τ_d after a 10 Nm step, from zero crossings of the 1 kHz log.
-fn ringing(k_t: f64) -> f64 {
+/// The locked link on one undamped flexible joint (K = 1e4 Nm/rad, B = 1 kg·m²), no friction,
+/// no contact, the torque-loop gain `k_t`.
+fn locked_link(k_t: f64) -> (rbd::Model, PlantConfig) {
     let m = rbd::Model::from_urdf_str(LOCKED_LINK).unwrap();
     let mut cfg = PlantConfig { contact: ContactConfig::None {}, ..PlantConfig::default() };
     cfg.joints = JointsConfig::Flexible(FlexibleJoints {
@@ -79,6 +80,12 @@ fn ringing(k_t: f64) -> f64 {
     });
     cfg.friction.enabled = false;
     cfg.torque_loop.k_t = PerJoint::All(k_t);
+    (m, cfg)
+}
+
+/// Ringing frequency of τ_J − τ_d after a 10 Nm step, from zero crossings of the 1 kHz log.
+fn ringing(k_t: f64) -> f64 {
+    let (m, mut cfg) = locked_link(k_t);
     cfg.torque_loop.k_s = Some(PerJoint::All(0.0));
     let plane =
         constraints::Plane::from_point_normal(nalgebra::Vector3::new(0.0, 0.0, -1.0), nalgebra::Vector3::z())
@@ -181,15 +188,7 @@ impl Controller for Sine {
 /// Largest |τ_J − u| over the last half second of a 10 Nm sine command at `hz` on the locked
 /// link (K_T = 5, ζ = 0.7: ω = √(6K/B) ≈ 245 rad/s).
 fn tracking_error(hz: f64, feedforward: bool) -> f64 {
-    let m = rbd::Model::from_urdf_str(LOCKED_LINK).unwrap();
-    let mut cfg = PlantConfig { contact: ContactConfig::None {}, ..PlantConfig::default() };
-    cfg.joints = JointsConfig::Flexible(FlexibleJoints {
-        k: PerJoint::All(1e4),
-        d: PerJoint::All(0.0),
-        b: PerJoint::All(1.0),
-    });
-    cfg.friction.enabled = false;
-    cfg.torque_loop.k_t = PerJoint::All(5.0);
+    let (m, mut cfg) = locked_link(5.0);
     cfg.torque_loop.command_rate_feedforward = feedforward;
     let plane =
         constraints::Plane::from_point_normal(nalgebra::Vector3::new(0.0, 0.0, -1.0), nalgebra::Vector3::z())
