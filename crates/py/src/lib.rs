@@ -158,17 +158,22 @@ fn locked_joints(locked: &Bound<'_, PyAny>) -> PyResult<(Vec<String>, Vec<f64>)>
                 InputError::new_err(format!("locked: joint names must be strings, got {k:?}"))
             })?);
             values.push(v.extract::<f64>().map_err(|_| {
-                InputError::new_err(format!("locked: the value of '{}' must be a number, got {v:?}", names[names.len() - 1]))
+                InputError::new_err(format!(
+                    "locked: the value of '{}' must be a number, got {v:?}",
+                    names[names.len() - 1]
+                ))
             })?);
         }
         return Ok((names, values));
     }
     if locked.is_instance_of::<pyo3::types::PyString>() {
-        return Err(InputError::new_err("locked: a list of joint names or a dict name -> position, not a string"));
+        return Err(InputError::new_err(
+            "locked: a list of joint names or a dict name -> position, not a string",
+        ));
     }
-    let names: Vec<String> = locked.extract().map_err(|_| {
-        InputError::new_err("locked: a list of joint names or a dict name -> position")
-    })?;
+    let names: Vec<String> = locked
+        .extract()
+        .map_err(|_| InputError::new_err("locked: a list of joint names or a dict name -> position"))?;
     let values = vec![0.0; names.len()];
     Ok((names, values))
 }
@@ -311,7 +316,11 @@ impl Model {
     }
 
     /// Generalized gravity g(q), shape (nv,).
-    fn gravity<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn gravity<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         read_vector(&mut self.q, "q", q)?;
         let g = rbd::generalized_gravity(&self.model, &mut self.ws, &self.q).map_err(call_err)?;
         Ok(vector_out(py, g.as_slice()))
@@ -388,7 +397,9 @@ impl Model {
 
     fn __repr__(&self) -> String {
         match &self.tool {
-            Some((t, _)) => format!("Model('{}', nq={}, tool_frame='{t}')", self.model.name(), self.model.nq()),
+            Some((t, _)) => {
+                format!("Model('{}', nq={}, tool_frame='{t}')", self.model.name(), self.model.nq())
+            }
             None => format!("Model('{}', nq={})", self.model.name(), self.model.nq()),
         }
     }

@@ -23,4 +23,8 @@ class NumericalError(HficError, ArithmeticError):
     that is not positive definite."""
 
 
+for _cls in (HficError, ModelError, ModelFileError, InputError, NumericalError):
+    _cls.__module__ = "hfic"  # shown as hfic.InputError in tracebacks
+del _cls
+
 __all__ = ["HficError", "ModelError", "ModelFileError", "InputError", "NumericalError"]
