@@ -564,20 +564,21 @@ impl<S: Surface> Simulator<S> {
         }
         // sensors
         self.state.unpack(self.plant.params.flexible, &self.x);
+        // a run that starts at rest pressed on the pad: the observer starts at that contact's
+        // residual (τ^ext = J_pᵀ f in ws.tau_c; the pass is left in the workspace)
+        let pressed = matches!(self.sensor, ForceSensor::Observer(..))
+            && matches!(self.plant.params.contact, ContactParams::Compliant(_))
+            && self.state.qd.iter().all(|v| *v == 0.0)
+            && self.contact_at_x()?;
         match &mut self.sensor {
             ForceSensor::ForceTorque(f) => f.reset(),
             ForceSensor::Observer(o, _) => {
-                self.plant.compute_terms(&self.x)?;
+                if !pressed {
+                    self.plant.compute_terms(&self.x)?;
+                }
                 o.reset_from_pass(&self.plant.model, &mut self.plant.ws.rbd, &self.state.qd)?;
-                // a run that starts pressed on the pad starts with the residual of that force
-                if matches!(self.plant.params.contact, ContactParams::Compliant(_)) {
-                    let tool = self.plant.contact.tool_frame();
-                    rbd::get_frame_jacobian(&self.plant.model, &mut self.plant.ws.rbd, tool)?;
-                    let p = rbd::get_frame_placement(&self.plant.model, &mut self.plant.ws.rbd, tool)?
-                        .translation;
-                    if self.plant.contact_at_terms(&p)? && self.state.qd.iter().all(|v| *v == 0.0) {
-                        o.assume_steady(&self.plant.ws.tau_c);
-                    }
+                if pressed {
+                    o.assume_steady(&self.plant.ws.tau_c);
                 }
             }
             ForceSensor::True | ForceSensor::None => {}

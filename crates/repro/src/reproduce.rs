@@ -252,16 +252,14 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
             err.shaded.push((a, b, c));
         }
     }
+    let lost = logs.iter().any(|l| !lost_intervals(l.2).is_empty());
+    let shaded_note = if lost { " (shaded: contact lost)" } else { "" };
     let stem = dir.join(format!("{name}_force"));
     save_figure(
         &Figure {
-            title: if logs.iter().any(|l| !lost_intervals(l.2).is_empty()) {
-                format!("{}: contact force (shaded: contact lost)", s.name)
-            } else {
-                format!("{}: contact force", s.name)
-            },
+            title: format!("{}: contact force{shaded_note}", s.name),
             xlabel: "t [s]".into(),
-            panels: vec![force, err],
+            panels: vec![force.clone(), err],
         },
         &stem,
         1000,
@@ -277,20 +275,25 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
             c,
         ));
     }
-    let [sp, rs, qn, dev] = speed_panels(case, &logs, tool);
+    let speeds = speed_panels(case, &logs, tool);
     let stem = dir.join(format!("{name}_motion"));
     save_figure(
         &Figure {
             title: format!("{}: motion", s.name),
             xlabel: "t [s]".into(),
-            panels: vec![pe, sp, rs, qn, dev],
+            panels: std::iter::once(pe).chain(speeds.iter().cloned()).collect(),
         },
         &stem,
         1000,
     )
     .map_err(|e| out_err(&stem, e.to_string()))?;
-    // Fig. 8 of the paper in one figure: force, tool speed, rotation, ‖q̇‖, normal deviation
-    let fig8 = overview_figure(case, &logs, tool)?;
+    // Fig. 8 of the paper in one figure: force with the lift-off phases shaded, tool speed,
+    // rotation, ‖q̇‖, normal deviation (the panels above, not recomputed)
+    let fig8 = Figure {
+        title: format!("{}{shaded_note}", s.name),
+        xlabel: "t [s]".into(),
+        panels: std::iter::once(force).chain(speeds).collect(),
+    };
     let stem = dir.join(format!("{name}_overview"));
     save_figure(&fig8, &stem, 1000).map_err(|e| out_err(&stem, e.to_string()))?;
     let _ = writeln!(md, "\n![{} overview]({name}_overview.png)", s.name);
@@ -321,31 +324,6 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         f = name
     );
     Ok(md)
-}
-
-/// The paper's Fig. 8 layout: force with the lift-off phases shaded, tool speed, tool
-/// rotational speed, ‖q̇‖ and the tool–surface deviation Φ along the normal, every law.
-fn overview_figure(
-    case: &CaseRun,
-    logs: &[(usize, &str, &Log)],
-    tool: FrameId,
-) -> Result<Figure, ReproduceError> {
-    let mut force = Panel { ylabel: "contact force [N]".into(), ..Default::default() };
-    let l0 = logs[0].2;
-    force.series.push(Series::new("desired", tcol(l0), col(l0, |i| l0.f_des[i]), 0).dashed());
-    for &(c, name, log) in logs {
-        force.series.push(Series::new(name, tcol(log), col(log, |i| log.f_true[i]), c));
-        for (a, b) in lost_intervals(log) {
-            force.shaded.push((a, b, c));
-        }
-    }
-    let [sp, rs, qn, dev] = speed_panels(case, logs, tool);
-    let lost = logs.iter().any(|l| !lost_intervals(l.2).is_empty());
-    Ok(Figure {
-        title: format!("{}{}", case.scenario.name, if lost { " (shaded: contact lost)" } else { "" }),
-        xlabel: "t [s]".into(),
-        panels: vec![force, sp, rs, qn, dev],
-    })
 }
 
 /// The panels of the paper's Fig. 8 after the force: tool speed ‖ṗ‖, rotational speed ‖ω‖,
