@@ -995,6 +995,67 @@ impl Scenario {
         ScenarioError::Build { path: self.path(), what: "surface.file".into(), message }
     }
 
+    /// This case with the values at dotted keys replaced, as if the file had said so:
+    /// `("plant.sensor", {"kind": "true"})`, `("reference.force.value", 5.0)`,
+    /// `("laws.0.force_feedback", {"kp": 1.0, "ki": 10.0})` (a number indexes a list). A key
+    /// may name a table that the file left to its defaults. The result is validated like a
+    /// loaded file; relative paths still resolve against the original file's folder. Errors
+    /// name the key: [`ScenarioError::Invalid`] for a path that does not exist,
+    /// [`ScenarioError::Parse`] for a value of the wrong type or an unknown field.
+    pub fn with_values(&self, edits: &[(&str, serde_json::Value)]) -> Result<Scenario, ScenarioError> {
+        let path = self.path();
+        let bad =
+            |key: &str, why: String| ScenarioError::Invalid { path: path.clone(), key: key.into(), why };
+        let mut doc = serde_json::to_value(self)
+            .map_err(|e| ScenarioError::Parse { path: path.clone(), message: e.to_string() })?;
+        for (key, value) in edits {
+            let parts: Vec<&str> = key.split('.').collect();
+            if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
+                return Err(bad(key, "a dotted key such as `plant.sensor` is needed".into()));
+            }
+            let mut node = &mut doc;
+            for (i, part) in parts.iter().enumerate() {
+                let last = i + 1 == parts.len();
+                let here = parts[..i].join(".");
+                node = match node {
+                    serde_json::Value::Object(map) => {
+                        if last {
+                            map.insert((*part).to_owned(), value.clone());
+                            break;
+                        }
+                        map.entry((*part).to_owned())
+                            .or_insert_with(|| serde_json::Value::Object(Default::default()))
+                    }
+                    serde_json::Value::Array(list) => {
+                        let k: usize = part.parse().map_err(|_| {
+                            bad(key, format!("`{here}` is a list: index it with a number, not `{part}`"))
+                        })?;
+                        let len = list.len();
+                        let Some(item) = list.get_mut(k) else {
+                            return Err(bad(key, format!("`{here}` has {len} entries, no index {k}")));
+                        };
+                        if last {
+                            *item = value.clone();
+                            break;
+                        }
+                        item
+                    }
+                    _ => return Err(bad(key, format!("`{here}` is a value, not a table"))),
+                };
+            }
+        }
+        let mut x: Scenario = serde_json::from_value(doc).map_err(|e| ScenarioError::Parse {
+            path: path.clone(),
+            message: format!(
+                "after setting {}: {e}",
+                edits.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+            ),
+        })?;
+        x.source = self.source.clone();
+        x.validate(&path)?;
+        Ok(x)
+    }
+
     /// This case with `parameter` set to `value` (a point of a robustness map, [`MapSpec`]).
     /// Fails with [`ScenarioError::Invalid`] when the case has no such parameter (K_T with rigid
     /// joints, a pad stiffness without the compliant contact) or the value is out of range.
