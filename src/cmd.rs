@@ -12,7 +12,8 @@ use hfic::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::{
-    CheckUrdfArgs, ConformanceArgs, DumpArgs, ReproduceArgs, RunArgs, SweepKind, builtin, scenario_path,
+    CheckUrdfArgs, ConformanceArgs, DumpArgs, ReproduceArgs, RunArgs, SweepKind, TickArgs, builtin,
+    scenario_path,
 };
 
 fn bar(total: u64, quiet: bool) -> ProgressBar {
@@ -371,4 +372,88 @@ fn tempdir(what: &str) -> Result<TempDir, String> {
     let _ = std::fs::remove_dir_all(&p);
     std::fs::create_dir_all(&p).map_err(|e| format!("{}: {e}", p.display()))?;
     Ok(TempDir(p))
+}
+
+/// One tick of the input of `hfic tick`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TickInput {
+    t: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    #[serde(default)]
+    f_meas: Option<f64>,
+    #[serde(default)]
+    tau_ext: Option<Vec<f64>>,
+    #[serde(default)]
+    f_tool: Option<[f64; 3]>,
+}
+
+/// The input file of `hfic tick`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TickInputs {
+    #[serde(default = "one")]
+    speed: f64,
+    ticks: Vec<TickInput>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+pub(crate) fn tick(a: &TickArgs) -> Result<bool, String> {
+    use hfic::control::ControlInput;
+    use hfic::nalgebra::{DVector, Vector3};
+    let scratch = tempdir("tick")?;
+    let s = Scenario::load(&scenario_path(&a.scenario, scratch.path())?).map_err(|e| e.to_string())?;
+    let text =
+        std::fs::read_to_string(&a.inputs).map_err(|e| format!("cannot read {}: {e}", a.inputs.display()))?;
+    let inputs: TickInputs =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", a.inputs.display()))?;
+    let law = s.laws.iter().find(|l| l.name == a.law).ok_or_else(|| {
+        let names: Vec<String> = s.laws.iter().map(|l| format!("'{}'", l.name)).collect();
+        format!("unknown law '{}' (the scenario's laws: {})", a.law, names.join(", "))
+    })?;
+    let built = s.build().map_err(|e| e.to_string())?;
+    let mut ctrl = s.make_controller(&built, law, inputs.speed).map_err(|e| e.to_string())?;
+    let n = ctrl.nv();
+    let mut tau = DVector::zeros(n);
+    let mut out = Vec::with_capacity(inputs.ticks.len());
+    for (k, x) in inputs.ticks.iter().enumerate() {
+        let at = |e: String| format!("{}: ticks[{k}]: {e}", a.inputs.display());
+        let (q, qd) = (DVector::from_column_slice(&x.q), DVector::from_column_slice(&x.qd));
+        let tau_ext = x.tau_ext.as_deref().map(DVector::from_column_slice);
+        let mut input = ControlInput::new(x.t, &q, &qd);
+        if let Some(f) = x.f_meas {
+            input = input.with_f_phi_ext(f);
+        }
+        if let Some(te) = &tau_ext {
+            input = input.with_tau_ext(te);
+        }
+        if let Some(f) = x.f_tool {
+            input = input.with_f_tool_ext(Vector3::from(f));
+        }
+        ctrl.step(&input, &mut tau).map_err(|e| at(e.to_string()))?;
+        let d = ctrl.diagnostics();
+        out.push(serde_json::json!({
+            "tau": tau.as_slice(),
+            "f_des": d.f_des,
+            "f_phi_ctrl": d.f_phi_ctrl,
+            "terms": {
+                "f_des": d.terms.f_des, "coupling": d.terms.coupling, "external": d.terms.external,
+                "velocity": d.terms.velocity, "pi": d.terms.pi,
+            },
+            "phi": d.phi,
+            "activation": d.activation,
+            "sigma_min": d.sigma_min,
+        }));
+    }
+    let doc = serde_json::json!({ "scenario": s.name, "law": law.name, "speed": inputs.speed, "ticks": out });
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
+    match &a.out {
+        Some(p) => std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?,
+        None => println!("{text}"),
+    }
+    Ok(true)
 }

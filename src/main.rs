@@ -38,6 +38,11 @@ enum Command {
     /// Compare rbd with Pinocchio: the committed fixtures of a checkout, or your robot against
     /// an oracle file from scripts/pinocchio_oracle.py.
     Conformance(ConformanceArgs),
+    /// Step one law of a scenario through given inputs (t, q, q̇ and the measurements, tick by
+    /// tick) and write τ and the terms of eq. 19 of every tick as JSON: what the law commands
+    /// at logged states of your robot, and the reference the Python bindings are checked
+    /// against bit for bit.
+    Tick(TickArgs),
     /// Write the built-in scenarios and the LWR IV+ model into a folder, to edit and run.
     Init(InitArgs),
 }
@@ -190,6 +195,23 @@ struct ConformanceArgs {
 }
 
 #[derive(Args, Debug)]
+struct TickArgs {
+    /// Scenario file (or a built-in case name).
+    #[arg(value_name = "SCENARIO")]
+    scenario: String,
+    /// The law (its name in the scenario).
+    #[arg(long)]
+    law: String,
+    /// JSON input: {"speed": 1.0, "ticks": [{"t": s, "q": [..], "qd": [..], "f_meas": N,
+    /// "tau_ext": [..], "f_tool": [x, y, z]}, ...]}; speed and the measurements are optional.
+    #[arg(long, value_name = "FILE")]
+    inputs: PathBuf,
+    /// Output JSON (default: standard output).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
 struct InitArgs {
     /// Folder to create (its `scenarios/` and `models/` must not exist yet).
     #[arg(default_value = "hfic-scenarios")]
@@ -205,6 +227,7 @@ fn main() -> ExitCode {
         Command::CheckUrdf(a) => ("check-urdf", cmd::check_urdf(a)),
         Command::Dump(a) => ("dump", cmd::dump(a)),
         Command::Conformance(a) => ("conformance", cmd::conformance(a)),
+        Command::Tick(a) => ("tick", cmd::tick(a)),
         Command::Init(a) => ("init", builtin::init(&a.dir).map(|()| true)),
     };
     match result {

@@ -74,7 +74,7 @@ fn a_missing_urdf_names_the_file_next_to_the_scenario() {
 fn every_subcommand_has_its_own_help() {
     let dir = std::env::temp_dir();
     let mut seen = Vec::new();
-    for c in ["reproduce", "run", "sweep", "check-urdf", "dump", "conformance", "init"] {
+    for c in ["reproduce", "run", "sweep", "check-urdf", "dump", "conformance", "tick", "init"] {
         let o = hfic(&dir, &[c, "--help"]);
         assert!(o.status.success(), "{c}: {}", text(&o));
         let t = text(&o);
@@ -140,4 +140,37 @@ fn init_writes_scenarios_that_run_where_they_are() {
     let o = hfic(&dir, &["init", "mine"]);
     assert_eq!(o.status.code(), Some(1));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn tick_steps_a_law_through_given_inputs() {
+    let dir = user_folder("tick");
+    let q0 = "[0.1, -0.51, 0.1, 1.49, 0.0, -1.14, 0.0]";
+    let inputs = format!(
+        r#"{{"ticks": [{{"t": 0.0, "q": {q0}, "qd": [0, 0, 0, 0, 0, 0, 0], "f_meas": 10.0}},
+                      {{"t": 0.001, "q": {q0}, "qd": [0.1, 0, 0, 0, 0, 0, 0], "f_meas": 9.0,
+                        "tau_ext": [0, 0, 0, 0, 0, 0, 0.5], "f_tool": [0, 0, -9.0]}}]}}"#
+    );
+    std::fs::write(dir.join("inputs.json"), inputs).unwrap();
+    let o = hfic(&dir, &["tick", "scenario.toml", "--law", "conventional + PI", "--inputs", "inputs.json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ticks = doc["ticks"].as_array().unwrap();
+    assert_eq!(ticks.len(), 2);
+    assert_eq!(ticks[0]["tau"].as_array().unwrap().len(), 7);
+    // the PI of eq. 5–6 sees the 1 N shortfall of the second tick (pressing positive)
+    assert_eq!(ticks[0]["terms"]["pi"].as_f64().unwrap(), 0.0);
+    assert!(ticks[1]["terms"]["pi"].as_f64().unwrap() > 0.0);
+    // errors name the law, the file and the tick
+    let o = hfic(&dir, &["tick", "scenario.toml", "--law", "nope", "--inputs", "inputs.json"]);
+    assert!(!o.status.success() && text(&o).contains("unknown law 'nope'"), "{}", text(&o));
+    std::fs::write(dir.join("short.json"), format!(r#"{{"ticks": [{{"t": 0, "q": [0], "qd": {q0}}}]}}"#))
+        .unwrap();
+    let o = hfic(&dir, &["tick", "scenario.toml", "--law", "proposed", "--inputs", "short.json"]);
+    let t = text(&o);
+    assert!(
+        !o.status.success() && t.contains("short.json: ticks[0]") && t.contains("expected length 7"),
+        "{t}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
