@@ -53,6 +53,11 @@ impl Cylinder {
         self.shape.radius
     }
 
+    /// Half the axial extent of the lateral surface \[m\] (may be `f64::INFINITY`).
+    pub fn half_height(&self) -> f64 {
+        self.shape.half_height
+    }
+
     /// Placement of the cylinder frame (axis = local +Y) in world.
     pub fn pose(&self) -> &Se3 {
         &self.pose

@@ -49,6 +49,16 @@ impl Sphere {
         self.max_distance = d;
         self
     }
+
+    /// Radius \[m\].
+    pub fn radius(&self) -> f64 {
+        self.shape.radius
+    }
+
+    /// Placement of the sphere frame (origin = centre, z = polar axis) in world.
+    pub fn pose(&self) -> &Se3 {
+        &self.pose
+    }
 }
 
 impl Surface for Sphere {

@@ -1,16 +1,25 @@
-"""hfic: the rigid-body dynamics of the hfic Rust workspace, with numpy arrays in and out.
+"""hfic: the rigid-body dynamics, surfaces, contact constraint and force-control laws of the hfic
+Rust workspace (Iskandar et al., "Hybrid Force-Impedance Control for Fast End-Effector Motions",
+RA-L 2023), with numpy arrays in and out.
 
 >>> import hfic
 >>> m = hfic.Model.from_urdf("models/lwr4plus.urdf", tool_frame="lwr_tool_tip")
 >>> m.gravity(m.nq * [0.0]).shape
 (7,)
+>>> sc = hfic.Scenario.load("scenarios/sim1_circle.toml")
+>>> law = sc.controller("proposed")
+>>> law.step(0.0, sc.q0, [0.0] * 7, f_meas=10.0).shape
+(7,)
 
-Every algorithm validates its inputs; errors are :class:`HficError` subclasses carrying the Rust
+Every call validates its inputs; errors are :class:`HficError` subclasses carrying the Rust
 library's message (wrong shapes and non-finite entries are :class:`InputError`, also a
-``ValueError``).
+``ValueError``). Every object may be shared between threads (calls on one object are
+serialised; the GIL is released while a call waits and while a scenario runs).
 """
-from ._errors import HficError, InputError, ModelError, ModelFileError, NumericalError
-from ._native import Model, __version__
+from ._errors import (HficError, InputError, ModelError, ModelFileError, NumericalError,
+                      ScenarioError, ScenarioFileError, SimulationError)
+from ._native import ContactConstraint, Controller, Model, Scenario, Surface, __version__
 
-__all__ = ["Model", "HficError", "ModelError", "ModelFileError", "InputError", "NumericalError",
-           "__version__"]
+__all__ = ["Model", "Surface", "ContactConstraint", "Scenario", "Controller",
+           "HficError", "ModelError", "ModelFileError", "InputError", "NumericalError",
+           "ScenarioError", "ScenarioFileError", "SimulationError", "__version__"]

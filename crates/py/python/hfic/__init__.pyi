@@ -1,6 +1,8 @@
-"""hfic: the rigid-body dynamics of the hfic Rust workspace, with numpy arrays in and out."""
+"""hfic: the rigid-body dynamics, surfaces, contact constraint and force-control laws of the hfic
+Rust workspace, with numpy arrays in and out."""
 from os import PathLike
-from typing import Mapping, Optional, Sequence, Union
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,7 +22,18 @@ class InputError(HficError, ValueError):
     """An argument of an algorithm is wrong: shape, non-finite entry, unknown frame name."""
 
 class NumericalError(HficError, ArithmeticError):
-    """A computation failed on valid input (overflow, mass matrix not positive definite)."""
+    """A computation failed on valid input (overflow, mass matrix not positive definite, a law
+    that cannot produce a finite torque)."""
+
+class ScenarioError(HficError, ValueError):
+    """A scenario that cannot be used (syntax, key, type, range, build); names file and key."""
+
+class ScenarioFileError(ScenarioError, OSError):
+    """The scenario file cannot be read."""
+
+class SimulationError(HficError):
+    """A simulation could not be set up or run; a law failing during a run is reported in the
+    run's ``error`` instead."""
 
 Vector = NDArray[np.float64]
 Matrix = NDArray[np.float64]
@@ -113,3 +126,141 @@ class Model:
         """dJ/dt(q, v) v, shape (6,): classical acceleration of the frame origin and angular
         acceleration at zero joint acceleration, world axes (Pinocchio's
         getFrameClassicalAcceleration, LOCAL_WORLD_ALIGNED). frame defaults to the tool frame."""
+
+
+class Surface:
+    """A surface the tool is pressed on: signed distance phi > 0 outside, outward unit normal
+    n = grad phi, Hessian of phi, world axes, SI units. Poses are 4 x 4 homogeneous matrices of
+    the surface frame in world (a non-rotation raises InputError)."""
+
+    @staticmethod
+    def plane(pose: Optional[ArrayLike] = None, point: Optional[ArrayLike] = None,
+              normal: Optional[ArrayLike] = None) -> "Surface":
+        """A plane: pose (its xy plane, normal +z), or a point on it and its outward normal."""
+    @staticmethod
+    def cylinder(radius: float, half_height: float = ..., pose: Optional[ArrayLike] = None) -> "Surface":
+        """A circular cylinder, axis the local +y of pose, lateral surface over |y| <= half_height
+        (default inf)."""
+    @staticmethod
+    def sphere(radius: float, pose: Optional[ArrayLike] = None) -> "Surface":
+        """A sphere centred at the origin of pose (z: the polar axis of its coordinates)."""
+    @staticmethod
+    def mesh(path: Union[str, PathLike[str]], pose: Optional[ArrayLike] = None) -> "Surface":
+        """A triangle mesh from an OBJ or STL file [m] (ModelFileError when unreadable)."""
+    @staticmethod
+    def mesh_from_arrays(vertices: ArrayLike, triangles: Sequence[Sequence[int]],
+                         pose: Optional[ArrayLike] = None) -> "Surface":
+        """A triangle mesh from vertices (N, 3) [m] and triangles (M, 3) (counter-clockwise seen
+        from outside)."""
+    @property
+    def kind(self) -> str:
+        """"plane", "cylinder", "sphere" or "mesh"."""
+    @property
+    def pose(self) -> Matrix:
+        """Placement of the surface frame in world, 4 x 4."""
+    @property
+    def radius(self) -> Optional[float]:
+        """Radius of a cylinder or sphere [m], else None."""
+    @property
+    def half_height(self) -> Optional[float]:
+        """Half height of a cylinder [m], else None."""
+    @property
+    def coordinate_scale(self) -> Tuple[float, float]:
+        """Metres per unit of (u, v): plane (1, 1), cylinder (r, 1), sphere (r, r)."""
+    def query(self, p: ArrayLike) -> Dict[str, Any]:
+        """At the world point p (3,): phi [m], closest (3,), normal (3,), hessian (3, 3) [1/m],
+        tangent_u, tangent_v (3,), uv (2,). Undefined geometry (the axis of a cylinder, the poles
+        of a sphere's coordinates) raises InputError."""
+    def point_at(self, uv: ArrayLike) -> Vector:
+        """The world point on the surface at coordinates uv (2,)."""
+
+class ContactConstraint:
+    """A point contact of a tool frame with a surface: Phi(q) (eq. 7), J_Phi = n^T J_p (eq. 8),
+    dJ_Phi/dt qd (eq. 13) and the free coordinates of the paper's decomposition."""
+
+    def __init__(self, model: Model, surface: Surface, tool_frame: Optional[str] = None,
+                 yaw: float = 0.0) -> None:
+        """The contact of tool_frame (default: the model's tool frame) with surface; yaw [rad]
+        turns the desired tool x axis about the normal."""
+    def evaluate(self, q: ArrayLike, qd: ArrayLike) -> Dict[str, Any]:
+        """At (q, qd): phi [m], j_phi (nv,), jdot_phi_qd [m/s^2], j_phi_dot (nv,), normal (3,),
+        tool_position (3,), tool_velocity (3,), x (2,) [m], j_x (5, nv), jdot_x_qd (5,),
+        r_des (3, 3), orientation_error (3,)."""
+
+class Controller:
+    """A law built from a scenario (Scenario.controller); one step per control tick. Stateful
+    (force integrators, activation): one controller per run, reset() between runs."""
+
+    def step(self, t: float, q: ArrayLike, qd: ArrayLike, f_meas: Optional[float] = None,
+             tau_ext: Optional[ArrayLike] = None, f_tool: Optional[ArrayLike] = None) -> Vector:
+        """The joint torque (nv,) at time t [s] for q, qd (nv,). f_meas: contact force along the
+        constraint direction [N], positive when pressing (PI and activation). f_tool (3,): force
+        the tool exerts on the environment, world axes [N]. tau_ext (nv,): external joint torque
+        on the robot (e.g. a momentum observer), used when f_tool is not given."""
+    def diagnostics(self) -> Dict[str, Any]:
+        """The last tick: f_des, f_phi_ctrl (pressing positive), terms (f_des, coupling,
+        external, velocity, pi: eq. 19 term by term), p_des (3,), phi, activation, sigma_min."""
+    def reset(self) -> None:
+        """Clear integrators and activation before a new run."""
+    @property
+    def name(self) -> str:
+        """The law's name in the scenario."""
+    @property
+    def nv(self) -> int:
+        """Number of joints."""
+
+class Scenario:
+    """A scenario file (scenarios/*.toml): robot, surface, reference, laws, simulated plant."""
+
+    @staticmethod
+    def load(path: Union[str, PathLike[str]]) -> "Scenario":
+        """Read, validate and build a scenario file (ScenarioFileError, ScenarioError,
+        ModelFileError for its URDF)."""
+    @staticmethod
+    def from_string(text: str, path: Union[str, PathLike[str]] = "scenario.toml") -> "Scenario":
+        """A scenario from TOML text, as if read from path (relative paths resolve there)."""
+    def with_values(self, values: Mapping[str, Any]) -> "Scenario":
+        """A copy with values at dotted keys replaced, e.g. {"plant.sensor": {"kind": "true"},
+        "laws.0.force_feedback": {"kp": 1.0, "ki": 10.0}}; validated like a file."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def duration(self) -> float:
+        """Simulated time [s]."""
+    @property
+    def source(self) -> Path:
+        """The file it was read from."""
+    @property
+    def laws(self) -> List[str]:
+        """The laws' names, in the file's order."""
+    @property
+    def q0(self) -> Vector:
+        """Start configuration [rad] (at rest)."""
+    @property
+    def control_period(self) -> float:
+        """Control period [s]."""
+    @property
+    def tool_frame(self) -> str: ...
+    @property
+    def urdf_path(self) -> Path:
+        """The robot's URDF, resolved."""
+    @property
+    def surface(self) -> Surface:
+        """The surface, placed."""
+    @property
+    def surface_pose(self) -> Matrix:
+        """World placement of the surface frame, 4 x 4."""
+    def plant_model(self) -> Model:
+        """The simulated plant's model (exact)."""
+    def controller_model(self) -> Model:
+        """The controllers' model (scaled inertias, armature as the scenario says)."""
+    def controller(self, law: Union[str, int], speed: float = 1.0) -> Controller:
+        """The law (name or index) built as the simulator builds it, path speed scaled by speed."""
+    def run(self, speed: float = 1.0, laws: Optional[Sequence[str]] = None) -> Dict[str, Dict[str, Any]]:
+        """Run the laws on lwr-sim: law -> {t, q, qd, tau_d, tau_j (N, nv), f_true,
+        f_tangential, f_meas, f_des, f_phi_ctrl, f_phi_coupling, f_phi_external,
+        f_phi_velocity, f_phi_pi, activation, phi (N,), p_des, tool_p, tool_v (N, 3),
+        in_contact, torque_saturated, velocity_exceeded (N,) bool, joint_names, metrics,
+        physical, error}. Releases the GIL while simulating."""

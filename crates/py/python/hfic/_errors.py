@@ -11,7 +11,7 @@ class ModelError(HficError):
 
 
 class ModelFileError(ModelError, OSError):
-    """The URDF file cannot be read (missing, unreadable)."""
+    """A model file (URDF, surface mesh) cannot be read (missing, unreadable)."""
 
 
 class InputError(HficError, ValueError):
@@ -23,8 +23,25 @@ class NumericalError(HficError, ArithmeticError):
     that is not positive definite."""
 
 
-for _cls in (HficError, ModelError, ModelFileError, InputError, NumericalError):
+class ScenarioError(HficError, ValueError):
+    """A scenario that cannot be used: TOML syntax, an unknown key, a wrong type, a value out
+    of range, or a surface or law that cannot be built from it. The message names the file and
+    the key."""
+
+
+class ScenarioFileError(ScenarioError, OSError):
+    """The scenario file cannot be read (missing, unreadable)."""
+
+
+class SimulationError(HficError):
+    """A simulation could not be set up or run (lwr-sim); a law failing during a run is not an
+    error, it is reported in the run's ``error``."""
+
+
+for _cls in (HficError, ModelError, ModelFileError, InputError, NumericalError, ScenarioError,
+             ScenarioFileError, SimulationError):
     _cls.__module__ = "hfic"  # shown as hfic.InputError in tracebacks
 del _cls
 
-__all__ = ["HficError", "ModelError", "ModelFileError", "InputError", "NumericalError"]
+__all__ = ["HficError", "ModelError", "ModelFileError", "InputError", "NumericalError",
+           "ScenarioError", "ScenarioFileError", "SimulationError"]

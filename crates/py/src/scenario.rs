@@ -1,0 +1,415 @@
+//! `hfic.Scenario` (a scenario file: load, edit, run on lwr-sim) and `hfic.Controller` (a law
+//! built from a scenario, stepped from Python).
+
+use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+use control::ControlInput;
+use nalgebra::{DVector, Vector3};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::sync::MutexExt;
+use pyo3::types::{PyDict, PyList};
+use repro::scenario::{Built, SurfaceSpec};
+
+use crate::convert::errors::{InputError, SimulationError};
+use crate::convert::{
+    control_err, json_to_py, pose_out, py_to_json, read_vec3, read_vector, rows_out, scenario_err, vector_out,
+};
+use crate::model::Model;
+use crate::surface::{Shape, Surface};
+
+/// A scenario file: the robot, the surface, the reference, the laws and the simulated plant
+/// (the format of `scenarios/*.toml`; `hfic init` writes annotated examples).
+#[pyclass(frozen, module = "hfic", name = "Scenario")]
+#[derive(Debug)]
+pub struct Scenario {
+    scenario: repro::scenario::Scenario,
+    built: Built,
+}
+
+impl Scenario {
+    fn from_rust(scenario: repro::scenario::Scenario) -> PyResult<Self> {
+        let built = scenario.build().map_err(scenario_err)?;
+        Ok(Self { scenario, built })
+    }
+
+    fn law(&self, law: &Bound<'_, PyAny>) -> PyResult<&repro::scenario::LawSpec> {
+        let laws = &self.scenario.laws;
+        let names = || laws.iter().map(|l| format!("'{}'", l.name)).collect::<Vec<_>>().join(", ");
+        if let Ok(k) = law.extract::<usize>() {
+            return laws.get(k).ok_or_else(|| {
+                InputError::new_err(format!(
+                    "law index {k}: the scenario has {} laws ({})",
+                    laws.len(),
+                    names()
+                ))
+            });
+        }
+        let name: String = law.extract().map_err(|_| InputError::new_err("law: a name or an index"))?;
+        laws.iter().find(|l| l.name == name).ok_or_else(|| {
+            InputError::new_err(format!("unknown law '{name}' (the scenario's laws: {})", names()))
+        })
+    }
+}
+
+fn check_speed(speed: f64) -> PyResult<()> {
+    if speed.is_finite() && speed > 0.0 {
+        Ok(())
+    } else {
+        Err(InputError::new_err(format!(
+            "speed = {speed}: the path-speed factor must be positive and finite"
+        )))
+    }
+}
+
+#[pymethods]
+impl Scenario {
+    /// Read, validate and build a scenario file (paths in it are relative to its folder).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Self::from_rust(repro::scenario::Scenario::load(&path).map_err(scenario_err)?)
+    }
+
+    /// A scenario from TOML text, as if read from the file `path` (which need not exist):
+    /// messages name it and relative paths resolve against its folder.
+    #[staticmethod]
+    #[pyo3(signature = (text, path=PathBuf::from("scenario.toml")))]
+    fn from_string(text: &str, path: PathBuf) -> PyResult<Self> {
+        Self::from_rust(repro::scenario::Scenario::parse(text, &path).map_err(scenario_err)?)
+    }
+
+    /// A copy with values replaced at dotted keys, as if the file had said so, e.g.
+    /// `{"plant.sensor": {"kind": "true"}, "laws.0.force_feedback": {"kp": 1.0, "ki": 10.0}}`
+    /// (a number indexes a list). Validated like a file.
+    fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut edits = Vec::with_capacity(values.len());
+        for (k, v) in values.iter() {
+            let key: String =
+                k.extract().map_err(|_| InputError::new_err("with_values: keys are dotted strings"))?;
+            let value = py_to_json(&key, &v)?;
+            edits.push((key, value));
+        }
+        let edits: Vec<(&str, serde_json::Value)> =
+            edits.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        Self::from_rust(self.scenario.with_values(&edits).map_err(scenario_err)?)
+    }
+
+    /// Short name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.scenario.name
+    }
+
+    /// What the case reproduces.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.scenario.description
+    }
+
+    /// Simulated time [s].
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.scenario.duration
+    }
+
+    /// The file it was read from.
+    #[getter]
+    fn source(&self) -> PathBuf {
+        self.scenario.source.clone()
+    }
+
+    /// The laws' names, in the file's order.
+    #[getter]
+    fn laws(&self) -> Vec<String> {
+        self.scenario.laws.iter().map(|l| l.name.clone()).collect()
+    }
+
+    /// Start configuration q0 [rad] (at rest).
+    #[getter]
+    fn q0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector_out(py, self.built.q0.as_slice())
+    }
+
+    /// The control period [s] (the plant's `rates.control_hz`).
+    #[getter]
+    fn control_period(&self) -> f64 {
+        self.scenario.plant.rates.control_period()
+    }
+
+    /// The tool frame.
+    #[getter]
+    fn tool_frame(&self) -> &str {
+        &self.built.tool
+    }
+
+    /// The robot's URDF file, resolved.
+    #[getter]
+    fn urdf_path(&self) -> PathBuf {
+        self.scenario.resolve(&self.scenario.model.urdf)
+    }
+
+    /// The surface, placed (a new `Surface`).
+    #[getter]
+    fn surface(&self) -> PyResult<Surface> {
+        let b = &self.built;
+        let err = |e: constraints::ConstraintError| crate::convert::constraint_err(e);
+        let shape = match &self.scenario.surface {
+            SurfaceSpec::Plane { .. } => Shape::Plane(constraints::Plane::new(b.surface_pose)),
+            SurfaceSpec::Cylinder { radius, half_height, .. } => Shape::Cylinder(
+                constraints::Cylinder::new(*radius, *half_height, b.surface_pose).map_err(err)?,
+            ),
+            SurfaceSpec::Sphere { radius, .. } => {
+                Shape::Sphere(constraints::Sphere::new(*radius, b.surface_pose).map_err(err)?)
+            }
+            SurfaceSpec::Mesh { .. } => match &b.surface_mesh {
+                Some(m) => Shape::Mesh(m.clone()),
+                None => return Err(InputError::new_err("the scenario's mesh was not built")),
+            },
+        };
+        Ok(Surface::new(shape))
+    }
+
+    /// The world placement of the surface frame, 4 × 4.
+    #[getter]
+    fn surface_pose<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        pose_out(py, &self.built.surface_pose)
+    }
+
+    /// The plant's model (exact), with the tool frame as default frame.
+    fn plant_model(&self) -> PyResult<Model> {
+        Model::wrap(self.built.plant_model.clone(), Some(self.built.tool.clone()))
+    }
+
+    /// The controllers' model (possibly with scaled inertias and a joint armature, see the
+    /// scenario's `[model]`).
+    fn controller_model(&self) -> PyResult<Model> {
+        Model::wrap(self.built.controller_model.clone(), Some(self.built.tool.clone()))
+    }
+
+    /// The law `law` (a name or an index) built exactly as the simulator builds it, with the
+    /// path speed scaled by `speed` (1 = as written).
+    #[pyo3(signature = (law, speed=1.0))]
+    fn controller(&self, law: &Bound<'_, PyAny>, speed: f64) -> PyResult<Controller> {
+        check_speed(speed)?;
+        let spec = self.law(law)?;
+        let ctrl = self.scenario.make_controller(&self.built, spec, speed).map_err(scenario_err)?;
+        let n = ctrl.nv();
+        let b = CtrlBuffers {
+            ctrl,
+            q: DVector::zeros(n),
+            qd: DVector::zeros(n),
+            tau_ext: DVector::zeros(n),
+            tau: DVector::zeros(n),
+        };
+        Ok(Controller { law: spec.name.clone(), n, buffers: Mutex::new(b) })
+    }
+
+    /// Run the laws (all, or those named in `laws`) on the simulated LWR IV+ (lwr-sim) with the
+    /// path speed scaled by `speed`. Returns a dict law name → dict of numpy arrays, one entry
+    /// per control tick: `t`, `q`, `qd`, `tau_d`, `tau_j` (N, nv), `f_true`, `f_tangential`,
+    /// `f_meas`, `f_des`, `f_phi_ctrl`, `f_phi_coupling`, `f_phi_external`, `f_phi_velocity`,
+    /// `f_phi_pi`, `activation`, `phi` (N,), `p_des`, `tool_p`, `tool_v` (N, 3), `in_contact`,
+    /// `torque_saturated`, `velocity_exceeded` (N,) bool, and `joint_names`, `metrics` (the
+    /// metrics of `summary.json`), `physical` (bool) and `error` (None, or why the run stopped;
+    /// the arrays then hold the run up to there). The GIL is released while simulating.
+    #[pyo3(signature = (speed=1.0, laws=None))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        speed: f64,
+        laws: Option<Vec<String>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        check_speed(speed)?;
+        let mut s = self.scenario.clone();
+        if let Some(names) = laws {
+            let known = self.laws();
+            if let Some(bad) = names.iter().find(|n| !known.contains(n)) {
+                return Err(InputError::new_err(format!(
+                    "unknown law '{bad}' (the scenario's laws: {})",
+                    known.join(", ")
+                )));
+            }
+            s.laws.retain(|l| names.contains(&l.name));
+        }
+        let case = py
+            .detach(|| repro::reproduce::run_case(&s, speed, |_| {}))
+            .map_err(|e| SimulationError::new_err(e.to_string()))?;
+        let out = PyDict::new(py);
+        for run in &case.runs {
+            let d = PyDict::new(py);
+            if let Some(log) = run.log.as_ref().or(run.partial_log.as_ref()) {
+                log_to_dict(py, log, &d)?;
+            }
+            let metrics =
+                serde_json::to_value(&run.metrics).map_err(|e| SimulationError::new_err(e.to_string()))?;
+            d.set_item("metrics", json_to_py(py, &metrics)?)?;
+            d.set_item("physical", run.metrics.validity.physical)?;
+            d.set_item("error", run.error.clone())?;
+            out.set_item(&run.law, d)?;
+        }
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario('{}', laws=[{}])",
+            self.scenario.name,
+            self.laws().iter().map(|l| format!("'{l}'")).collect::<Vec<_>>().join(", ")
+        )
+    }
+}
+
+/// The log's columns into `d`.
+fn log_to_dict(py: Python<'_>, log: &lwr_sim::Log, d: &Bound<'_, PyDict>) -> PyResult<()> {
+    let n = log.n;
+    let flat3 = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
+    let bools = |v: &[bool]| PyArray1::from_iter(py, v.iter().copied());
+    d.set_item("joint_names", PyList::new(py, &log.joint_names)?)?;
+    d.set_item("t", vector_out(py, &log.t))?;
+    d.set_item("q", rows_out(py, &log.q, n))?;
+    d.set_item("qd", rows_out(py, &log.qd, n))?;
+    d.set_item("tau_d", rows_out(py, &log.tau_d, n))?;
+    d.set_item("tau_j", rows_out(py, &log.tau_j, n))?;
+    d.set_item("f_true", vector_out(py, &log.f_true))?;
+    d.set_item("f_tangential", vector_out(py, &log.f_tangential))?;
+    d.set_item("f_meas", vector_out(py, &log.f_meas))?;
+    d.set_item("f_des", vector_out(py, &log.f_des))?;
+    d.set_item("f_phi_ctrl", vector_out(py, &log.f_phi_ctrl))?;
+    for (k, name) in lwr_sim::log::FORCE_TERM_COLUMNS.iter().enumerate() {
+        let col: Vec<f64> = log.f_phi_terms.iter().map(|t| t[k]).collect();
+        d.set_item(*name, vector_out(py, &col))?;
+    }
+    d.set_item("activation", vector_out(py, &log.activation))?;
+    d.set_item("phi", vector_out(py, &log.phi))?;
+    d.set_item("p_des", rows_out(py, &flat3(&log.p_des), 3))?;
+    d.set_item("tool_p", rows_out(py, &flat3(&log.tool_p), 3))?;
+    d.set_item("tool_v", rows_out(py, &flat3(&log.tool_v), 3))?;
+    d.set_item("in_contact", bools(&log.in_contact))?;
+    d.set_item("torque_saturated", bools(&log.torque_saturated))?;
+    d.set_item("velocity_exceeded", bools(&log.velocity_exceeded))?;
+    Ok(())
+}
+
+/// The mutable part of a [`Controller`].
+struct CtrlBuffers {
+    ctrl: Box<dyn control::Controller>,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    tau_ext: DVector<f64>,
+    tau: DVector<f64>,
+}
+
+/// A control law built from a scenario (`Scenario.controller`): one `step` per control tick.
+/// A step allocates only its output array. Stateful (force integrators, activation): use one
+/// controller per run and `reset()` between runs.
+#[pyclass(frozen, module = "hfic", name = "Controller")]
+pub struct Controller {
+    law: String,
+    n: usize,
+    buffers: Mutex<CtrlBuffers>,
+}
+
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Controller").field("law", &self.law).field("n", &self.n).finish()
+    }
+}
+
+impl Controller {
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, CtrlBuffers> {
+        self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[pymethods]
+impl Controller {
+    /// One control tick: the joint torque τ (nv,) at time `t` [s] for positions `q` and
+    /// velocities `qd` (nv,), with what is measured:
+    /// - `f_meas`: the contact force along the constraint direction [N], **positive when
+    ///   pressing** (the force the tool exerts on the surface along −n); used by the force
+    ///   feedback (PI) and the activation;
+    /// - `f_tool`: the force (3,) the tool exerts on the environment, world axes [N] (e.g. an
+    ///   F/T sensor); the proposed law maps it to the free and null-space directions;
+    /// - `tau_ext`: the external joint torque (nv,) the environment exerts on the robot (e.g. a
+    ///   momentum observer's residual), used when `f_tool` is not given.
+    #[pyo3(signature = (t, q, qd, f_meas=None, tau_ext=None, f_tool=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        f_meas: Option<f64>,
+        tau_ext: Option<&Bound<'py, PyAny>>,
+        f_tool: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !t.is_finite() {
+            return Err(InputError::new_err(format!("t = {t} is not finite")));
+        }
+        let f_tool: Option<Vector3<f64>> = f_tool.map(|f| read_vec3("f_tool", f)).transpose()?;
+        let b = &mut *self.lock(py);
+        read_vector(&mut b.q, "q", q)?;
+        read_vector(&mut b.qd, "qd", qd)?;
+        if let Some(te) = tau_ext {
+            read_vector(&mut b.tau_ext, "tau_ext", te)?;
+        }
+        let mut input = ControlInput::new(t, &b.q, &b.qd);
+        if let Some(f) = f_meas {
+            input = input.with_f_phi_ext(f);
+        }
+        if tau_ext.is_some() {
+            input = input.with_tau_ext(&b.tau_ext);
+        }
+        if let Some(f) = f_tool {
+            input = input.with_f_tool_ext(f);
+        }
+        b.ctrl.step(&input, &mut b.tau).map_err(control_err)?;
+        Ok(vector_out(py, b.tau.as_slice()))
+    }
+
+    /// What the last tick computed: a dict with `f_des` [N], `f_phi_ctrl` [N] (the
+    /// constraint-direction command, pressing positive), `terms` (eq. 19 term by term:
+    /// `f_des`, `coupling`, `external`, `velocity`, `pi`), `p_des` (3,) [m], `phi` [m],
+    /// `activation` (0 free-space impedance … 1 hybrid) and `sigma_min` (of J̄).
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = self.lock(py).ctrl.diagnostics();
+        let out = PyDict::new(py);
+        out.set_item("f_des", d.f_des)?;
+        out.set_item("f_phi_ctrl", d.f_phi_ctrl)?;
+        let terms = PyDict::new(py);
+        terms.set_item("f_des", d.terms.f_des)?;
+        terms.set_item("coupling", d.terms.coupling)?;
+        terms.set_item("external", d.terms.external)?;
+        terms.set_item("velocity", d.terms.velocity)?;
+        terms.set_item("pi", d.terms.pi)?;
+        out.set_item("terms", terms)?;
+        out.set_item("p_des", vector_out(py, d.p_des.as_slice()))?;
+        out.set_item("phi", d.phi)?;
+        out.set_item("activation", d.activation)?;
+        out.set_item("sigma_min", d.sigma_min)?;
+        Ok(out)
+    }
+
+    /// Clear the internal state (integrators, activation) before a new run.
+    fn reset(&self, py: Python<'_>) {
+        self.lock(py).ctrl.reset();
+    }
+
+    /// The law's name in the scenario.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.law
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn nv(&self) -> usize {
+        self.n
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Controller('{}', nv={})", self.law, self.n)
+    }
+}

@@ -1,0 +1,356 @@
+//! `hfic.Surface` (plane, cylinder, sphere, mesh) and `hfic.ContactConstraint` (Φ, J_Φ, J̇_Φ q̇
+//! of a tool frame on a surface, eq. 7, 8, 13).
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use constraints::{ConstraintWorkspace, Cylinder, Mesh, Plane, Sphere, SurfacePoint};
+use nalgebra::{DVector, Vector2, Vector3};
+use pyo3::prelude::*;
+use pyo3::sync::MutexExt;
+use pyo3::types::PyDict;
+use rbd::{Se3, Workspace};
+
+use crate::convert::errors::InputError;
+use crate::convert::{
+    call_err, constraint_err, matrix_out, pose_out, read_pose, read_rows, read_vec3, read_vector, vector_out,
+};
+use crate::model::Model;
+
+/// The concrete surfaces, so that their parameters can be read back.
+#[derive(Debug)]
+pub(crate) enum Shape {
+    Plane(Plane),
+    Cylinder(Cylinder),
+    Sphere(Sphere),
+    Mesh(Mesh),
+}
+
+impl Shape {
+    fn surface(&self) -> &dyn constraints::Surface {
+        match self {
+            Shape::Plane(s) => s,
+            Shape::Cylinder(s) => s,
+            Shape::Sphere(s) => s,
+            Shape::Mesh(s) => s,
+        }
+    }
+
+    fn pose(&self) -> &Se3 {
+        match self {
+            Shape::Plane(s) => s.pose(),
+            Shape::Cylinder(s) => s.pose(),
+            Shape::Sphere(s) => s.pose(),
+            Shape::Mesh(s) => s.pose(),
+        }
+    }
+}
+
+/// A [`Shape`] shared between a Python `Surface` and the constraints built on it.
+#[derive(Clone, Debug)]
+pub(crate) struct SharedShape(Arc<Shape>);
+
+impl constraints::Surface for SharedShape {
+    fn query(&self, p: &Vector3<f64>, out: &mut SurfacePoint) -> constraints::Result<()> {
+        self.0.surface().query(p, out)
+    }
+    fn coordinate_scale(&self) -> [f64; 2] {
+        self.0.surface().coordinate_scale()
+    }
+    fn kind(&self) -> &'static str {
+        self.0.surface().kind()
+    }
+    fn point_at(&self, uv: &Vector2<f64>) -> constraints::Result<Vector3<f64>> {
+        self.0.surface().point_at(uv)
+    }
+}
+
+/// A surface the tool is pressed on. Conventions (those of the Rust crate `constraints`):
+/// signed distance φ > 0 outside, outward unit normal n = ∇φ, Hessian ∇²φ, world axes, SI
+/// units; poses are 4 × 4 homogeneous matrices [[R, p], [0, 1]] of the surface frame in world.
+#[pyclass(frozen, module = "hfic", name = "Surface")]
+#[derive(Debug)]
+pub struct Surface {
+    pub(crate) shape: SharedShape,
+}
+
+impl Surface {
+    pub(crate) fn new(shape: Shape) -> Self {
+        Self { shape: SharedShape(Arc::new(shape)) }
+    }
+}
+
+fn pose_or_identity(pose: Option<&Bound<'_, PyAny>>) -> PyResult<Se3> {
+    pose.map_or_else(|| Ok(Se3::identity()), |p| read_pose("pose", p))
+}
+
+#[pymethods]
+impl Surface {
+    /// A plane: either `pose` (its frame; the plane is the frame's xy plane, normal +z), or a
+    /// `point` on it and its outward `normal` (any length but zero).
+    #[staticmethod]
+    #[pyo3(signature = (pose=None, point=None, normal=None))]
+    fn plane(
+        pose: Option<&Bound<'_, PyAny>>,
+        point: Option<&Bound<'_, PyAny>>,
+        normal: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let plane = match (pose, point, normal) {
+            (Some(p), None, None) => Plane::new(read_pose("pose", p)?),
+            (None, Some(p), Some(n)) => {
+                Plane::from_point_normal(read_vec3("point", p)?, read_vec3("normal", n)?)
+                    .map_err(constraint_err)?
+            }
+            _ => {
+                return Err(InputError::new_err(
+                    "Surface.plane: give either pose=, or both point= and normal=",
+                ));
+            }
+        };
+        Ok(Self::new(Shape::Plane(plane)))
+    }
+
+    /// A circular cylinder of `radius` [m] whose lateral surface spans ±`half_height` [m] along
+    /// the local +y axis of `pose` (default: the world frame); `half_height` may be `inf`.
+    #[staticmethod]
+    #[pyo3(signature = (radius, half_height=f64::INFINITY, pose=None))]
+    fn cylinder(radius: f64, half_height: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let c = Cylinder::new(radius, half_height, pose_or_identity(pose)?).map_err(constraint_err)?;
+        Ok(Self::new(Shape::Cylinder(c)))
+    }
+
+    /// A sphere of `radius` [m] centred at the origin of `pose` (z: the polar axis of its
+    /// coordinates).
+    #[staticmethod]
+    #[pyo3(signature = (radius, pose=None))]
+    fn sphere(radius: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let s = Sphere::new(radius, pose_or_identity(pose)?).map_err(constraint_err)?;
+        Ok(Self::new(Shape::Sphere(s)))
+    }
+
+    /// A triangle mesh read from an OBJ or STL file (metres), placed at `pose`. Duplicate
+    /// vertices are welded; the normals and curvatures come from the mesh.
+    #[staticmethod]
+    #[pyo3(signature = (path, pose=None))]
+    fn mesh(path: PathBuf, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let m = Mesh::from_file(&path, pose_or_identity(pose)?).map_err(constraint_err)?;
+        Ok(Self::new(Shape::Mesh(m)))
+    }
+
+    /// A triangle mesh from `vertices` (N, 3) [m] and `triangles` (M, 3) (vertex indices,
+    /// counter-clockwise seen from outside), placed at `pose`.
+    #[staticmethod]
+    #[pyo3(signature = (vertices, triangles, pose=None))]
+    fn mesh_from_arrays(
+        vertices: &Bound<'_, PyAny>,
+        triangles: &Bound<'_, PyAny>,
+        pose: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let v: Vec<Vector3<f64>> =
+            read_rows("vertices", vertices, 3)?.iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
+        let tri_rows: Vec<Vec<i64>> = triangles.extract().map_err(|_| {
+            InputError::new_err("triangles: expected a sequence of (i, j, k) integer vertex indices")
+        })?;
+        let mut tris = Vec::with_capacity(tri_rows.len());
+        for (k, t) in tri_rows.iter().enumerate() {
+            let ok = |i: i64| u32::try_from(i).ok().filter(|&i| (i as usize) < v.len());
+            match t.as_slice() {
+                [a, b, c] => match (ok(*a), ok(*b), ok(*c)) {
+                    (Some(a), Some(b), Some(c)) => tris.push([a, b, c]),
+                    _ => {
+                        return Err(InputError::new_err(format!(
+                            "triangles[{k}] = {t:?}: indices must be in 0..{} (the vertices)",
+                            v.len()
+                        )));
+                    }
+                },
+                _ => {
+                    return Err(InputError::new_err(format!(
+                        "triangles[{k}]: expected 3 vertex indices, got {}",
+                        t.len()
+                    )));
+                }
+            }
+        }
+        let m = Mesh::new(v, tris, pose_or_identity(pose)?).map_err(constraint_err)?;
+        Ok(Self::new(Shape::Mesh(m)))
+    }
+
+    /// "plane", "cylinder", "sphere" or "mesh".
+    #[getter]
+    fn kind(&self) -> &'static str {
+        constraints::Surface::kind(&self.shape)
+    }
+
+    /// Placement of the surface frame in world, 4 × 4.
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        pose_out(py, self.shape.0.pose())
+    }
+
+    /// Radius [m] of a cylinder or sphere, else None.
+    #[getter]
+    fn radius(&self) -> Option<f64> {
+        match &*self.shape.0 {
+            Shape::Cylinder(c) => Some(c.radius()),
+            Shape::Sphere(s) => Some(s.radius()),
+            _ => None,
+        }
+    }
+
+    /// Half height [m] of a cylinder, else None.
+    #[getter]
+    fn half_height(&self) -> Option<f64> {
+        match &*self.shape.0 {
+            Shape::Cylinder(c) => Some(c.half_height()),
+            _ => None,
+        }
+    }
+
+    /// Factors that turn the coordinates (u, v) into lengths [m per unit]: plane (1, 1),
+    /// cylinder (r, 1), sphere (r, r).
+    #[getter]
+    fn coordinate_scale(&self) -> (f64, f64) {
+        let [a, b] = constraints::Surface::coordinate_scale(&self.shape);
+        (a, b)
+    }
+
+    /// Everything the surface says about the world point `p` (3,): a dict with `phi` (signed
+    /// distance [m]), `closest` (3,), `normal` (3,), `hessian` (3, 3) [1/m], `tangent_u`,
+    /// `tangent_v` (3,) and `uv` (2,) (plane: m, m; cylinder: rad, m; sphere: rad, rad).
+    fn query<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let p = read_vec3("p", p)?;
+        let mut sp = SurfacePoint::default();
+        constraints::Surface::query(&self.shape, &p, &mut sp).map_err(constraint_err)?;
+        let d = PyDict::new(py);
+        d.set_item("phi", sp.phi)?;
+        d.set_item("closest", vector_out(py, sp.closest.as_slice()))?;
+        d.set_item("normal", vector_out(py, sp.normal.as_slice()))?;
+        d.set_item("hessian", matrix_out(py, &sp.hessian))?;
+        d.set_item("tangent_u", vector_out(py, sp.tangent_u.as_slice()))?;
+        d.set_item("tangent_v", vector_out(py, sp.tangent_v.as_slice()))?;
+        d.set_item("uv", vector_out(py, sp.uv.as_slice()))?;
+        Ok(d)
+    }
+
+    /// The world point on the surface at coordinates `uv` (2,) (the inverse of `query`'s `uv`;
+    /// every surface but a mesh far from its chart).
+    fn point_at<'py>(
+        &self,
+        py: Python<'py>,
+        uv: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let mut v = DVector::zeros(2);
+        read_vector(&mut v, "uv", uv)?;
+        let p =
+            constraints::Surface::point_at(&self.shape, &Vector2::new(v[0], v[1])).map_err(constraint_err)?;
+        Ok(vector_out(py, p.as_slice()))
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.shape.0.pose().translation;
+        let at = format!("origin=({:.4}, {:.4}, {:.4})", t.x, t.y, t.z);
+        match &*self.shape.0 {
+            Shape::Plane(_) => format!("Surface.plane({at})"),
+            Shape::Cylinder(c) => {
+                format!("Surface.cylinder(radius={}, half_height={}, {at})", c.radius(), c.half_height())
+            }
+            Shape::Sphere(s) => format!("Surface.sphere(radius={}, {at})", s.radius()),
+            Shape::Mesh(m) => format!("Surface.mesh({} triangles, {at})", m.triangles().len()),
+        }
+    }
+}
+
+/// The mutable part of a [`ContactConstraint`].
+#[derive(Debug)]
+struct ConstraintBuffers {
+    rbd: Workspace,
+    ws: ConstraintWorkspace,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+}
+
+/// A point contact of a tool frame of a model with a surface: the constraint Φ(q) = φ(p(q))
+/// (eq. 7), its Jacobian J_Φ = nᵀ J_p (eq. 8) and J̇_Φ q̇ (eq. 13), with the free coordinates
+/// x of the paper's decomposition.
+#[pyclass(frozen, module = "hfic", name = "ContactConstraint")]
+#[derive(Debug)]
+pub struct ContactConstraint {
+    model: Arc<rbd::Model>,
+    contact: constraints::ContactConstraint<SharedShape>,
+    buffers: Mutex<ConstraintBuffers>,
+}
+
+impl ContactConstraint {
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, ConstraintBuffers> {
+        self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[pymethods]
+impl ContactConstraint {
+    /// The contact of `tool_frame` (default: the model's tool frame) with `surface`; `yaw`
+    /// [rad] turns the desired tool x axis about the normal from the surface's `tangent_u`.
+    #[new]
+    #[pyo3(signature = (model, surface, tool_frame=None, yaw=0.0))]
+    fn py_new(model: &Model, surface: &Surface, tool_frame: Option<&str>, yaw: f64) -> PyResult<Self> {
+        if !yaw.is_finite() {
+            return Err(InputError::new_err(format!("yaw = {yaw} is not finite")));
+        }
+        let id = model.resolve(tool_frame)?;
+        let name = model.model.frames()[id.0].name.clone();
+        let contact = constraints::ContactConstraint::new(&model.model, &name, surface.shape.clone())
+            .map_err(constraint_err)?
+            .with_yaw(yaw);
+        let n = model.model.nv();
+        let buffers = ConstraintBuffers {
+            rbd: Workspace::try_new(&model.model).map_err(call_err)?,
+            ws: ConstraintWorkspace::new(&model.model),
+            q: DVector::zeros(n),
+            qd: DVector::zeros(n),
+        };
+        Ok(Self { model: model.model.clone(), contact, buffers: Mutex::new(buffers) })
+    }
+
+    /// Evaluate the constraint at (q, qd): a dict with `phi` (Φ [m], > 0 off the surface),
+    /// `j_phi` (nv,) (J_Φ), `jdot_phi_qd` (J̇_Φ q̇ [m/s²]), `j_phi_dot` (nv,), `normal` (3,),
+    /// `tool_position` (3,), `tool_velocity` (3,), `x` (2,) (tangential coordinates [m]), `j_x`
+    /// (5, nv) (two tangential rows, then the angular-velocity rows in world axes), `jdot_x_qd`
+    /// (5,), `r_des` (3, 3) (desired tool rotation, z against the normal) and
+    /// `orientation_error` (3,) (world axes).
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let b = &mut *self.lock(py);
+        read_vector(&mut b.q, "q", q)?;
+        read_vector(&mut b.qd, "qd", qd)?;
+        self.contact.update(&self.model, &mut b.rbd, &mut b.ws, &b.q, &b.qd).map_err(constraint_err)?;
+        let ws = &b.ws;
+        let d = PyDict::new(py);
+        d.set_item("phi", ws.phi()[0])?;
+        d.set_item("j_phi", vector_out(py, ws.j_phi().row(0).transpose().as_slice()))?;
+        d.set_item("jdot_phi_qd", ws.j_phi_dot_qd()[0])?;
+        d.set_item("j_phi_dot", vector_out(py, ws.j_phi_dot().row(0).transpose().as_slice()))?;
+        d.set_item("normal", vector_out(py, ws.surface_point().normal.as_slice()))?;
+        d.set_item("tool_position", vector_out(py, ws.tool_pose().translation.as_slice()))?;
+        d.set_item("tool_velocity", vector_out(py, ws.tool_velocity().as_slice()))?;
+        d.set_item("x", vector_out(py, ws.x_tangential().as_slice()))?;
+        d.set_item("j_x", matrix_out(py, ws.j_x()))?;
+        d.set_item("jdot_x_qd", vector_out(py, ws.j_x_dot_qd().as_slice()))?;
+        d.set_item("r_des", matrix_out(py, ws.r_des()))?;
+        d.set_item("orientation_error", vector_out(py, ws.orientation_error().as_slice()))?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let tool = &self.model.frames()[self.contact.tool_frame().0].name;
+        format!(
+            "ContactConstraint('{}', tool_frame='{tool}', {})",
+            self.model.name(),
+            constraints::Surface::kind(self.contact.surface())
+        )
+    }
+}
