@@ -38,6 +38,7 @@ pub struct ReadmeDoctests;
 pub use nalgebra;
 pub use rbd;
 
+pub mod any;
 pub mod contact;
 pub mod cylinder;
 pub mod error;
@@ -48,6 +49,7 @@ pub mod plane;
 pub mod sphere;
 pub mod surface;
 
+pub use any::AnySurface;
 pub use contact::{C_POINT, ConstraintWorkspace, ContactConstraint, M_FREE_POINT};
 pub use cylinder::Cylinder;
 pub use error::{ConstraintError, Result};
@@ -57,17 +59,24 @@ pub use plane::Plane;
 pub use sphere::Sphere;
 pub use surface::{Surface, SurfacePoint};
 
-impl<S: Surface + ?Sized> Surface for Box<S> {
-    fn query(&self, p: &nalgebra::Vector3<f64>, out: &mut SurfacePoint) -> Result<()> {
-        (**self).query(p, out)
-    }
-    fn coordinate_scale(&self) -> [f64; 2] {
-        (**self).coordinate_scale()
-    }
-    fn kind(&self) -> &'static str {
-        (**self).kind()
-    }
-    fn point_at(&self, uv: &nalgebra::Vector2<f64>) -> Result<nalgebra::Vector3<f64>> {
-        (**self).point_at(uv)
-    }
+/// Forwarding for the owned and shared pointers a holder keeps a surface in.
+macro_rules! forward_surface {
+    ($($ptr:ident)::+) => {
+        impl<S: Surface + ?Sized> Surface for $($ptr)::+<S> {
+            fn query(&self, p: &nalgebra::Vector3<f64>, out: &mut SurfacePoint) -> Result<()> {
+                (**self).query(p, out)
+            }
+            fn coordinate_scale(&self) -> [f64; 2] {
+                (**self).coordinate_scale()
+            }
+            fn kind(&self) -> &'static str {
+                (**self).kind()
+            }
+            fn point_at(&self, uv: &nalgebra::Vector2<f64>) -> Result<nalgebra::Vector3<f64>> {
+                (**self).point_at(uv)
+            }
+        }
+    };
 }
+forward_surface!(Box);
+forward_surface!(std::sync::Arc);

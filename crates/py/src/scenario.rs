@@ -10,14 +10,14 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::sync::MutexExt;
 use pyo3::types::{PyDict, PyList};
-use repro::scenario::{Built, SurfaceSpec};
+use repro::scenario::Built;
 
 use crate::convert::errors::{InputError, SimulationError};
 use crate::convert::{
     control_err, json_to_py, pose_out, py_to_json, read_vec3, read_vector, rows_out, scenario_err, vector_out,
 };
 use crate::model::Model;
-use crate::surface::{Shape, Surface};
+use crate::surface::Surface;
 
 /// A scenario file: the robot, the surface, the reference, the laws and the simulated plant
 /// (the format of `scenarios/*.toml`; `hfic init` writes annotated examples).
@@ -152,22 +152,7 @@ impl Scenario {
     /// The surface, placed (a new `Surface`).
     #[getter]
     fn surface(&self) -> PyResult<Surface> {
-        let b = &self.built;
-        let err = |e: constraints::ConstraintError| crate::convert::constraint_err(e);
-        let shape = match &self.scenario.surface {
-            SurfaceSpec::Plane { .. } => Shape::Plane(constraints::Plane::new(b.surface_pose)),
-            SurfaceSpec::Cylinder { radius, half_height, .. } => Shape::Cylinder(
-                constraints::Cylinder::new(*radius, *half_height, b.surface_pose).map_err(err)?,
-            ),
-            SurfaceSpec::Sphere { radius, .. } => {
-                Shape::Sphere(constraints::Sphere::new(*radius, b.surface_pose).map_err(err)?)
-            }
-            SurfaceSpec::Mesh { .. } => match &b.surface_mesh {
-                Some(m) => Shape::Mesh(m.clone()),
-                None => return Err(InputError::new_err("the scenario's mesh was not built")),
-            },
-        };
-        Ok(Surface::new(shape))
+        Ok(Surface::new(self.scenario.surface_shape(&self.built).map_err(scenario_err)?))
     }
 
     /// The world placement of the surface frame, 4 × 4.

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use constraints::{ConstraintWorkspace, Cylinder, Mesh, Plane, Sphere, SurfacePoint};
+use constraints::{AnySurface, ConstraintWorkspace, Cylinder, Mesh, Plane, Sphere, SurfacePoint};
 use nalgebra::{DVector, Vector2, Vector3};
 use pyo3::prelude::*;
 use pyo3::sync::MutexExt;
@@ -17,53 +17,8 @@ use crate::convert::{
 };
 use crate::model::Model;
 
-/// The concrete surfaces, so that their parameters can be read back.
-#[derive(Debug)]
-pub(crate) enum Shape {
-    Plane(Plane),
-    Cylinder(Cylinder),
-    Sphere(Sphere),
-    Mesh(Mesh),
-}
-
-impl Shape {
-    fn surface(&self) -> &dyn constraints::Surface {
-        match self {
-            Shape::Plane(s) => s,
-            Shape::Cylinder(s) => s,
-            Shape::Sphere(s) => s,
-            Shape::Mesh(s) => s,
-        }
-    }
-
-    fn pose(&self) -> &Se3 {
-        match self {
-            Shape::Plane(s) => s.pose(),
-            Shape::Cylinder(s) => s.pose(),
-            Shape::Sphere(s) => s.pose(),
-            Shape::Mesh(s) => s.pose(),
-        }
-    }
-}
-
-/// A [`Shape`] shared between a Python `Surface` and the constraints built on it.
-#[derive(Clone, Debug)]
-pub(crate) struct SharedShape(Arc<Shape>);
-
-impl constraints::Surface for SharedShape {
-    fn query(&self, p: &Vector3<f64>, out: &mut SurfacePoint) -> constraints::Result<()> {
-        self.0.surface().query(p, out)
-    }
-    fn coordinate_scale(&self) -> [f64; 2] {
-        self.0.surface().coordinate_scale()
-    }
-    fn kind(&self) -> &'static str {
-        self.0.surface().kind()
-    }
-    fn point_at(&self, uv: &Vector2<f64>) -> constraints::Result<Vector3<f64>> {
-        self.0.surface().point_at(uv)
-    }
-}
+/// A surface shared between a Python `Surface` and the constraints built on it.
+pub(crate) type Shared = Arc<AnySurface>;
 
 /// A surface the tool is pressed on. Conventions (those of the Rust crate `constraints`):
 /// signed distance φ > 0 outside, outward unit normal n = ∇φ, Hessian ∇²φ, world axes, SI
@@ -71,12 +26,12 @@ impl constraints::Surface for SharedShape {
 #[pyclass(frozen, module = "hfic", name = "Surface")]
 #[derive(Debug)]
 pub struct Surface {
-    pub(crate) shape: SharedShape,
+    pub(crate) shape: Shared,
 }
 
 impl Surface {
-    pub(crate) fn new(shape: Shape) -> Self {
-        Self { shape: SharedShape(Arc::new(shape)) }
+    pub(crate) fn new(shape: AnySurface) -> Self {
+        Self { shape: Arc::new(shape) }
     }
 }
 
@@ -107,7 +62,7 @@ impl Surface {
                 ));
             }
         };
-        Ok(Self::new(Shape::Plane(plane)))
+        Ok(Self::new(AnySurface::Plane(plane)))
     }
 
     /// A circular cylinder of `radius` [m] whose lateral surface spans ±`half_height` [m] along
@@ -116,7 +71,7 @@ impl Surface {
     #[pyo3(signature = (radius, half_height=f64::INFINITY, pose=None))]
     fn cylinder(radius: f64, half_height: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let c = Cylinder::new(radius, half_height, pose_or_identity(pose)?).map_err(constraint_err)?;
-        Ok(Self::new(Shape::Cylinder(c)))
+        Ok(Self::new(AnySurface::Cylinder(c)))
     }
 
     /// A sphere of `radius` [m] centred at the origin of `pose` (z: the polar axis of its
@@ -125,7 +80,7 @@ impl Surface {
     #[pyo3(signature = (radius, pose=None))]
     fn sphere(radius: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let s = Sphere::new(radius, pose_or_identity(pose)?).map_err(constraint_err)?;
-        Ok(Self::new(Shape::Sphere(s)))
+        Ok(Self::new(AnySurface::Sphere(s)))
     }
 
     /// A triangle mesh read from an OBJ or STL file (metres), placed at `pose`. Duplicate
@@ -134,7 +89,7 @@ impl Surface {
     #[pyo3(signature = (path, pose=None))]
     fn mesh(path: PathBuf, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let m = Mesh::from_file(&path, pose_or_identity(pose)?).map_err(constraint_err)?;
-        Ok(Self::new(Shape::Mesh(m)))
+        Ok(Self::new(AnySurface::Mesh(m)))
     }
 
     /// A triangle mesh from `vertices` (N, 3) [m] and `triangles` (M, 3) (vertex indices,
@@ -173,7 +128,7 @@ impl Surface {
             }
         }
         let m = Mesh::new(v, tris, pose_or_identity(pose)?).map_err(constraint_err)?;
-        Ok(Self::new(Shape::Mesh(m)))
+        Ok(Self::new(AnySurface::Mesh(m)))
     }
 
     /// "plane", "cylinder", "sphere" or "mesh".
@@ -185,15 +140,15 @@ impl Surface {
     /// Placement of the surface frame in world, 4 × 4.
     #[getter]
     fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        pose_out(py, self.shape.0.pose())
+        pose_out(py, self.shape.pose())
     }
 
     /// Radius [m] of a cylinder or sphere, else None.
     #[getter]
     fn radius(&self) -> Option<f64> {
-        match &*self.shape.0 {
-            Shape::Cylinder(c) => Some(c.radius()),
-            Shape::Sphere(s) => Some(s.radius()),
+        match &*self.shape {
+            AnySurface::Cylinder(c) => Some(c.radius()),
+            AnySurface::Sphere(s) => Some(s.radius()),
             _ => None,
         }
     }
@@ -201,8 +156,8 @@ impl Surface {
     /// Half height [m] of a cylinder, else None.
     #[getter]
     fn half_height(&self) -> Option<f64> {
-        match &*self.shape.0 {
-            Shape::Cylinder(c) => Some(c.half_height()),
+        match &*self.shape {
+            AnySurface::Cylinder(c) => Some(c.half_height()),
             _ => None,
         }
     }
@@ -248,15 +203,15 @@ impl Surface {
     }
 
     fn __repr__(&self) -> String {
-        let t = self.shape.0.pose().translation;
+        let t = self.shape.pose().translation;
         let at = format!("origin=({:.4}, {:.4}, {:.4})", t.x, t.y, t.z);
-        match &*self.shape.0 {
-            Shape::Plane(_) => format!("Surface.plane({at})"),
-            Shape::Cylinder(c) => {
+        match &*self.shape {
+            AnySurface::Plane(_) => format!("Surface.plane({at})"),
+            AnySurface::Cylinder(c) => {
                 format!("Surface.cylinder(radius={}, half_height={}, {at})", c.radius(), c.half_height())
             }
-            Shape::Sphere(s) => format!("Surface.sphere(radius={}, {at})", s.radius()),
-            Shape::Mesh(m) => format!("Surface.mesh({} triangles, {at})", m.triangles().len()),
+            AnySurface::Sphere(s) => format!("Surface.sphere(radius={}, {at})", s.radius()),
+            AnySurface::Mesh(m) => format!("Surface.mesh({} triangles, {at})", m.triangles().len()),
         }
     }
 }
@@ -277,7 +232,7 @@ struct ConstraintBuffers {
 #[derive(Debug)]
 pub struct ContactConstraint {
     model: Arc<rbd::Model>,
-    contact: constraints::ContactConstraint<SharedShape>,
+    contact: constraints::ContactConstraint<Shared>,
     buffers: Mutex<ConstraintBuffers>,
 }
 

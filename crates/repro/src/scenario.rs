@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use constraints::mesh::file::{DEFAULT_WELD_TOLERANCE, MeshFileOptions};
-use constraints::{Cylinder, Mesh, Plane, Sphere, Surface};
+use constraints::{AnySurface, Cylinder, Mesh, Plane, Sphere, Surface};
 use control::reference::{ForceProfile, SurfaceTrajectory};
 use control::{
     Activated, ActivationConfig, ContactTask, Controller, ConventionalController, ForceGains,
@@ -1154,21 +1154,26 @@ impl Scenario {
 
     /// The surface (a fresh instance: one for the plant, one per controller).
     pub fn make_surface(&self, b: &Built) -> Result<Box<dyn Surface>, ScenarioError> {
+        Ok(Box::new(self.surface_shape(b)?))
+    }
+
+    /// The surface with its concrete type (its parameters can be read back), placed.
+    pub fn surface_shape(&self, b: &Built) -> Result<AnySurface, ScenarioError> {
         let err = |e: constraints::ConstraintError| ScenarioError::Build {
             path: self.path(),
             what: "surface".into(),
             message: e.to_string(),
         };
         Ok(match &self.surface {
-            SurfaceSpec::Plane { .. } => Box::new(Plane::new(b.surface_pose)),
+            SurfaceSpec::Plane { .. } => AnySurface::Plane(Plane::new(b.surface_pose)),
             SurfaceSpec::Cylinder { radius, half_height, .. } => {
-                Box::new(Cylinder::new(*radius, *half_height, b.surface_pose).map_err(err)?)
+                AnySurface::Cylinder(Cylinder::new(*radius, *half_height, b.surface_pose).map_err(err)?)
             }
             SurfaceSpec::Sphere { radius, .. } => {
-                Box::new(Sphere::new(*radius, b.surface_pose).map_err(err)?)
+                AnySurface::Sphere(Sphere::new(*radius, b.surface_pose).map_err(err)?)
             }
             SurfaceSpec::Mesh { .. } => match &b.surface_mesh {
-                Some(m) => Box::new(m.clone()),
+                Some(m) => AnySurface::Mesh(m.clone()),
                 None => {
                     return Err(self.mesh_error("the built scenario holds no mesh (build it again)".into()));
                 }
