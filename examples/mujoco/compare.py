@@ -1,0 +1,462 @@
+#!/usr/bin/env python3
+"""Run the paper's laws (through the ``hfic`` bindings) on MuJoCo and on lwr-sim, side by side.
+
+Simulation #1 (``scenarios/sim1_circle.toml``: rigid plane, rigid joints) and the Exp. 3 case
+(``scenarios/exp3_rigid_joints.toml``: cylinder, rigid joints, compliant pad). Each law is the
+controller lwr-sim builds for the scenario (``Scenario.controller``), run at the scenario's
+control rate (1 kHz) on a MuJoCo model of the same URDF (``lwr_mujoco.py``): the torque is held
+over the control period (zero-order hold) while MuJoCo integrates with ``--substeps`` physics
+steps; the contact force fed back and logged is MuJoCo's own (``mj_contactForce``).
+
+Writes to ``--out`` (default ``results/mujoco``, relative to the repository root), per scenario:
+``<scenario>/<engine>__<law>.csv``, ``<scenario>/force.png``, and for all ``table.md`` and
+``summary.json``. Exit status 1 if a run failed (error or not physical on either engine is
+reported; a failed *run* is one that raised or blew up), 2 on bad arguments.
+
+    pip install ./crates/py mujoco-core==4.1.0 matplotlib
+    python examples/mujoco/compare.py            # both scenarios, full length
+    python examples/mujoco/compare.py --short    # CI: 1.5 s of each
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]  # examples/mujoco -> repository root
+sys.path.insert(0, str(HERE))
+
+import mujoco  # noqa: E402
+
+import lwr_mujoco as lm  # noqa: E402
+
+SCENARIOS = {"sim1": ROOT / "scenarios" / "sim1_circle.toml", "exp3": ROOT / "scenarios" / "exp3_rigid_joints.toml"}
+SHORT_DURATION = 1.5  # [s] of simulated time per scenario with --short
+BLOWUP_FACTOR = 2.0  # as crates/repro metrics.rs: peak ||qd|| > 2 ||qd_max|| is a blow-up
+SATURATION_SHARE_MAX = 0.01  # as metrics.rs: at most 1 % of the ticks with a clamped torque
+
+
+class RunFailed(RuntimeError):
+    pass
+
+
+# ---------------------------------------------------------------- metrics (as crates/repro metrics.rs)
+
+def metrics(t, f_true, f_des, in_contact, qd, saturated, vel_limit, window_from, stopped=None):
+    """The numbers of one run, computed the same way for both engines (metrics.rs `compute`)."""
+    t, f_true, f_des = map(np.asarray, (t, f_true, f_des))
+    in_contact, qd, saturated = np.asarray(in_contact, bool), np.asarray(qd), np.asarray(saturated, bool)
+    dt = t[1] - t[0] if len(t) > 1 else 0.0
+    w = t >= window_from - 1e-12
+    e = f_true[w] - f_des[w]
+    inside = in_contact[w]
+    was = np.concatenate([[True], inside[:-1]])
+    liftoffs = int(np.sum(was & ~inside))
+    qn = np.linalg.norm(qd, axis=1)
+    ratio = np.abs(qd) / vel_limit
+    finite = bool(np.all(np.isfinite(qd)) and np.all(np.isfinite(f_true)))
+    blown = (not finite) or (qn.max(initial=0.0) > BLOWUP_FACTOR * np.linalg.norm(vel_limit))
+    sat_share = float(saturated.mean()) if len(saturated) else 0.0
+    reasons = []
+    if stopped:
+        reasons.append(stopped)
+    if blown:
+        reasons.append(f"blew up (peak ||qd|| {qn.max(initial=0.0):.1f} rad/s)")
+    if ratio.size and ratio.max() > 1.0:
+        j = int(np.unravel_index(np.argmax(ratio), ratio.shape)[1])
+        reasons.append(f"joint-velocity limit exceeded for {np.any(ratio > 1, axis=1).sum() * dt:.3f} s "
+                       f"(joint {j + 1} at {ratio.max():.3f} x its limit)")
+    if sat_share > SATURATION_SHARE_MAX:
+        reasons.append(f"torque clamped on {100 * sat_share:.1f} % of the ticks")
+    return {
+        "force_rms": float(np.sqrt(np.mean(e * e))) if e.size else float("nan"),
+        "force_max": float(np.max(np.abs(e))) if e.size else float("nan"),
+        "contact_lost": float(np.sum(~inside) * dt),
+        "lift_offs": liftoffs,
+        "peak_qd_norm": float(qn.max(initial=0.0)),
+        "velocity_ratio": float(ratio.max()) if ratio.size else 0.0,
+        "torque_saturations": int(saturated.sum()),
+        "physical": not reasons,
+        "reasons": reasons,
+    }
+
+
+# ---------------------------------------------------------------- surface distance (the tool point's)
+
+def surface_phi(surface, p):
+    """Signed distance of the point p to the surface (lwr-sim's Φ, outward positive) and the
+    outward normal there."""
+    pose = np.asarray(surface["pose"])
+    r, o = pose[:3, :3], pose[:3, 3]
+    if surface["kind"] == "plane":
+        n = r[:, 2]
+        return float(n @ (p - o)), n
+    # cylinder, axis local Y
+    x = r.T @ (p - o)
+    radial = np.array([x[0], 0.0, x[2]])
+    rho = np.linalg.norm(radial)
+    n = r @ (radial / rho)
+    return float(rho - surface["radius"]), n
+
+
+# ---------------------------------------------------------------- one MuJoCo run
+
+def contact_for(doc: dict) -> lm.ContactParams:
+    """MuJoCo contact parameters standing in for the scenario's `plant.contact`."""
+    c = dict(doc.get("plant", {}).get("contact", {"kind": "compliant"}))
+    kind = c.pop("kind", "compliant")
+    if kind == "rigid":
+        return lm.rigid_contact()
+    if kind == "compliant":
+        law = c.get("law", "hunt_crossley")
+        if law != "hunt_crossley" or float(c.get("exponent", 1.0)) != 1.0:
+            raise RunFailed(f"plant.contact: only the linear Hunt-Crossley pad is mapped to MuJoCo (got law {law!r}, "
+                            f"exponent {c.get('exponent', 1.0)})")
+        # lwr-sim's CompliantContact defaults (crates/lwr-sim/src/config.rs)
+        return lm.compliant_contact(stiffness=float(c.get("stiffness", 3000.0)), hc_damping=float(c.get("damping", 10.0)),
+                                    force=10.0, mu=float(c.get("mu", 0.3)), viscous=float(c.get("viscous", 2.0)))
+    raise RunFailed(f"plant.contact.kind = {kind!r} has no MuJoCo counterpart here")
+
+
+def pressed_start(lwr: lm.LwrMujoco, q0, force, ctrl_factory):
+    """Rest state at q0 moved along the surface normal until MuJoCo's contact carries `force` at
+    rest (penetration force / K, Newton on MuJoCo's own contact distance, minimum-norm steps as
+    lwr-sim's pressed_state), and the torque held before the first tick (fixed point: the law's
+    first command with the force it would then measure). Returns (q, tau_hold, f0)."""
+    m, d = lwr.model, lwr.data
+    q = np.array(q0, dtype=float)
+    delta = max(force, 0.0) / lwr.contact.stiffness
+    d.qvel[:] = 0.0
+    for _ in range(30):
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        p, _ = lwr.tip()
+        phi, n = surface_phi(lwr.info["surface"], p)
+        err = phi + delta
+        if abs(err) < 1e-12:
+            break
+        jp = lwr.tip_jacobian()[:3]
+        j = n @ jp
+        q = q - j * err / (j @ j)
+    d.qpos[:] = q
+    d.ctrl[:] = 0.0
+    mujoco.mj_forward(m, d)
+    f, _, _ = lwr.contact_force()
+    tau = np.zeros(m.nu)
+    for _ in range(50):
+        ctrl = ctrl_factory()
+        fn, f_on_tool, _ = lwr.contact_force()
+        tau = np.asarray(ctrl.step(0.0, q, np.zeros(m.nv), f_meas=fn, f_tool=-f_on_tool), dtype=float)
+        d.ctrl[:] = tau
+        mujoco.mj_forward(m, d)
+        f_new, _, _ = lwr.contact_force()
+        if abs(f_new - f) < 1e-10:
+            f = f_new
+            break
+        f = f_new
+    return q, tau, f
+
+
+def run_mujoco(sc, law, lwr: lm.LwrMujoco, duration, substeps, speed=1.0):
+    m, d = lwr.model, lwr.data
+    period = float(sc.control_period)
+    m.opt.timestep = period / substeps
+    nsteps = int(round(duration / period))
+    surface = lwr.info["surface"]
+    viscous = lwr.contact.viscous
+
+    def factory():
+        c = sc.controller(law, speed=speed)
+        c.reset()
+        return c
+
+    mujoco.mj_resetData(m, d)
+    f0 = float(lwr.info["f_des0"])
+    q, tau_hold, f_start = pressed_start(lwr, sc.q0, f0, factory)
+    ctrl = factory()
+    d.qpos[:], d.qvel[:], d.ctrl[:] = q, 0.0, tau_hold
+    d.qfrc_applied[:] = 0.0
+    d.time = 0.0
+    nv = m.nv
+    log = {k: np.full(nsteps, np.nan) for k in ("t", "f_true", "f_des", "f_meas", "phi", "mj_dist", "f_tangential")}
+    log["in_contact"] = np.zeros(nsteps, bool)
+    log["saturated"] = np.zeros(nsteps, bool)
+    for k in ("q", "qd", "tau_d"):
+        log[k] = np.full((nsteps, nv), np.nan)
+    log["tool_p"] = np.full((nsteps, 3), np.nan)
+    vel_norm_max = BLOWUP_FACTOR * np.linalg.norm(lwr.velocity_limit)
+    stopped = None
+    f_visc = np.zeros(3)
+    n_rows = nsteps
+    for k in range(nsteps):
+        t = k * period
+        # sense at x(t_k) with the held input (as lwr-sim's `sense`)
+        mujoco.mj_forward(m, d)
+        fn, f_on_tool, _ = lwr.contact_force()
+        p, _ = lwr.tip()
+        phi, n_out = surface_phi(surface, p)
+        in_contact = fn > 0.0
+        f_tool = -(f_on_tool + (f_visc if in_contact else 0.0))
+        qk, qdk = d.qpos.copy(), d.qvel.copy()
+        tau = np.asarray(ctrl.step(t, qk, qdk, f_meas=fn, f_tool=f_tool), dtype=float)
+        diag = ctrl.diagnostics()
+        if not np.all(np.isfinite(tau)):
+            stopped = f"stopped at t = {t:.3f} s: non-finite torque"
+        sat = bool(np.any(np.abs(tau) > lwr.effort))
+        d.ctrl[:] = tau  # MuJoCo clamps to ctrlrange = the URDF effort (lwr-sim: clamp_torque)
+        log["t"][k], log["f_true"][k], log["f_meas"][k] = t, fn, fn
+        log["f_des"][k] = float(diag["f_des"])
+        log["phi"][k] = phi
+        log["mj_dist"][k] = min((d.contact[i].dist for i in range(d.ncon)), default=np.nan)
+        log["f_tangential"][k] = float(np.linalg.norm(f_on_tool - n_out * (n_out @ f_on_tool)))
+        log["in_contact"][k], log["saturated"][k] = in_contact, sat
+        log["q"][k], log["qd"][k], log["tau_d"][k] = qk, qdk, np.clip(tau, -lwr.effort, lwr.effort)
+        log["tool_p"][k] = p
+        if stopped is None and (not np.all(np.isfinite(qdk)) or np.linalg.norm(qdk) > vel_norm_max):
+            stopped = f"stopped at t = {t:.3f} s: blew up (||qd|| = {np.linalg.norm(qdk):.1f} rad/s)"
+        if stopped:
+            n_rows = k + 1
+            break
+        # integrate one control period with the torque held (ZOH)
+        for _ in range(substeps):
+            if viscous > 0.0:
+                d.qfrc_applied[:] = 0.0
+                fn_s, _, n_s = lwr.contact_force()
+                if fn_s > 0.0:
+                    jp = lwr.tip_jacobian()[:3]
+                    v = jp @ d.qvel
+                    f_visc = -viscous * (v - n_s * (n_s @ v))
+                    d.qfrc_applied[:] = jp.T @ f_visc
+                else:
+                    f_visc = np.zeros(3)
+            mujoco.mj_step(m, d)
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            stopped = f"stopped at t = {t:.3f} s: MuJoCo reported a bad acceleration (instability)"
+    for key in log:
+        log[key] = log[key][:n_rows]
+    log["start_force"] = f_start
+    log["stopped"] = stopped
+    return log
+
+
+# ---------------------------------------------------------------- outputs
+
+def slug(s: str) -> str:
+    s = s.replace("q̇", "qd")
+    return re.sub(r"[^A-Za-z0-9]+", "_", s).strip("_").lower()
+
+
+def write_csv(path: Path, log: dict):
+    cols = [("t", log["t"]), ("f_true", log["f_true"]), ("f_des", log["f_des"]), ("f_meas", log["f_meas"]),
+            ("phi", log["phi"]), ("in_contact", log["in_contact"].astype(float))]
+    for i in range(3):
+        cols.append((f"tool_p{'xyz'[i]}", log["tool_p"][:, i]))
+    for key in ("q", "qd", "tau_d"):
+        for i in range(log[key].shape[1]):
+            cols.append((f"{key}{i + 1}", log[key][:, i]))
+    data = np.column_stack([c[1] for c in cols])
+    np.savetxt(path, data, delimiter=",", header=",".join(c[0] for c in cols), comments="", fmt="%.9g")
+
+
+def spans(t, mask):
+    """(start, end) intervals where mask is true."""
+    out, start = [], None
+    for i, b in enumerate(mask):
+        if b and start is None:
+            start = t[i]
+        if not b and start is not None:
+            out.append((start, t[i]))
+            start = None
+    if start is not None:
+        out.append((start, t[-1]))
+    return out
+
+
+def figure(path: Path, title: str, laws, runs, window_from):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    nl = len(laws)
+    fig, axes = plt.subplots(nl + 1, 1, figsize=(10, 2.3 * (nl + 1)), sharex=True)
+    colors = {"lwr-sim": "tab:blue", "MuJoCo": "tab:orange"}
+    for ax, law in zip(axes, laws):
+        fmax = 0.0
+        for eng in ("lwr-sim", "MuJoCo"):
+            log = runs[law][eng]
+            t = log["t"]
+            ax.plot(t, log["f_true"], color=colors[eng], lw=0.9, label=f"{eng}")
+            fmax = max(fmax, np.nanmax(log["f_true"]) if len(t) else 0)
+            for a, b in spans(t, ~np.asarray(log["in_contact"], bool)):
+                ax.axvspan(a, b, color=colors[eng], alpha=0.18, lw=0)
+        t = runs[law]["lwr-sim"]["t"]
+        ax.plot(t, runs[law]["lwr-sim"]["f_des"], "k--", lw=0.8, label="$F_{des}$")
+        ax.axvline(window_from, color="grey", lw=0.6, ls=":")
+        ax.set_ylabel("F [N]")
+        ax.set_title(law, fontsize=9, loc="left")
+        ax.set_ylim(bottom=min(-0.5, ax.get_ylim()[0]))
+        ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax = axes[-1]
+    for law, ls in zip(laws, ["-", "--", ":", "-."]):
+        for eng in ("lwr-sim", "MuJoCo"):
+            log = runs[law][eng]
+            ax.plot(log["t"], np.linalg.norm(log["qd"], axis=1), color=colors[eng], ls=ls, lw=0.8,
+                    label=f"{law} ({eng})")
+    ax.set_ylabel(r"$\|\dot q\|$ [rad/s]")
+    ax.set_xlabel("t [s]")
+    ax.legend(fontsize=6, ncol=2, loc="upper left")
+    fig.suptitle(f"{title}: contact force, lwr-sim vs MuJoCo (shaded: contact lost)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def table_md(rows) -> str:
+    s = ("| scenario | law | engine | force error RMS [N] | max [N] | lift-offs | contact lost [s] | max ‖q̇‖ [rad/s] "
+         "| max \\|q̇ᵢ\\|/limit | torque clamps | physical? |\n|---|---|---|---|---|---|---|---|---|---|---|\n")
+    for r in rows:
+        mt = r["metrics"]
+        phys = "yes" if mt["physical"] else "**no**: " + "; ".join(mt["reasons"])
+        s += (f"| {r['scenario']} | {r['law']} | {r['engine']} | {mt['force_rms']:.4f} | {mt['force_max']:.4f} | "
+              f"{mt['lift_offs']} | {mt['contact_lost']:.3f} | {mt['peak_qd_norm']:.2f} | {mt['velocity_ratio']:.2f} | "
+              f"{mt['torque_saturations']} | {phys} |\n")
+    return s
+
+
+# ---------------------------------------------------------------- one scenario
+
+def run_scenario(hfic, key, path: Path, args, out: Path):
+    doc = tomllib.loads(path.read_text())
+    sc = hfic.Scenario.load(str(path))
+    notes = []
+    sensor = doc.get("plant", {}).get("sensor", {"kind": "true"})
+    if sensor.get("kind", "true") != "true":
+        sc = sc.with_values({"plant.sensor": {"kind": "true"}})
+        notes.append(f"plant.sensor = {sensor} replaced by the true force on both engines (the observer is a sensor model, not the engine)")
+    duration = SHORT_DURATION if args.short else float(sc.duration)
+    if args.short:
+        sc = sc.with_values({"duration": duration})
+    laws = list(sc.laws) if not args.laws else [l for l in sc.laws if l in args.laws]
+    if not laws:
+        raise RunFailed(f"{path.name}: none of --laws {args.laws} is a law of the scenario ({list(sc.laws)})")
+    window_from = float(doc.get("metrics", {}).get("from", 0.0))
+    contact = contact_for(doc)
+    surface = sc.surface
+    if surface["kind"] not in ("plane", "cylinder"):
+        raise RunFailed(f"{path.name}: surface kind {surface['kind']!r} is not supported by the MuJoCo example")
+    lwr = lm.build(sc.urdf_path, surface, contact, tool_frame=sc.tool_frame,
+                   timestep=float(sc.control_period) / args.substeps, integrator=args.integrator,
+                   q_ref=np.asarray(sc.q0, dtype=float))
+    lwr.info["surface"] = surface
+    # F_des(0) from the law itself (the same reference for every law)
+    c0 = sc.controller(laws[0], speed=args.speed)
+    c0.reset()
+    c0.step(0.0, np.asarray(sc.q0, float), np.zeros(len(sc.q0)), f_meas=0.0, f_tool=np.zeros(3))
+    lwr.info["f_des0"] = float(c0.diagnostics()["f_des"])
+
+    sdir = out / key
+    sdir.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    lwr_res = sc.run(speed=args.speed)
+    wall_lwr = time.perf_counter() - t0
+    runs, rows, failed = {}, [], []
+    vel_limit = lwr.velocity_limit
+    wall_mj = {}
+    for law in laws:
+        runs[law] = {}
+        r = lwr_res[law]
+        ll = {k: np.asarray(r[k]) for k in ("t", "f_true", "f_des", "f_meas", "q", "qd", "tau_d", "phi", "tool_p", "in_contact")}
+        ll["in_contact"] = ll["in_contact"].astype(bool)
+        ll["saturated"] = np.asarray(r["torque_saturated"], bool) if "torque_saturated" in r else \
+            np.any(np.abs(ll["tau_d"]) >= lwr.effort * (1 - 1e-12), axis=1)
+        runs[law]["lwr-sim"] = ll
+        t1 = time.perf_counter()
+        try:
+            ml = run_mujoco(sc, law, lwr, duration, args.substeps, speed=args.speed)
+        except Exception as e:  # noqa: BLE001 - reported, exit status 1
+            failed.append(f"{key} / {law} / MuJoCo: {type(e).__name__}: {e}")
+            continue
+        wall_mj[law] = time.perf_counter() - t1
+        runs[law]["MuJoCo"] = ml
+        for eng, lg in (("lwr-sim", ll), ("MuJoCo", ml)):
+            mt = metrics(lg["t"], lg["f_true"], lg["f_des"], lg["in_contact"], lg["qd"], lg["saturated"], vel_limit,
+                         window_from, stopped=lg.get("stopped"))
+            if eng == "lwr-sim":
+                mt["lwr_sim_own_metrics"] = {k: v for k, v in r.get("metrics", {}).items()
+                                             if isinstance(v, (int, float, bool, str))}
+            else:
+                mt["start_force"] = ml["start_force"]
+            if lg.get("stopped"):
+                failed.append(f"{key} / {law} / {eng}: {lg['stopped']}")
+            rows.append({"scenario": sc.name, "law": law, "engine": eng, "metrics": mt})
+            write_csv(sdir / f"{slug(eng)}__{slug(law)}.csv", lg)
+    done = [l for l in laws if "MuJoCo" in runs[l]]
+    if done:
+        figure(sdir / "force.png", sc.name, done, runs, window_from)
+    info = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in lwr.info.items() if k != "surface"}
+    info["surface"] = {k: (np.asarray(v).tolist() if k == "pose" else v) for k, v in surface.items()}
+    summary = {"scenario": sc.name, "file": str(path.relative_to(ROOT)), "duration": duration, "laws": laws,
+               "metrics_from": window_from, "notes": notes, "contact": {**contact.__dict__}, "mujoco": info,
+               "substeps": args.substeps, "wall_s": {"lwr-sim (all laws)": wall_lwr, "MuJoCo": wall_mj}, "rows": rows}
+    return rows, summary, failed
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenario", choices=["sim1", "exp3", "both"], default="both")
+    ap.add_argument("--short", action="store_true", help=f"CI version: {SHORT_DURATION} s of each scenario")
+    ap.add_argument("--out", default="results/mujoco", help="output folder (relative: to the repository root)")
+    ap.add_argument("--laws", nargs="*", help="subset of the scenario's law names (default: all)")
+    ap.add_argument("--integrator", default="implicitfast", choices=["euler", "implicitfast", "implicit", "rk4"])
+    ap.add_argument("--substeps", type=int, default=6, help="MuJoCo steps per control period (default 6: 6 kHz, lwr-sim's rate)")
+    ap.add_argument("--speed", type=float, default=1.0, help="path speed factor (the scenarios' sweep factor)")
+    args = ap.parse_args(argv)
+    if args.substeps < 1:
+        ap.error("--substeps must be >= 1")
+    try:
+        import hfic
+    except ImportError as e:
+        print(f"error: the hfic bindings are not installed ({e}); pip install ./crates/py", file=sys.stderr)
+        return 1
+    out = Path(args.out)
+    if not out.is_absolute():
+        out = ROOT / out
+    out.mkdir(parents=True, exist_ok=True)
+    keys = ["sim1", "exp3"] if args.scenario == "both" else [args.scenario]
+    all_rows, summaries, failed = [], {}, []
+    t0 = time.perf_counter()
+    for key in keys:
+        try:
+            rows, summary, f = run_scenario(hfic, key, SCENARIOS[key], args, out)
+        except Exception as e:  # noqa: BLE001
+            failed.append(f"{key}: {type(e).__name__}: {e}")
+            continue
+        all_rows += rows
+        summaries[key] = summary
+        failed += f
+    table = table_md(all_rows)
+    (out / "table.md").write_text(table)
+    meta = {"mujoco": mujoco.__version__, "numpy": np.__version__, "short": args.short, "integrator": args.integrator,
+            "substeps": args.substeps, "wall_s": time.perf_counter() - t0, "failed": failed}
+    (out / "summary.json").write_text(json.dumps({"meta": meta, "scenarios": summaries}, indent=1, default=float,
+                                                 allow_nan=True))
+    print(table)
+    print(f"wrote {out} in {meta['wall_s']:.1f} s")
+    for f in failed:
+        print(f"FAILED: {f}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
