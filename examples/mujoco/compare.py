@@ -363,7 +363,7 @@ def run_scenario(hfic, key, path: Path, args, out: Path):
     c0 = sc.controller(laws[0], speed=args.speed)
     c0.reset()
     c0.step(0.0, np.asarray(sc.q0, float), np.zeros(len(sc.q0)), f_meas=0.0, f_tool=np.zeros(3))
-    lwr.info["f_des0"] = float(c0.diagnostics()["f_des"])
+    lwr.info["f_des0"] = args.f_des0 = float(c0.diagnostics()["f_des"])
 
     sdir = out / key
     sdir.mkdir(parents=True, exist_ok=True)
@@ -401,6 +401,7 @@ def run_scenario(hfic, key, path: Path, args, out: Path):
                 failed.append(f"{key} / {law} / {eng}: {lg['stopped']}")
             rows.append({"scenario": sc.name, "law": law, "engine": eng, "metrics": mt})
             write_csv(sdir / f"{slug(eng)}__{slug(law)}.csv", lg)
+    sens = sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, args) if args.sensitivity else []
     done = [l for l in laws if "MuJoCo" in runs[l]]
     if done:
         figure(sdir / "force.png", sc.name, done, runs, window_from)
@@ -408,8 +409,65 @@ def run_scenario(hfic, key, path: Path, args, out: Path):
     info["surface"] = {k: (np.asarray(v).tolist() if k == "pose" else v) for k, v in surface.items()}
     summary = {"scenario": sc.name, "file": str(path.relative_to(ROOT)), "duration": duration, "laws": laws,
                "metrics_from": window_from, "notes": notes, "contact": {**contact.__dict__}, "mujoco": info,
-               "substeps": args.substeps, "wall_s": {"lwr-sim (all laws)": wall_lwr, "MuJoCo": wall_mj}, "rows": rows}
+               "substeps": args.substeps, "wall_s": {"lwr-sim (all laws)": wall_lwr, "MuJoCo": wall_mj}, "rows": rows,
+               "sensitivity": sens}
     return rows, summary, failed
+
+
+def sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, args):
+    """MuJoCo runs of the proposed and conventional laws with one setting changed at a time:
+    integrator, physics step, contact stiffness / impedance / cone. Rows: variant, law, metrics."""
+    import dataclasses
+
+    base = (args.integrator, args.substeps, contact, "elliptic")
+    variants = [("baseline", base),
+                ("integrator euler", ("euler",) + base[1:]),
+                ("integrator rk4", ("rk4",) + base[1:]),
+                ("integrator implicit", ("implicit",) + base[1:]),
+                ("physics 2 kHz (2 substeps)", (base[0], 2) + base[2:]),
+                ("physics 24 kHz (24 substeps)", (base[0], 24) + base[2:])]
+    if contact.mu == 0.0:
+        variants += [("contact K = 1e6 N/m", (base[0], base[1], lm.rigid_contact(1e6), "elliptic")),
+                     ("contact K = 1e5 N/m", (base[0], base[1], lm.rigid_contact(1e5), "elliptic"))]
+    else:
+        variants += [("contact impedance d = 0.5 (inerter 1/R x 19)",
+                      (base[0], base[1], dataclasses.replace(contact, impedance=0.5), "elliptic")),
+                     ("no tangential viscous term", (base[0], base[1], dataclasses.replace(contact, viscous=0.0), "elliptic")),
+                     ("pyramidal cone", (base[0], base[1], contact, "pyramidal"))]
+    rows = []
+    for label, (integ, sub, c, cone) in variants:
+        lw = lm.build(sc.urdf_path, surface, c, tool_frame=sc.tool_frame, timestep=float(sc.control_period) / sub,
+                      integrator=integ, q_ref=np.asarray(sc.q0, dtype=float), cone=cone)
+        lw.info["surface"] = surface
+        lw.info["f_des0"] = args.f_des0
+        for law in [l for l in laws if l in ("proposed", "conventional")]:
+            t0 = time.perf_counter()
+            try:
+                lg = run_mujoco(sc, law, lw, duration, sub, speed=args.speed)
+            except Exception as e:  # noqa: BLE001
+                rows.append({"variant": label, "law": law, "error": f"{type(e).__name__}: {e}"})
+                continue
+            mt = metrics(lg["t"], lg["f_true"], lg["f_des"], lg["in_contact"], lg["qd"], lg["saturated"],
+                         lw.velocity_limit, window_from, stopped=lg.get("stopped"))
+            rows.append({"variant": label, "law": law, "metrics": mt, "wall_s": time.perf_counter() - t0})
+            print(f"  [{key}] {label:45s} {law:14s} rms {mt['force_rms']:.4f} max {mt['force_max']:.4f} "
+                  f"lift-offs {mt['lift_offs']} physical {mt['physical']}", file=sys.stderr)
+    return rows
+
+
+def sensitivity_md(summaries) -> str:
+    s = ("| scenario | MuJoCo setting | law | force error RMS [N] | max [N] | lift-offs | max ‖q̇‖ [rad/s] | physical? |\n"
+         "|---|---|---|---|---|---|---|---|\n")
+    for key, sm in summaries.items():
+        for r in sm.get("sensitivity", []):
+            if "error" in r:
+                s += f"| {sm['scenario']} | {r['variant']} | {r['law']} | failed: {r['error']} | | | | |\n"
+                continue
+            mt = r["metrics"]
+            phys = "yes" if mt["physical"] else "**no**: " + "; ".join(mt["reasons"])
+            s += (f"| {sm['scenario']} | {r['variant']} | {r['law']} | {mt['force_rms']:.4f} | {mt['force_max']:.4f} | "
+                  f"{mt['lift_offs']} | {mt['peak_qd_norm']:.2f} | {phys} |\n")
+    return s
 
 
 def main(argv=None):
@@ -421,6 +479,9 @@ def main(argv=None):
     ap.add_argument("--integrator", default="implicitfast", choices=["euler", "implicitfast", "implicit", "rk4"])
     ap.add_argument("--substeps", type=int, default=6, help="MuJoCo steps per control period (default 6: 6 kHz, lwr-sim's rate)")
     ap.add_argument("--speed", type=float, default=1.0, help="path speed factor (the scenarios' sweep factor)")
+    ap.add_argument("--sensitivity", action="store_true",
+                    help="also rerun proposed/conventional on MuJoCo with other integrators, steps and contact settings "
+                         "(sensitivity.md)")
     args = ap.parse_args(argv)
     if args.substeps < 1:
         ap.error("--substeps must be >= 1")
@@ -446,6 +507,8 @@ def main(argv=None):
         summaries[key] = summary
         failed += f
     table = table_md(all_rows)
+    if args.sensitivity:
+        (out / "sensitivity.md").write_text(sensitivity_md(summaries))
     (out / "table.md").write_text(table)
     meta = {"mujoco": mujoco.__version__, "numpy": np.__version__, "short": args.short, "integrator": args.integrator,
             "substeps": args.substeps, "wall_s": time.perf_counter() - t0, "failed": failed}

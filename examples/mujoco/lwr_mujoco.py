@@ -103,16 +103,23 @@ def compliant_contact(stiffness: float = 3000.0, hc_damping: float = 10.0, force
     return ContactParams(stiffness, hc_damping * force, mu, viscous, label="compliant pad")
 
 
-#: Stiffness [N/m] of the "rigid" contact of Sim #1. Chosen as the stiffest value for which the
-#: pressed start holds and the proposed law runs without a contact oscillation at the physics step
-#: of ``compare.py`` (measured there; see README): 1e6 N/m -> 10 um at 10 N.
-RIGID_STIFFNESS = 1.0e6
+#: Stiffness [N/m] of the "rigid" contact of Sim #1: the stiffest decade that is stable at the
+#: physics step of ``compare.py`` (6 kHz): 1e7 N/m -> 1 um at 10 N; 1e8 N/m chatters (contact
+#: mode omega = sqrt(K / Lambda_Phi) ~ 5.5e3 rad/s, omega h ~ 0.9 at 6 kHz). Measured, see README.
+RIGID_STIFFNESS = 1.0e7
+
+#: The arm's effective mass along the surface normal at the tool at q0, Lambda_Phi =
+#: 1 / (J_Phi M^-1 J_Phi^T) = 3.35 kg (computed from the URDF at the scenarios' q0; it changes by
+#: some tens of percent over the paths). Used only to set a critically damped rigid stand-in.
+LAMBDA_PHI_Q0 = 3.35
 
 
-def rigid_contact(stiffness: float = RIGID_STIFFNESS, zeta: float = 1.0, m_eff: float = 2.0) -> ContactParams:
-    """A stiff, frictionless, critically damped (for an effective mass ``m_eff`` [kg],
-    ASSUMPTION: of the order of the arm's at the tool) contact standing in for the rigid one."""
-    return ContactParams(stiffness, 2.0 * zeta * np.sqrt(stiffness * m_eff), 0.0, 0.0, label="stiff (rigid stand-in)")
+def rigid_contact(stiffness: float = RIGID_STIFFNESS, zeta: float = 1.0, m_eff: float = LAMBDA_PHI_Q0) -> ContactParams:
+    """A stiff, frictionless contact standing in for lwr-sim's rigid one, damped with ratio
+    ``zeta`` for the effective mass ``m_eff`` [kg] (ASSUMPTION: critical damping, as lwr-sim's
+    critically damped Baumgarte drift correction; the impact is then nearly inelastic, as
+    lwr-sim's)."""
+    return ContactParams(stiffness, 2.0 * zeta * float(np.sqrt(stiffness * m_eff)), 0.0, 0.0, label="stiff (rigid stand-in)")
 
 
 @dataclass
@@ -194,7 +201,7 @@ def tool_start_surface(tip_pose: np.ndarray, kind: str, radius: float = 0.0, hal
 
 def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "lwr_tool_tip",
           timestep: float = 1.0 / 6000.0, integrator: str = "implicitfast",
-          q_ref: Optional[np.ndarray] = None) -> LwrMujoco:
+          q_ref: Optional[np.ndarray] = None, cone: str = "elliptic") -> LwrMujoco:
     """Compile the LWR + pad + surface.
 
     ``surface``: ``{"kind": "plane"|"cylinder", "pose": 4x4 world pose of the surface frame,
@@ -214,7 +221,8 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
         spec.compiler.fusestatic = False  # keep lwr_tool_tip (otherwise fused into lwr_link_7)
         spec.option.timestep = timestep
         spec.option.integrator = integrators[integrator]
-        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC  # pyramidal: normal compliance would depend on mu
+        # elliptic: with the pyramidal cone the normal compliance would depend on mu (measured)
+        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
         spec.option.gravity = [0.0, 0.0, -9.81]  # as the URDF/rbd convention
         tip = spec.body(tool_frame)
         if tip is None:
@@ -277,7 +285,7 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
                     mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pad"),
                     mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "surface"), contact, names, effort, vel, a_diag)
     out.info = {"solref": solref, "solimp": solimp, "a_diag": a_diag, "inerter_kg": 1.0 / ((1 - contact.impedance) / contact.impedance * a_diag),
-                "timestep": timestep, "integrator": integrator, "cone": "elliptic",
+                "timestep": timestep, "integrator": integrator, "cone": cone,
                 "condim": 3 if contact.mu > 0 else 1, "pad_radius": PAD_RADIUS}
     return out
 
