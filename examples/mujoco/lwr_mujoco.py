@@ -67,8 +67,11 @@ import numpy as np
 #: tool-tip frame origin). A small sphere touching the surface at the tool tip makes the contact
 #: point and normal of MuJoCo match the point contact; when the tool tilts by an angle a the
 #: sphere's contact point moves by rho * a along the surface and the gap changes by rho (1 - cos a)
-#: (< 1 micrometre for a = 1 deg).
-PAD_RADIUS = 0.005
+#: (0.3 um for a = 1 deg with 2 mm).
+PAD_RADIUS = 0.002
+
+#: Tolerance of MuJoCo's convex collision (sphere-cylinder) [m].
+CCD_TOLERANCE = 1e-10
 
 #: Impedance d of the soft contact (solimp dmin = dmax). Small d -> small inerter 1/R (see module
 #: docstring); 0.05 gives 1/R = 0.053 / A_diag, a few percent of the effective mass at the tool.
@@ -224,6 +227,11 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
         # elliptic: with the pyramidal cone the normal compliance would depend on mu (measured)
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
         spec.option.gravity = [0.0, 0.0, -9.81]  # as the URDF/rbd convention
+        # sphere-cylinder goes through MuJoCo's general convex collider (default tolerance 1e-6 m:
+        # a 0.5 um error in the distance was seen); tighten it so the cylinder is smooth at the
+        # scale of the contact's compliance. Sphere-plane is analytic.
+        spec.option.ccd_tolerance = CCD_TOLERANCE
+        spec.option.ccd_iterations = 200
         tip = spec.body(tool_frame)
         if tip is None:
             raise ValueError(f"tool frame {tool_frame!r} is not a link of {urdf}")
