@@ -123,7 +123,8 @@ def contact_for(doc: dict) -> lm.ContactParams:
                             f"exponent {c.get('exponent', 1.0)})")
         # lwr-sim's CompliantContact defaults (crates/lwr-sim/src/config.rs)
         return lm.compliant_contact(stiffness=float(c.get("stiffness", 3000.0)), hc_damping=float(c.get("damping", 10.0)),
-                                    force=10.0, mu=float(c.get("mu", 0.3)), viscous=float(c.get("viscous", 2.0)))
+                                    force=10.0, mu=float(c.get("mu", 0.3)), viscous=float(c.get("viscous", 2.0)),
+                                    v_s=float(c.get("v_s", 0.005)))
     raise RunFailed(f"plant.contact.kind = {kind!r} has no MuJoCo counterpart here")
 
 

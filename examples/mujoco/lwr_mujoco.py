@@ -86,6 +86,9 @@ class ContactParams:
     damping: float  #: D [N s/m]: linear normal damping
     mu: float = 0.0  #: Coulomb coefficient (0: frictionless, condim 1)
     viscous: float = 0.0  #: tangential viscous coefficient [N s/m] (applied by the caller)
+    #: damping [N s/m] of MuJoCo's friction rows: the slope of the regularised Coulomb law at zero
+    #: slip velocity, below the cone (MuJoCo's friction is a damper saturated by the cone)
+    tangential_damping: float = 0.0
     impedance: float = IMPEDANCE  #: constant solimp d
     label: str = ""
 
@@ -96,14 +99,18 @@ class ContactParams:
         r = (1.0 - d) / d * a_diag  # R [1/kg]
         # MuJoCo turns a negative solref into k = -solref[0] / d^2, b = -solref[1] / d (measured
         # with efc_KBIP) and uses a_ref = -b v - k d r: force stiffness k d / R = -solref[0] / (d R)
-        return [-self.stiffness * r * d, -self.damping * r * d], [d, d, 0.001, 0.5, 2.0]
+        # friction rows: no position term, only the damper (same scaling; calibrated in the README)
+        return ([-self.stiffness * r * d, -self.damping * r * d, 0.0, -self.tangential_damping * r * d],
+                [d, d, 0.001, 0.5, 2.0])
 
 
 def compliant_contact(stiffness: float = 3000.0, hc_damping: float = 10.0, force: float = 10.0,
-                      mu: float = 0.3, viscous: float = 2.0) -> ContactParams:
+                      mu: float = 0.3, viscous: float = 2.0, v_s: float = 0.005) -> ContactParams:
     """The pad of lwr-sim's ``CompliantContact`` defaults: K = k, D = d_HC * F (Kelvin-Voigt
     equivalent of Hunt-Crossley at the force ``force``), Coulomb mu, viscous (caller-applied)."""
-    return ContactParams(stiffness, hc_damping * force, mu, viscous, label="compliant pad")
+    # lwr-sim's regularised Coulomb force mu f_n tanh(|v|/v_s) has the slope mu f_n / v_s at v = 0
+    return ContactParams(stiffness, hc_damping * force, mu, viscous, tangential_damping=mu * force / v_s,
+                         label="compliant pad")
 
 
 #: Stiffness [N/m] of the "rigid" contact of Sim #1: the stiffest decade that is stable at the
@@ -237,15 +244,11 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
             raise ValueError(f"tool frame {tool_frame!r} is not a link of {urdf}")
         tip.add_site(name="tool_tip", pos=[0, 0, 0], size=[0.003, 0, 0])
         # the pad: sphere whose lowest point (along the tip's +z, out of the pad) is the tool tip;
-        # mass 0 so that the URDF inertia stays exactly as it is
-        pad = tip.add_geom(name="pad", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[PAD_RADIUS, 0, 0],
-                           pos=[0, 0, -PAD_RADIUS], mass=0.0, margin=margin)
-        if contact.mu > 0:
-            pad.condim, pad.friction = 3, [contact.mu, 0.0, 0.0]
-        else:
-            pad.condim, pad.friction = 1, [0.0, 0.0, 0.0]
-        if solref is not None:
-            pad.solref, pad.solimp = solref, solimp
+        # mass 0 so that the URDF inertia stays exactly as it is. contype = conaffinity = 0: the
+        # only contact is the explicit pad-surface <pair> below (its parameters are used as
+        # given, no per-geom mixing, and it has solreffriction)
+        tip.add_geom(name="pad", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[PAD_RADIUS, 0, 0],
+                     pos=[0, 0, -PAD_RADIUS], mass=0.0, contype=0, conaffinity=0)
         for j in spec.joints:  # torque motors, clamped at the URDF effort
             lim = float(j.actfrcrange[1])
             spec.add_actuator(name=j.name + "_motor", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
@@ -265,10 +268,17 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
                                 pos=list(pose[:3, 3]), quat=_rot_to_quat(r_mj))
             else:
                 raise ValueError(f"surface kind {kind!r} is not supported by the MuJoCo example")
-            # the surface geom takes the pad's parameters (MuJoCo mixes per-geom values; equal here)
-            g.condim, g.friction = pad.condim, pad.friction
+            g.contype, g.conaffinity = 0, 0
+            pair = spec.add_pair()
+            pair.name, pair.geomname1, pair.geomname2 = "pad_surface", "surface", "pad"
+            pair.margin = margin
+            if contact.mu > 0:  # elliptic cone, sliding friction only (no torsional/rolling)
+                pair.condim, pair.friction = 3, [contact.mu, contact.mu, 0.0, 0.0, 0.0]
+            else:  # frictionless (condim 3 with mu = 0 would be a degenerate cone)
+                pair.condim, pair.friction = 1, [0.0, 0.0, 0.0, 0.0, 0.0]
             if solref is not None:
-                g.solref, g.solimp = solref, solimp
+                pair.solref, pair.solimp = solref[:2], solimp
+                pair.solreffriction = solref[2:]
         return spec
 
     # 1) the contact's MuJoCo inverse-mass approximation A_diag (efc_diagA) at q_ref: compile
