@@ -108,6 +108,13 @@ def surface_phi(surface, p):
     return float(rho - surface["radius"]), n
 
 
+def surface_dict(s) -> dict:
+    """The bindings' `hfic.Surface` (or a dict) as the dict `lwr_mujoco.build` takes."""
+    if isinstance(s, dict):
+        return s
+    return {"kind": s.kind, "pose": np.asarray(s.pose, dtype=float), "radius": s.radius, "half_height": s.half_height}
+
+
 # ---------------------------------------------------------------- one MuJoCo run
 
 def contact_for(doc: dict) -> lm.ContactParams:
@@ -353,10 +360,10 @@ def run_scenario(hfic, key, path: Path, args, out: Path):
         raise RunFailed(f"{path.name}: none of --laws {args.laws} is a law of the scenario ({list(sc.laws)})")
     window_from = float(doc.get("metrics", {}).get("from", 0.0))
     contact = contact_for(doc)
-    surface = sc.surface
+    surface = surface_dict(sc.surface)
     if surface["kind"] not in ("plane", "cylinder"):
         raise RunFailed(f"{path.name}: surface kind {surface['kind']!r} is not supported by the MuJoCo example")
-    lwr = lm.build(sc.urdf_path, surface, contact, tool_frame=sc.tool_frame,
+    lwr = lm.build(str(sc.urdf_path), surface, contact, tool_frame=sc.tool_frame,
                    timestep=float(sc.control_period) / args.substeps, integrator=args.integrator,
                    q_ref=np.asarray(sc.q0, dtype=float))
     lwr.info["surface"] = surface
@@ -437,7 +444,7 @@ def sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, arg
                      ("pyramidal cone", (base[0], base[1], contact, "pyramidal"))]
     rows = []
     for label, (integ, sub, c, cone) in variants:
-        lw = lm.build(sc.urdf_path, surface, c, tool_frame=sc.tool_frame, timestep=float(sc.control_period) / sub,
+        lw = lm.build(str(sc.urdf_path), surface, c, tool_frame=sc.tool_frame, timestep=float(sc.control_period) / sub,
                       integrator=integ, q_ref=np.asarray(sc.q0, dtype=float), cone=cone)
         lw.info["surface"] = surface
         lw.info["f_des0"] = args.f_des0

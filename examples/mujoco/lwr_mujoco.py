@@ -87,8 +87,10 @@ class ContactParams:
     mu: float = 0.0  #: Coulomb coefficient (0: frictionless, condim 1)
     viscous: float = 0.0  #: tangential viscous coefficient [N s/m] (applied by the caller)
     #: damping [N s/m] of MuJoCo's friction rows: the slope of the regularised Coulomb law at zero
-    #: slip velocity, below the cone (MuJoCo's friction is a damper saturated by the cone)
-    tangential_damping: float = 0.0
+    #: slip velocity, below the cone (MuJoCo's friction is a damper saturated by the cone).
+    #: None (default): MuJoCo's default, solreffriction = 0, i.e. the friction rows take the
+    #: normal row's solref, so the slope is the normal damping D (100 N s/m for the pad).
+    tangential_damping: Optional[float] = None
     impedance: float = IMPEDANCE  #: constant solimp d
     label: str = ""
 
@@ -100,17 +102,21 @@ class ContactParams:
         # MuJoCo turns a negative solref into k = -solref[0] / d^2, b = -solref[1] / d (measured
         # with efc_KBIP) and uses a_ref = -b v - k d r: force stiffness k d / R = -solref[0] / (d R)
         # friction rows: no position term, only the damper (same scaling; calibrated in the README)
-        return ([-self.stiffness * r * d, -self.damping * r * d, 0.0, -self.tangential_damping * r * d],
-                [d, d, 0.001, 0.5, 2.0])
+        fr = [0.0, 0.0] if self.tangential_damping is None else [0.0, -self.tangential_damping * r * d]
+        return [-self.stiffness * r * d, -self.damping * r * d] + fr, [d, d, 0.001, 0.5, 2.0]
 
 
 def compliant_contact(stiffness: float = 3000.0, hc_damping: float = 10.0, force: float = 10.0,
                       mu: float = 0.3, viscous: float = 2.0, v_s: float = 0.005) -> ContactParams:
     """The pad of lwr-sim's ``CompliantContact`` defaults: K = k, D = d_HC * F (Kelvin-Voigt
     equivalent of Hunt-Crossley at the force ``force``), Coulomb mu, viscous (caller-applied)."""
-    # lwr-sim's regularised Coulomb force mu f_n tanh(|v|/v_s) has the slope mu f_n / v_s at v = 0
-    return ContactParams(stiffness, hc_damping * force, mu, viscous, tangential_damping=mu * force / v_s,
-                         label="compliant pad")
+    # friction rows: MuJoCo's default (the normal's solref -> slope D). lwr-sim's regularised
+    # Coulomb force mu f_n tanh(|v|/v_s) has the slope mu f_n / v_s = 600 N s/m at v = 0; that
+    # value is a sensitivity variant (`lwr_sim_slope`), not the default, because MuJoCo's convex
+    # friction model then lifts a sliding tool off the surface (README, "friction")
+    c = ContactParams(stiffness, hc_damping * force, mu, viscous, label="compliant pad")
+    c.lwr_sim_slope = mu * force / v_s
+    return c
 
 
 #: Stiffness [N/m] of the "rigid" contact of Sim #1: the stiffest decade that is stable at the
@@ -211,7 +217,8 @@ def tool_start_surface(tip_pose: np.ndarray, kind: str, radius: float = 0.0, hal
 
 def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "lwr_tool_tip",
           timestep: float = 1.0 / 6000.0, integrator: str = "implicitfast",
-          q_ref: Optional[np.ndarray] = None, cone: str = "elliptic") -> LwrMujoco:
+          q_ref: Optional[np.ndarray] = None, cone: str = "elliptic", impratio: float = 1.0,
+          noslip_iterations: int = 0) -> LwrMujoco:
     """Compile the LWR + pad + surface.
 
     ``surface``: ``{"kind": "plane"|"cylinder", "pose": 4x4 world pose of the surface frame,
@@ -227,7 +234,7 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
         raise ValueError(f"integrator {integrator!r}: one of {sorted(integrators)}")
 
     def make_spec(with_surface: bool, solref=None, solimp=None, margin=0.0):
-        spec = mujoco.MjSpec.from_file(urdf)
+        spec = mujoco.MjSpec.from_file(str(urdf))
         spec.compiler.fusestatic = False  # keep lwr_tool_tip (otherwise fused into lwr_link_7)
         spec.option.timestep = timestep
         spec.option.integrator = integrators[integrator]
@@ -239,6 +246,8 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
         # scale of the contact's compliance. Sphere-plane is analytic.
         spec.option.ccd_tolerance = CCD_TOLERANCE
         spec.option.ccd_iterations = 200
+        spec.option.impratio = impratio  # 1: friction rows as soft as the normal one
+        spec.option.noslip_iterations = noslip_iterations  # 0: MuJoCo's default (soft friction)
         tip = spec.body(tool_frame)
         if tip is None:
             raise ValueError(f"tool frame {tool_frame!r} is not a link of {urdf}")
@@ -303,7 +312,8 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
                     mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pad"),
                     mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "surface"), contact, names, effort, vel, a_diag)
     out.info = {"solref": solref, "solimp": solimp, "a_diag": a_diag, "inerter_kg": 1.0 / ((1 - contact.impedance) / contact.impedance * a_diag),
-                "timestep": timestep, "integrator": integrator, "cone": cone,
+                "timestep": timestep, "integrator": integrator, "cone": cone, "impratio": impratio,
+                "noslip_iterations": noslip_iterations,
                 "condim": 3 if contact.mu > 0 else 1, "pad_radius": PAD_RADIUS}
     return out
 
