@@ -344,10 +344,26 @@ def table_md(rows) -> str:
 
 # ---------------------------------------------------------------- one scenario
 
-def run_scenario(hfic, key, path: Path, args, out: Path):
+def set_dotted(doc: dict, key: str, value):
+    node = doc
+    parts = key.split(".")
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+    node[parts[-1]] = value
+
+
+def run_scenario(hfic, key, path: Path, args, out: Path, variant=None):
+    """Both engines on one scenario; `variant` = (label, {dotted key: value}) changes the
+    scenario in both engines alike (lwr-sim via `with_values`, MuJoCo via the same TOML keys)."""
     doc = tomllib.loads(path.read_text())
     sc = hfic.Scenario.load(str(path))
     notes = []
+    if variant:
+        label, values = variant
+        sc = sc.with_values(values)
+        for k, v in values.items():
+            set_dotted(doc, k, v)
+        notes.append(f"variant: {label} ({values}), in both engines")
     sensor = doc.get("plant", {}).get("sensor", {"kind": "true"})
     if sensor.get("kind", "true") != "true":
         sc = sc.with_values({"plant.sensor": {"kind": "true"}})
@@ -407,12 +423,14 @@ def run_scenario(hfic, key, path: Path, args, out: Path):
                 mt["start_force"] = ml["start_force"]
             if lg.get("stopped"):
                 failed.append(f"{key} / {law} / {eng}: {lg['stopped']}")
-            rows.append({"scenario": sc.name, "law": law, "engine": eng, "metrics": mt})
+            name = sc.name + (f" ({variant[0]})" if variant else "")
+            rows.append({"scenario": name, "law": law, "engine": eng, "metrics": mt})
             write_csv(sdir / f"{slug(eng)}__{slug(law)}.csv", lg)
-    sens = sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, args) if args.sensitivity else []
+    sens = sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, args) \
+        if args.sensitivity and not variant else []
     done = [l for l in laws if "MuJoCo" in runs[l]]
     if done:
-        figure(sdir / "force.png", sc.name, done, runs, window_from)
+        figure(sdir / "force.png", sc.name + (f" ({variant[0]})" if variant else ""), done, runs, window_from)
     info = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in lwr.info.items() if k != "surface"}
     info["surface"] = {k: (np.asarray(v).tolist() if k == "pose" else v) for k, v in surface.items()}
     summary = {"scenario": sc.name, "file": str(path.relative_to(ROOT)), "duration": duration, "laws": laws,
@@ -440,6 +458,9 @@ def sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, arg
     else:
         variants += [("contact impedance d = 0.5 (inerter 1/R x 19)",
                       (base[0], base[1], dataclasses.replace(contact, impedance=0.5), "elliptic")),
+                     (f"friction slope {contact.lwr_sim_slope:.0f} N s/m (lwr-sim's tanh slope at 0)",
+                      (base[0], base[1], dataclasses.replace(contact, tangential_damping=contact.lwr_sim_slope), "elliptic")),
+                     ("friction slope 60 N s/m", (base[0], base[1], dataclasses.replace(contact, tangential_damping=60.0), "elliptic")),
                      ("no tangential viscous term", (base[0], base[1], dataclasses.replace(contact, viscous=0.0), "elliptic")),
                      ("pyramidal cone", (base[0], base[1], contact, "pyramidal"))]
     rows = []
@@ -487,6 +508,7 @@ def main(argv=None):
     ap.add_argument("--integrator", default="implicitfast", choices=["euler", "implicitfast", "implicit", "rk4"])
     ap.add_argument("--substeps", type=int, default=6, help="MuJoCo steps per control period (default 6: 6 kHz, lwr-sim's rate)")
     ap.add_argument("--speed", type=float, default=1.0, help="path speed factor (the scenarios' sweep factor)")
+    ap.add_argument("--no-frictionless", action="store_true", help="skip the frictionless (mu = 0) Exp. 3 variant")
     ap.add_argument("--sensitivity", action="store_true",
                     help="also rerun proposed/conventional on MuJoCo with other integrators, steps and contact settings "
                          "(sensitivity.md)")
@@ -503,11 +525,18 @@ def main(argv=None):
         out = ROOT / out
     out.mkdir(parents=True, exist_ok=True)
     keys = ["sim1", "exp3"] if args.scenario == "both" else [args.scenario]
+    # the friction of the pad is where the engines differ most (README): Exp. 3 also runs
+    # frictionless in both engines, to separate the friction model from everything else
+    jobs = []
+    for key in keys:
+        jobs.append((key, key, None))
+        if key == "exp3" and not args.no_frictionless:
+            jobs.append(("exp3_mu0", key, ("mu = 0 in both engines", {"plant.contact": {"kind": "compliant", "mu": 0.0}})))
     all_rows, summaries, failed = [], {}, []
     t0 = time.perf_counter()
-    for key in keys:
+    for key, base, variant in jobs:
         try:
-            rows, summary, f = run_scenario(hfic, key, SCENARIOS[key], args, out)
+            rows, summary, f = run_scenario(hfic, key, SCENARIOS[base], args, out, variant)
         except Exception as e:  # noqa: BLE001
             failed.append(f"{key}: {type(e).__name__}: {e}")
             continue
