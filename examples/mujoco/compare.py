@@ -291,31 +291,44 @@ def spans(t, mask):
 
 
 def figure(path: Path, title: str, laws, runs, window_from):
+    """Per law: contact force of both engines with F_des (left) and the force error F - F_des
+    (right), contact loss shaded; bottom: ||qd|| of every run."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     nl = len(laws)
-    fig, axes = plt.subplots(nl + 1, 1, figsize=(10, 2.3 * (nl + 1)), sharex=True)
+    fig = plt.figure(figsize=(12, 2.1 * (nl + 1) + 0.6))
+    gs = fig.add_gridspec(nl + 1, 2, width_ratios=[1, 1])
     colors = {"lwr-sim": "tab:blue", "MuJoCo": "tab:orange"}
-    for ax, law in zip(axes, laws):
-        fmax = 0.0
+    styles = {"lwr-sim": "-", "MuJoCo": "--"}
+    first = None
+    for row, law in enumerate(laws):
+        ax_f = fig.add_subplot(gs[row, 0], sharex=first)
+        first = first or ax_f
+        ax_e = fig.add_subplot(gs[row, 1], sharex=first)
         for eng in ("lwr-sim", "MuJoCo"):
             log = runs[law][eng]
-            t = log["t"]
-            ax.plot(t, log["f_true"], color=colors[eng], lw=0.9, label=f"{eng}")
-            fmax = max(fmax, np.nanmax(log["f_true"]) if len(t) else 0)
+            t, f = log["t"], log["f_true"]
+            ax_f.plot(t, f, color=colors[eng], ls=styles[eng], lw=1.0, label=eng)
+            ax_e.plot(t, f - log["f_des"], color=colors[eng], ls=styles[eng], lw=1.0, label=eng)
             for a, b in spans(t, ~np.asarray(log["in_contact"], bool)):
-                ax.axvspan(a, b, color=colors[eng], alpha=0.18, lw=0)
+                for ax in (ax_f, ax_e):
+                    ax.axvspan(a, b, color=colors[eng], alpha=0.18, lw=0)
         t = runs[law]["lwr-sim"]["t"]
-        ax.plot(t, runs[law]["lwr-sim"]["f_des"], "k--", lw=0.8, label="$F_{des}$")
-        ax.axvline(window_from, color="grey", lw=0.6, ls=":")
-        ax.set_ylabel("F [N]")
-        ax.set_title(law, fontsize=9, loc="left")
-        ax.set_ylim(bottom=min(-0.5, ax.get_ylim()[0]))
-        ax.legend(fontsize=7, loc="upper right", ncol=3)
-    ax = axes[-1]
+        ax_f.plot(t, runs[law]["lwr-sim"]["f_des"], "k:", lw=0.9, label="$F_{des}$")
+        fmax = max(np.nanmax(runs[law][e]["f_true"]) for e in ("lwr-sim", "MuJoCo"))
+        ax_f.set_ylim(-0.5, max(1.15 * fmax, 1.0))
+        for ax in (ax_f, ax_e):
+            ax.axvline(window_from, color="grey", lw=0.6, ls=":")
+            ax.grid(alpha=0.3)
+        ax_f.set_ylabel("F [N]")
+        ax_e.set_ylabel("F − F$_{des}$ [N]")
+        ax_f.set_title(law, fontsize=9, loc="left")
+        if row == 0:
+            ax_f.legend(fontsize=7, loc="lower right", ncol=3)
+    ax = fig.add_subplot(gs[nl, :], sharex=first)
     for law, ls in zip(laws, ["-", "--", ":", "-."]):
         for eng in ("lwr-sim", "MuJoCo"):
             log = runs[law][eng]
@@ -323,10 +336,12 @@ def figure(path: Path, title: str, laws, runs, window_from):
                     label=f"{law} ({eng})")
     ax.set_ylabel(r"$\|\dot q\|$ [rad/s]")
     ax.set_xlabel("t [s]")
-    ax.legend(fontsize=6, ncol=2, loc="upper left")
-    fig.suptitle(f"{title}: contact force, lwr-sim vs MuJoCo (shaded: contact lost)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6, ncol=4, loc="upper left")
+    fig.suptitle(f"{title}: lwr-sim (blue, solid) vs MuJoCo (orange, dashed); shaded: contact lost; "
+                 f"dotted line: start of the metrics window", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
@@ -499,6 +514,49 @@ def sensitivity_md(summaries) -> str:
     return s
 
 
+def friction_probe(hfic, out: Path) -> str:
+    """Open-loop sliding test of MuJoCo's friction (no controller feedback in the normal
+    direction): on the Exp. 3 pad, on a plane through the tool at q0, the arm is pushed with a
+    constant 10 N along the normal and 4 N along the surface (above mu F = 3 N, so it slides and
+    accelerates), gravity compensated, with light rotational damping. An exact Coulomb contact
+    would keep the normal force at 10 N at any sliding speed; the table shows MuJoCo's normal and
+    tangential force against the sliding speed for friction-row slopes and cones."""
+    import dataclasses
+
+    sc = hfic.Scenario.load(str(SCENARIOS["exp3"]))
+    q0 = np.asarray(sc.q0, dtype=float)
+    pm = sc.plant_model()
+    tip = np.asarray(pm.frame_placement(q0, sc.tool_frame))
+    surf = lm.tool_start_surface(tip, "plane")
+    n, x = surf["pose"][:3, 2], surf["pose"][:3, 0]
+    c0 = lm.compliant_contact()
+    s = ("| friction rows | cone | sliding speed [m/s] → normal force [N] / friction [N] |\n|---|---|---|\n")
+    for label, c, cone in [("MuJoCo default (slope 100 N s/m)", c0, "elliptic"),
+                           ("slope 600 N s/m (lwr-sim's tanh slope)", dataclasses.replace(c0, tangential_damping=c0.lwr_sim_slope), "elliptic"),
+                           ("slope 60 N s/m", dataclasses.replace(c0, tangential_damping=60.0), "elliptic"),
+                           ("MuJoCo default", c0, "pyramidal")]:
+        lw = lm.build(str(sc.urdf_path), surf, c, tool_frame=sc.tool_frame, q_ref=q0, cone=cone)
+        lw.info["surface"] = surf
+        m, d = lw.model, lw.data
+        d.qpos[:] = q0
+        mujoco.mj_forward(m, d)
+        cells = []
+        for k in range(6000):  # 1 s at 6 kHz
+            j = lw.tip_jacobian()
+            v = j @ d.qvel
+            f = np.zeros(6)
+            f[:3], f[3:] = -10.0 * n + 4.0 * x, -0.5 * v[3:]
+            d.ctrl[:] = d.qfrc_bias + j.T @ f - 0.01 * d.qvel
+            mujoco.mj_step(m, d)
+            if k % 1200 == 1199:
+                mujoco.mj_forward(m, d)
+                fn, ft, _ = lw.contact_force()
+                cells.append(f"{x @ v[:3]:.3f} → {fn:.2f} / {np.linalg.norm(ft - n * (n @ ft)):.2f}")
+        s += f"| {label} | {cone} | {'; '.join(cells)} |\n"
+    (out / "friction_probe.md").write_text(s)
+    return s
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenario", choices=["sim1", "exp3", "both"], default="both")
@@ -508,6 +566,8 @@ def main(argv=None):
     ap.add_argument("--integrator", default="implicitfast", choices=["euler", "implicitfast", "implicit", "rk4"])
     ap.add_argument("--substeps", type=int, default=6, help="MuJoCo steps per control period (default 6: 6 kHz, lwr-sim's rate)")
     ap.add_argument("--speed", type=float, default=1.0, help="path speed factor (the scenarios' sweep factor)")
+    ap.add_argument("--friction-probe", action="store_true",
+                    help="only the open-loop sliding test of MuJoCo's friction (friction_probe.md)")
     ap.add_argument("--no-frictionless", action="store_true", help="skip the frictionless (mu = 0) Exp. 3 variant")
     ap.add_argument("--sensitivity", action="store_true",
                     help="also rerun proposed/conventional on MuJoCo with other integrators, steps and contact settings "
@@ -524,6 +584,9 @@ def main(argv=None):
     if not out.is_absolute():
         out = ROOT / out
     out.mkdir(parents=True, exist_ok=True)
+    if args.friction_probe:
+        print(friction_probe(hfic, out))
+        return 0
     keys = ["sim1", "exp3"] if args.scenario == "both" else [args.scenario]
     # the friction of the pad is where the engines differ most (README): Exp. 3 also runs
     # frictionless in both engines, to separate the friction model from everything else
