@@ -468,7 +468,9 @@ def sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, arg
                 ("physics 2 kHz (2 substeps)", (base[0], 2) + base[2:]),
                 ("physics 24 kHz (24 substeps)", (base[0], 24) + base[2:])]
     if contact.mu == 0.0:
-        variants += [("contact K = 1e6 N/m", (base[0], base[1], lm.rigid_contact(1e6), "elliptic")),
+        variants += [("contact K = 1e8 N/m, physics 48 kHz", (base[0], 48, lm.rigid_contact(1e8), "elliptic")),
+                     ("contact K = 1e8 N/m, physics 6 kHz", (base[0], base[1], lm.rigid_contact(1e8), "elliptic")),
+                     ("contact K = 1e6 N/m", (base[0], base[1], lm.rigid_contact(1e6), "elliptic")),
                      ("contact K = 1e5 N/m", (base[0], base[1], lm.rigid_contact(1e5), "elliptic"))]
     else:
         variants += [("contact impedance d = 0.5 (inerter 1/R x 19)",
@@ -514,44 +516,64 @@ def sensitivity_md(summaries) -> str:
     return s
 
 
+def _puck(c: lm.ContactParams, cone: str, mass: float, push_n: float, push_t: float, h: float = 1.0 / 6000.0):
+    """A point mass (3 slide joints, no gravity) with the pad sphere on a plane, pushed with
+    constant forces; the same contact parameters and calibration as `lwr_mujoco.build`.
+    Returns rows (t, sliding speed, normal force, friction force, normal velocity, penetration)."""
+
+    def make(solref, solimp, margin=0.0):
+        s = mujoco.MjSpec()
+        s.option.timestep, s.option.gravity = h, [0.0, 0.0, 0.0]
+        s.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        s.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL
+        b = s.worldbody.add_body(name="puck", pos=[0, 0, lm.PAD_RADIUS])
+        for i, ax in enumerate(([1, 0, 0], [0, 1, 0], [0, 0, 1])):
+            b.add_joint(name=f"slide{i}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=ax)
+        b.add_geom(name="pad", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[lm.PAD_RADIUS, 0, 0], mass=mass,
+                   contype=0, conaffinity=0)
+        s.worldbody.add_geom(name="surface", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.01], contype=0, conaffinity=0)
+        p = s.add_pair()
+        p.geomname1, p.geomname2, p.margin = "surface", "pad", margin
+        p.condim, p.friction = 3, [c.mu, c.mu, 0.0, 0.0, 0.0]
+        p.solref, p.solimp, p.solreffriction = solref[:2], solimp, solref[2:]
+        return s.compile()
+
+    m = make(*c.solref_solimp(1.0), margin=1e-3)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    m = make(*c.solref_solimp(float(d.efc_diagA[0])))
+    d = mujoco.MjData(m)
+    d.qpos[2] = -push_n / c.stiffness  # pressed start
+    rows, f6 = [], np.zeros(6)
+    for k in range(int(round(1.0 / h))):
+        d.qfrc_applied[:] = [push_t, 0.0, -push_n]
+        mujoco.mj_step(m, d)
+        if (k + 1) % int(round(0.2 / h)) == 0:
+            mujoco.mj_forward(m, d)
+            fn = ft = 0.0
+            for i in range(d.ncon):
+                mujoco.mj_contactForce(m, d, i, f6)
+                fn, ft = fn + f6[0], ft + float(np.linalg.norm(f6[1:3]))
+            rows.append((d.time, d.qvel[0], fn, ft, d.qvel[2], -d.qpos[2]))
+    return rows
+
+
 def friction_probe(hfic, out: Path) -> str:
-    """Open-loop sliding test of MuJoCo's friction (no controller feedback in the normal
-    direction): on the Exp. 3 pad, on a plane through the tool at q0, the arm is pushed with a
-    constant 10 N along the normal and 4 N along the surface (above mu F = 3 N, so it slides and
-    accelerates), gravity compensated, with light rotational damping. An exact Coulomb contact
-    would keep the normal force at 10 N at any sliding speed; the table shows MuJoCo's normal and
-    tangential force against the sliding speed for friction-row slopes and cones."""
+    """MuJoCo's friction in isolation: a point mass of Lambda_Phi(q0) = 3.35 kg on the Exp. 3
+    pad (same parameters), pushed with 10 N into a plane and 4 N along it (above mu F = 3 N: it
+    slides and accelerates). Exact Coulomb friction on a 3000 N/m pad: normal force 10 N,
+    friction 3 N, penetration 3.33 mm and normal velocity 0 at every sliding speed."""
     import dataclasses
 
-    sc = hfic.Scenario.load(str(SCENARIOS["exp3"]))
-    q0 = np.asarray(sc.q0, dtype=float)
-    pm = sc.plant_model()
-    tip = np.asarray(pm.frame_placement(q0, sc.tool_frame))
-    surf = lm.tool_start_surface(tip, "plane")
-    n, x = surf["pose"][:3, 2], surf["pose"][:3, 0]
     c0 = lm.compliant_contact()
-    s = ("| friction rows | cone | sliding speed [m/s] → normal force [N] / friction [N] |\n|---|---|---|\n")
-    for label, c, cone in [("MuJoCo default (slope 100 N s/m)", c0, "elliptic"),
+    s = ("| friction rows | cone | t [s]: sliding speed [m/s] → normal force [N], friction [N], normal velocity "
+         "[mm/s] (+: separating), penetration [mm] |\n|---|---|---|\n")
+    for label, c, cone in [("MuJoCo default (slope D = 100 N s/m)", c0, "elliptic"),
                            ("slope 600 N s/m (lwr-sim's tanh slope)", dataclasses.replace(c0, tangential_damping=c0.lwr_sim_slope), "elliptic"),
                            ("slope 60 N s/m", dataclasses.replace(c0, tangential_damping=60.0), "elliptic"),
                            ("MuJoCo default", c0, "pyramidal")]:
-        lw = lm.build(str(sc.urdf_path), surf, c, tool_frame=sc.tool_frame, q_ref=q0, cone=cone)
-        lw.info["surface"] = surf
-        m, d = lw.model, lw.data
-        d.qpos[:] = q0
-        mujoco.mj_forward(m, d)
-        cells = []
-        for k in range(6000):  # 1 s at 6 kHz
-            j = lw.tip_jacobian()
-            v = j @ d.qvel
-            f = np.zeros(6)
-            f[:3], f[3:] = -10.0 * n + 4.0 * x, -0.5 * v[3:]
-            d.ctrl[:] = d.qfrc_bias + j.T @ f - 0.01 * d.qvel
-            mujoco.mj_step(m, d)
-            if k % 1200 == 1199:
-                mujoco.mj_forward(m, d)
-                fn, ft, _ = lw.contact_force()
-                cells.append(f"{x @ v[:3]:.3f} → {fn:.2f} / {np.linalg.norm(ft - n * (n @ ft)):.2f}")
+        rows = _puck(c, cone, lm.LAMBDA_PHI_Q0, 10.0, 4.0)
+        cells = [f"{t:.1f}: {v:.3f} → {fn:.2f}, {ft:.2f}, {vn * 1e3:+.2f}, {pen * 1e3:.2f}" for t, v, fn, ft, vn, pen in rows]
         s += f"| {label} | {cone} | {'; '.join(cells)} |\n"
     (out / "friction_probe.md").write_text(s)
     return s
