@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import re
 import sys
 import time
@@ -128,9 +127,12 @@ def contact_for(doc: dict) -> lm.ContactParams:
         if law != "hunt_crossley" or float(c.get("exponent", 1.0)) != 1.0:
             raise RunFailed(f"plant.contact: only the linear Hunt-Crossley pad is mapped to MuJoCo (got law {law!r}, "
                             f"exponent {c.get('exponent', 1.0)})")
-        # lwr-sim's CompliantContact defaults (crates/lwr-sim/src/config.rs)
+        # lwr-sim's CompliantContact defaults (crates/lwr-sim/src/config.rs); the Kelvin-Voigt
+        # damping equals Hunt-Crossley's at the scenario's (final) desired force
+        ref = doc.get("reference", {}).get("force", {})
+        f_nom = float(ref.get("value", ref.get("to", 10.0)))
         return lm.compliant_contact(stiffness=float(c.get("stiffness", 3000.0)), hc_damping=float(c.get("damping", 10.0)),
-                                    force=10.0, mu=float(c.get("mu", 0.3)), viscous=float(c.get("viscous", 2.0)),
+                                    force=f_nom, mu=float(c.get("mu", 0.3)), viscous=float(c.get("viscous", 2.0)),
                                     v_s=float(c.get("v_s", 0.005)))
     raise RunFailed(f"plant.contact.kind = {kind!r} has no MuJoCo counterpart here")
 

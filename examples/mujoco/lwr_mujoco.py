@@ -27,8 +27,9 @@ MuJoCo's contact is a *soft* constraint: for an active contact the solver finds 
     R f = a_ref - a1,     a_ref = -b v - k d r,     R = (1 - d)/d * A_diag,
 
 (r: signed distance, v: its rate, a1: the resulting normal acceleration, d: the impedance from
-``solimp``, A_diag: MuJoCo's constant diagonal approximation of the contact's inverse effective
-mass, computed at ``qpos0``). Rearranged with the penetration delta = -r:
+``solimp``, A_diag: MuJoCo's diagonal approximation of the contact's inverse effective mass,
+``efc_diagA``; a model constant, not the configuration's J M^-1 J^T: measured 2.877 1/kg,
+identical at 20 configurations of an Exp. 3 run). Rearranged with the penetration delta = -r:
 
     f = (k d delta + b delta_dot + delta_ddot) / R.
 
@@ -46,9 +47,14 @@ operating force, D = k * d_HC * delta(F) = d_HC * F = 10 s/m * 10 N = 100 N s/m 
 equal at 10 N; HC's damping grows with the penetration, MuJoCo's does not, and at touch-down HC
 starts at zero force whereas a Kelvin-Voigt contact can jump; MuJoCo clips the normal force at 0
 like lwr-sim's max(0, ...)). Coulomb friction mu = 0.3 on an elliptic cone (condim 3, MuJoCo's
-friction is also a soft constraint, i.e. a stiff regularised cone, not lwr-sim's
-tanh(|v|/v_s)); the tangential viscous 2 N s/m of lwr-sim's pad has no MuJoCo counterpart and is
-applied by ``compare.py`` as a joint torque J_p^T f_v each physics step.
+friction is also a soft constraint: its rows have no position term, so below the cone it is a
+damper, saturated by the cone, instead of lwr-sim's mu f_n tanh(|v|/v_s)). The friction rows keep
+MuJoCo's default parameters (``solreffriction`` unset = the normal's ``solref``: slope D = 100
+N s/m); ``ContactParams.tangential_damping`` sets another slope (lwr-sim's is mu F / v_s = 600
+N s/m, with which a sliding MuJoCo contact bounces; see the README). Measured on a sliding point
+mass: with the default rows the forces are Coulomb's but the pad separates from the surface at
+about 3 mm/s while sliding. The tangential viscous 2 N s/m of lwr-sim's pad has no MuJoCo
+counterpart and is applied by ``compare.py`` as a joint torque J_p^T f_v each physics step.
 
 ``rigid_contact`` (Sim #1): lwr-sim solves the rigid constraint exactly (Baumgarte 100 rad/s).
 MuJoCo cannot; the contact is made as stiff as is stable at the physics step (see
@@ -225,8 +231,8 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
     "radius", "half_height"}`` with lwr-sim's conventions (plane: local z = outward normal;
     cylinder: axis = local Y). ``timestep``: MuJoCo's physics step [s]. ``integrator``: "euler",
     "implicitfast", "implicit" or "rk4". ``q_ref``: configuration at which MuJoCo's contact mass
-    approximation is evaluated (the scenario's q0; the contact's K and D are exact at rest there
-    and at every other configuration, the inerter 1/R is what depends on it).
+    approximation A_diag is read (the scenario's q0, where the tool touches the surface). A_diag is a
+    model constant, so the contact's K, D and inerter 1/R hold at every configuration.
     """
     integrators = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
                    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
@@ -320,7 +326,7 @@ def build(urdf: str, surface: dict, contact: ContactParams, tool_frame: str = "l
 
 def _contact_diag_approx(m: mujoco.MjModel, d: mujoco.MjData) -> Optional[float]:
     """efc_diagA of the normal row of the first pad contact (None if none)."""
-    # make sure there is a contact: MuJoCo only creates it for dist < margin; use a probe margin
+    # the calibration model has a 1 mm margin, so the contact exists with the tool on the surface
     for i in range(d.ncon):
         c = d.contact[i]
         if c.efc_address >= 0:
