@@ -66,16 +66,33 @@ def py_ticks(ctrl, ticks):
 ACTIVATION = {"f_on": 1.0, "phi_on": 0.0005, "f_off": 0.2, "phi_off": 0.003, "duration": 0.2}
 
 
-def activation_case(tmp_path):
-    """sim1 with the activation (impedance → force law) on its first law, which no shipped case
-    uses: as a file (for the Rust tool) and through Scenario.with_values."""
+EXTRA_LAWS = """
+[[laws]]
+name = "conventional, activated"
+kind = "conventional"
+gains = "paper_simulation"
+activation = { f_on = 1.0, phi_on = 0.001, f_off = 0.2, phi_off = 0.005, duration = 0.2 }
+impedance_offset = -0.01
+
+[[laws]]
+name = "impedance only"
+kind = "impedance"
+gains = "paper_simulation"
+impedance_offset = -0.007
+"""
+
+
+def extra_laws_case(tmp_path):
+    """sim1 with the law kinds no shipped case uses: the activation (impedance → force law) on
+    its first law, an activated conventional law and the impedance alone; as a file, for the
+    Rust tool and the Python side alike."""
     text = SIM1.read_text()
     law = 'name = "proposed"\n'
     assert law in text
     table = ", ".join(f"{k} = {v}" for k, v in ACTIVATION.items())
-    text = text.replace(law, law + f"activation = {{ {table} }}\n", 1)
+    text = text.replace(law, law + f"activation = {{ {table} }}\n", 1) + EXTRA_LAWS
     text = text.replace('"../models/lwr4plus.urdf"', json.dumps(str(SCENARIOS.parent / "models" / "lwr4plus.urdf")))
-    path = tmp_path / "sim1_activation.toml"
+    path = tmp_path / "sim1_extra_laws.toml"
     path.write_text(text)
     return path
 
@@ -108,23 +125,29 @@ def test_tick_is_bit_identical_to_rust(path, tmp_path):
                     f"{path.stem} / {law}")
 
 
-def test_activation_tick_is_bit_identical_to_rust(tmp_path):
+def test_activation_and_impedance_ticks_are_bit_identical_to_rust(tmp_path):
     cli = hfic_cli()
-    path = activation_case(tmp_path)
-    sc = hfic.Scenario.load(SIM1).with_values({"laws.0.activation": ACTIVATION})
+    path = extra_laws_case(tmp_path)
+    sc = hfic.Scenario.load(path)
+    assert sc.laws[-2:] == ["conventional, activated", "impedance only"]
     # on the plane (Φ = 0 ≤ φ_on: contact detected), so the blend impedance → force law runs
     ticks = tick_inputs(sc, 60, seed=16)
     for x in ticks:
         x["q"] = sc.q0.tolist()
     inputs = tmp_path / "inputs.json"
     inputs.write_text(json.dumps({"ticks": ticks}))
-    got = py_ticks(sc.controller("proposed"), ticks)
-    assert_same(rust_ticks(cli, path, "proposed", inputs), got, "sim1 + activation")
-    # the with_values edit and the edited file are the same law
-    assert_same([{"tau": t.tolist(), **d} for t, d in py_ticks(hfic.Scenario.load(path).controller(0), ticks)],
-                got, "with_values vs file")
-    activations = [d["activation"] for _, d in got]
-    assert 0.0 <= activations[0] < activations[-1] < 1.0, activations
+    for law in ["proposed", "conventional, activated", "impedance only"]:
+        got = py_ticks(sc.controller(law), ticks)
+        assert_same(rust_ticks(cli, path, law, inputs), got, f"extra laws / {law}")
+        activations = [d["activation"] for _, d in got]
+        if law == "impedance only":
+            assert all(a == 0.0 for a in activations), activations
+        else:
+            assert 0.0 <= activations[0] < activations[-1] < 1.0, activations
+    # Scenario.with_values gives the same law as the edited file
+    edited = hfic.Scenario.load(SIM1).with_values({"laws.0.activation": ACTIVATION})
+    ref = [{"tau": t.tolist(), **d} for t, d in py_ticks(sc.controller(0), ticks)]
+    assert_same(ref, py_ticks(edited.controller(0), ticks), "with_values vs file")
 
 
 def test_controller_reproduces_the_logged_torques(sim1):
