@@ -41,70 +41,37 @@ import lwr_mujoco as lm  # noqa: E402
 SCENARIOS = {"sim1": ROOT / "scenarios" / "sim1_circle.toml", "exp3": ROOT / "scenarios" / "exp3_rigid_joints.toml"}
 SHORT_DURATION = 1.5  # [s] of simulated time per scenario with --short
 BLOWUP_FACTOR = 2.0  # as crates/repro metrics.rs: peak ||qd|| > 2 ||qd_max|| is a blow-up
-SATURATION_SHARE_MAX = 0.01  # as metrics.rs: at most 1 % of the ticks with a clamped torque
 
 
 class RunFailed(RuntimeError):
     pass
 
 
-# ---------------------------------------------------------------- metrics (as crates/repro metrics.rs)
+# ---------------------------------------------------------------- metrics (the project's, crates/repro metrics.rs)
 
-def metrics(t, f_true, f_des, in_contact, qd, saturated, vel_limit, window_from, stopped=None):
-    """The numbers of one run, computed the same way for both engines (metrics.rs `compute`)."""
-    t, f_true, f_des = map(np.asarray, (t, f_true, f_des))
-    in_contact, qd, saturated = np.asarray(in_contact, bool), np.asarray(qd), np.asarray(saturated, bool)
-    dt = t[1] - t[0] if len(t) > 1 else 0.0
-    w = t >= window_from - 1e-12
-    e = f_true[w] - f_des[w]
-    inside = in_contact[w]
-    was = np.concatenate([[True], inside[:-1]])
-    liftoffs = int(np.sum(was & ~inside))
-    qn = np.linalg.norm(qd, axis=1)
-    ratio = np.abs(qd) / vel_limit
-    finite = bool(np.all(np.isfinite(qd)) and np.all(np.isfinite(f_true)))
-    blown = (not finite) or (qn.max(initial=0.0) > BLOWUP_FACTOR * np.linalg.norm(vel_limit))
-    sat_share = float(saturated.mean()) if len(saturated) else 0.0
-    reasons = []
-    if stopped:
-        reasons.append(stopped)
-    if blown:
-        reasons.append(f"blew up (peak ||qd|| {qn.max(initial=0.0):.1f} rad/s)")
-    if ratio.size and ratio.max() > 1.0:
-        j = int(np.unravel_index(np.argmax(ratio), ratio.shape)[1])
-        reasons.append(f"joint-velocity limit exceeded for {np.any(ratio > 1, axis=1).sum() * dt:.3f} s "
-                       f"(joint {j + 1} at {ratio.max():.3f} x its limit)")
-    if sat_share > SATURATION_SHARE_MAX:
-        reasons.append(f"torque clamped on {100 * sat_share:.1f} % of the ticks")
-    return {
-        "force_rms": float(np.sqrt(np.mean(e * e))) if e.size else float("nan"),
-        "force_max": float(np.max(np.abs(e))) if e.size else float("nan"),
-        "contact_lost": float(np.sum(~inside) * dt),
-        "lift_offs": liftoffs,
-        "peak_qd_norm": float(qn.max(initial=0.0)),
-        "velocity_ratio": float(ratio.max()) if ratio.size else 0.0,
-        "torque_saturations": int(saturated.sum()),
-        "physical": not reasons,
-        "reasons": reasons,
-    }
+def flat_metrics(m: dict) -> dict:
+    """The project's metrics of a run (`Scenario.run` / `Scenario.metrics`) as the table's columns."""
+    v = m["validity"]
+    return {"force_rms": m["force_rms"], "force_max": m["force_max"], "contact_lost": m["contact_lost"],
+            "lift_offs": m["liftoffs"], "peak_qd_norm": m["peak_qd_norm"], "velocity_ratio": v["velocity_ratio"],
+            "torque_saturations": m["torque_saturations"], "physical": v["physical"], "reasons": v["reasons"]}
+
+
+def metrics_of(sc, law: str, lg: dict) -> dict:
+    """A MuJoCo run's metrics, computed by the bindings exactly as lwr-sim's (`Scenario.metrics`:
+    the same window, limits, lift-off count and validity checks)."""
+    log = {k: lg[k] for k in ("t", "q", "qd", "f_true", "f_des", "in_contact", "phi")}
+    log["torque_saturated"] = lg["saturated"]
+    return flat_metrics(sc.metrics(law, log, stopped=lg.get("stopped")))
 
 
 # ---------------------------------------------------------------- surface distance (the tool point's)
 
 def surface_phi(surface, p):
     """Signed distance of the point p to the surface (lwr-sim's Φ, outward positive) and the
-    outward normal there."""
-    pose = np.asarray(surface["pose"])
-    r, o = pose[:3, :3], pose[:3, 3]
-    if surface["kind"] == "plane":
-        n = r[:, 2]
-        return float(n @ (p - o)), n
-    # cylinder, axis local Y
-    x = r.T @ (p - o)
-    radial = np.array([x[0], 0.0, x[2]])
-    rho = np.linalg.norm(radial)
-    n = r @ (radial / rho)
-    return float(rho - surface["radius"]), n
+    outward normal there, from the bindings' `hfic.Surface`."""
+    q = surface.query(p)
+    return float(q["phi"]), q["normal"]
 
 
 def surface_dict(s) -> dict:
@@ -151,7 +118,7 @@ def pressed_start(lwr: lm.LwrMujoco, q0, force, ctrl_factory):
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         p, _ = lwr.tip()
-        phi, n = surface_phi(lwr.info["surface"], p)
+        phi, n = surface_phi(lwr.info["surface_obj"], p)
         err = phi + delta
         if abs(err) < 1e-12:
             break
@@ -182,7 +149,7 @@ def run_mujoco(sc, law, lwr: lm.LwrMujoco, duration, substeps, speed=1.0):
     period = float(sc.control_period)
     m.opt.timestep = period / substeps
     nsteps = int(round(duration / period))
-    surface = lwr.info["surface"]
+    surface = lwr.info["surface_obj"]
     viscous = lwr.contact.viscous
 
     def factory():
@@ -399,7 +366,7 @@ def run_scenario(hfic, key, path: Path, args, out: Path, variant=None):
     lwr = lm.build(str(sc.urdf_path), surface, contact, tool_frame=sc.tool_frame,
                    timestep=float(sc.control_period) / args.substeps, integrator=args.integrator,
                    q_ref=np.asarray(sc.q0, dtype=float))
-    lwr.info["surface"] = surface
+    lwr.info["surface_obj"] = sc.surface
     # F_des(0) from the law itself (the same reference for every law)
     c0 = sc.controller(laws[0], speed=args.speed)
     c0.reset()
@@ -412,7 +379,6 @@ def run_scenario(hfic, key, path: Path, args, out: Path, variant=None):
     lwr_res = sc.run(speed=args.speed)
     wall_lwr = time.perf_counter() - t0
     runs, rows, failed = {}, [], []
-    vel_limit = lwr.velocity_limit
     wall_mj = {}
     for law in laws:
         runs[law] = {}
@@ -431,12 +397,10 @@ def run_scenario(hfic, key, path: Path, args, out: Path, variant=None):
         wall_mj[law] = time.perf_counter() - t1
         runs[law]["MuJoCo"] = ml
         for eng, lg in (("lwr-sim", ll), ("MuJoCo", ml)):
-            mt = metrics(lg["t"], lg["f_true"], lg["f_des"], lg["in_contact"], lg["qd"], lg["saturated"], vel_limit,
-                         window_from, stopped=lg.get("stopped"))
             if eng == "lwr-sim":
-                mt["lwr_sim_own_metrics"] = {k: v for k, v in r.get("metrics", {}).items()
-                                             if isinstance(v, (int, float, bool, str))}
+                mt = flat_metrics(r["metrics"])
             else:
+                mt = metrics_of(sc, law, lg)
                 mt["start_force"] = ml["start_force"]
             if lg.get("stopped"):
                 failed.append(f"{key} / {law} / {eng}: {lg['stopped']}")
@@ -448,7 +412,8 @@ def run_scenario(hfic, key, path: Path, args, out: Path, variant=None):
     done = [l for l in laws if "MuJoCo" in runs[l]]
     if done:
         figure(sdir / "force.png", sc.name + (f" ({variant[0]})" if variant else ""), done, runs, window_from)
-    info = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in lwr.info.items() if k != "surface"}
+    info = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in lwr.info.items()
+            if k != "surface_obj"}
     info["surface"] = {k: (np.asarray(v).tolist() if k == "pose" else v) for k, v in surface.items()}
     summary = {"scenario": sc.name, "file": str(path.relative_to(ROOT)), "duration": duration, "laws": laws,
                "metrics_from": window_from, "notes": notes, "contact": {**contact.__dict__}, "mujoco": info,
@@ -486,7 +451,7 @@ def sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, arg
     for label, (integ, sub, c, cone) in variants:
         lw = lm.build(str(sc.urdf_path), surface, c, tool_frame=sc.tool_frame, timestep=float(sc.control_period) / sub,
                       integrator=integ, q_ref=np.asarray(sc.q0, dtype=float), cone=cone)
-        lw.info["surface"] = surface
+        lw.info["surface_obj"] = sc.surface
         lw.info["f_des0"] = args.f_des0
         for law in [l for l in laws if l in ("proposed", "conventional")]:
             t0 = time.perf_counter()
@@ -495,8 +460,7 @@ def sensitivity(sc, key, doc, laws, contact, surface, duration, window_from, arg
             except Exception as e:  # noqa: BLE001
                 rows.append({"variant": label, "law": law, "error": f"{type(e).__name__}: {e}"})
                 continue
-            mt = metrics(lg["t"], lg["f_true"], lg["f_des"], lg["in_contact"], lg["qd"], lg["saturated"],
-                         lw.velocity_limit, window_from, stopped=lg.get("stopped"))
+            mt = metrics_of(sc, law, lg)
             rows.append({"variant": label, "law": law, "metrics": mt, "wall_s": time.perf_counter() - t0})
             print(f"  [{key}] {label:45s} {law:14s} rms {mt['force_rms']:.4f} max {mt['force_max']:.4f} "
                   f"lift-offs {mt['lift_offs']} physical {mt['physical']}", file=sys.stderr)

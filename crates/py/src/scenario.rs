@@ -29,6 +29,83 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// An lwr-sim `Log` from a dict of columns (see `metrics`).
+    fn log_from_dict(&self, d: &Bound<'_, PyDict>) -> PyResult<lwr_sim::Log> {
+        let model = &self.built.plant_model;
+        let n = model.nv();
+        let t = column(d, "t", 1, true)?.unwrap_or_default();
+        let ticks = t.len();
+        let rows = |key: &str, v: &Vec<f64>, cols: usize| -> PyResult<()> {
+            if v.len() != ticks * cols {
+                return Err(InputError::new_err(format!(
+                    "log['{key}']: {} rows for {ticks} ticks of t",
+                    v.len() / cols.max(1)
+                )));
+            }
+            Ok(())
+        };
+        let mut log = lwr_sim::Log::with_capacity(n, ticks);
+        log.joint_names = model.joint_names().map(str::to_owned).collect();
+        log.t = t;
+        for (key, cols) in [("q", n), ("qd", n), ("f_true", 1), ("f_des", 1)] {
+            let v = column(d, key, cols, true)?.unwrap_or_default();
+            rows(key, &v, cols)?;
+            match key {
+                "q" => log.q = v,
+                "qd" => log.qd = v,
+                "f_true" => log.f_true = v,
+                _ => log.f_des = v,
+            }
+        }
+        let flags = |key: &str, required: bool| -> PyResult<Option<Vec<bool>>> {
+            let v = bool_column(d, key, required)?;
+            if let Some(v) = &v {
+                if v.len() != ticks {
+                    return Err(InputError::new_err(format!(
+                        "log['{key}']: {} entries for {ticks} ticks of t",
+                        v.len()
+                    )));
+                }
+            }
+            Ok(v)
+        };
+        log.in_contact = flags("in_contact", true)?.unwrap_or_default();
+        log.torque_saturated = flags("torque_saturated", false)?.unwrap_or_else(|| vec![false; ticks]);
+        log.phi = match column(d, "phi", 1, false)? {
+            Some(v) => {
+                rows("phi", &v, 1)?;
+                v
+            }
+            None => vec![0.0; ticks],
+        };
+        let limits = model.velocity_limits();
+        log.velocity_exceeded = match flags("velocity_exceeded", false)? {
+            Some(v) => v,
+            None => {
+                log.qd.chunks(n).map(|r| r.iter().zip(limits.iter()).any(|(v, l)| v.abs() > *l)).collect()
+            }
+        };
+        log.tool_v = match column(d, "tool_v", 3, false)? {
+            Some(v) => {
+                rows("tool_v", &v, 3)?;
+                v.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+            }
+            None => {
+                let tool = model.frame_id(&self.built.tool).map_err(crate::convert::call_err)?;
+                let mut ws = rbd::Workspace::new(model);
+                let mut out = Vec::with_capacity(ticks);
+                for (q, qd) in log.q.chunks(n).zip(log.qd.chunks(n)) {
+                    let (q, qd) = (DVector::from_column_slice(q), DVector::from_column_slice(qd));
+                    let v = rbd::frame_velocity(model, &mut ws, &q, &qd, tool)
+                        .map_err(crate::convert::call_err)?;
+                    out.push([v.lin.x, v.lin.y, v.lin.z]);
+                }
+                out
+            }
+        };
+        Ok(log)
+    }
+
     fn from_rust(scenario: repro::scenario::Scenario) -> PyResult<Self> {
         let built = scenario.build().map_err(scenario_err)?;
         Ok(Self { scenario, built })
@@ -50,6 +127,48 @@ impl Scenario {
         laws.iter().find(|l| l.name == name).ok_or_else(|| {
             InputError::new_err(format!("unknown law '{name}' (the scenario's laws: {})", names()))
         })
+    }
+}
+
+/// Column `key` of a log dict as float64 rows of `cols` values (`None` when absent and optional).
+fn column(log: &Bound<'_, PyDict>, key: &str, cols: usize, required: bool) -> PyResult<Option<Vec<f64>>> {
+    let Some(x) = log.get_item(key)? else {
+        return if required {
+            Err(InputError::new_err(format!("log: the key '{key}' is missing")))
+        } else {
+            Ok(None)
+        };
+    };
+    let what = format!("log['{key}']");
+    if cols == 1 {
+        let arr: numpy::PyArrayLikeDyn<'_, f64, numpy::AllowTypeChange> =
+            x.extract().map_err(|e| InputError::new_err(format!("{what}: not a float array ({e})")))?;
+        let a = arr.as_array();
+        if a.ndim() != 1 {
+            return Err(InputError::new_err(format!(
+                "{what}: expected one value per tick, got {} dimensions",
+                a.ndim()
+            )));
+        }
+        return Ok(Some(a.iter().copied().collect()));
+    }
+    Ok(Some(crate::convert::read_rows(&what, &x, cols)?.concat()))
+}
+
+/// A boolean column (anything numpy converts to bool).
+fn bool_column(log: &Bound<'_, PyDict>, key: &str, required: bool) -> PyResult<Option<Vec<bool>>> {
+    match log.get_item(key)? {
+        None if required => Err(InputError::new_err(format!("log: the key '{key}' is missing"))),
+        None => Ok(None),
+        Some(x) => {
+            let np = x.py().import("numpy")?;
+            let b = np.call_method1("asarray", (x, np.getattr("bool_")?))?;
+            let v: Vec<bool> = b
+                .call_method0("tolist")?
+                .extract()
+                .map_err(|_| InputError::new_err(format!("log['{key}']: expected one bool per tick")))?;
+            Ok(Some(v))
+        }
     }
 }
 
@@ -234,6 +353,35 @@ impl Scenario {
             out.set_item(&run.law, d)?;
         }
         Ok(out)
+    }
+
+    /// The metrics of a run of law `law` logged elsewhere (your robot, another simulator),
+    /// computed exactly as for `run` (the window `[metrics] from`, the plant model's limits):
+    /// `log` is a dict with one row per control tick of `t` (N,), `q`, `qd` (N, nv), `f_true`
+    /// (the pressing force [N]), `f_des` (N,) and `in_contact` (N,) bool, and optionally
+    /// `torque_saturated` (N,) bool (default: never), `phi` (N,) (only checked for finiteness),
+    /// `tool_v` (N, 3) and `velocity_exceeded` (N,) (default: from the plant model). `stopped`:
+    /// why the run ended early, if it did (the run is then not physical). Returns the dict of
+    /// `run(...)[law]["metrics"]`.
+    #[pyo3(signature = (law, log, stopped=None))]
+    fn metrics<'py>(
+        &self,
+        py: Python<'py>,
+        law: &str,
+        log: &Bound<'py, PyDict>,
+        stopped: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let log = self.log_from_dict(log)?;
+        let model = &self.built.plant_model;
+        let tool = model.frame_id(&self.built.tool).map_err(crate::convert::call_err)?;
+        let mut m = repro::metrics::compute(law, &log, model, tool, self.scenario.metrics.from);
+        if let Some(why) = stopped {
+            let at = log.t.last().copied().unwrap_or(0.0);
+            m.validity.reasons.extend(repro::metrics::Validity::stopped(why, at).reasons);
+            m.validity.physical = false;
+        }
+        let v = serde_json::to_value(&m).map_err(|e| SimulationError::new_err(e.to_string()))?;
+        json_to_py(py, &v)
     }
 
     fn __repr__(&self) -> String {

@@ -275,3 +275,42 @@ def test_threads_share_objects(sim1):
     for t in threads:
         t.join()
     assert all(np.array_equal(r, alone) for r in results)
+
+
+@pytest.mark.parametrize("name", ["sim1_circle", "exp3_rigid_joints"])
+def test_metrics_of_a_log_equal_the_runs(name):
+    """Scenario.metrics on a run's own arrays gives the run's metrics (lift-offs included in
+    Exp. 3); the tool velocity and the velocity-limit flags it derives from q, q̇ when a log
+    lacks them are lwr-sim's."""
+    sc = hfic.Scenario.load(SCENARIOS / f"{name}.toml")
+    runs = sc.run()
+    for law, d in runs.items():
+        full = {k: d[k] for k in ("t", "q", "qd", "f_true", "f_des", "in_contact", "torque_saturated", "phi",
+                                  "tool_v", "velocity_exceeded")}
+        assert sc.metrics(law, full) == d["metrics"], law
+        minimal = {k: d[k] for k in ("t", "q", "qd", "f_true", "f_des", "in_contact")}
+        m = sc.metrics(law, minimal)
+        for key, value in d["metrics"].items():
+            if key in ("peak_speed", "liftoff_speeds"):  # tool speeds: J q̇ vs the plant's ṗ, to rounding
+                assert m[key] == (None if value is None else pytest.approx(value, rel=1e-12)), law
+            else:
+                assert m[key] == value, (law, key)
+    if name == "exp3_rigid_joints":
+        assert runs["conventional"]["metrics"]["liftoffs"] > 0
+    stopped = sc.metrics("x", minimal, stopped="the robot's safety stop")
+    assert not stopped["validity"]["physical"]
+    assert "the robot's safety stop" in stopped["validity"]["reasons"][-1]
+
+
+def test_metrics_input_errors(sim1):
+    log = {"t": np.arange(3) * 1e-3, "q": np.tile(sim1.q0, (3, 1)), "qd": np.zeros((3, 7)),
+           "f_true": np.full(3, 10.0), "f_des": np.full(3, 10.0), "in_contact": [True] * 3}
+    assert sim1.metrics("x", log)["force_max"] == 0.0
+    with pytest.raises(hfic.InputError, match="'in_contact' is missing"):
+        sim1.metrics("x", {k: v for k, v in log.items() if k != "in_contact"})
+    with pytest.raises(hfic.InputError, match=r"log\['qd'\]: expected shape \(N, 7\)"):
+        sim1.metrics("x", {**log, "qd": np.zeros((3, 6))})
+    with pytest.raises(hfic.InputError, match=r"log\['f_true'\]: 2 rows for 3 ticks"):
+        sim1.metrics("x", {**log, "f_true": np.full(2, 10.0)})
+    with pytest.raises(hfic.InputError, match=r"log\['in_contact'\]: 4 entries for 3 ticks"):
+        sim1.metrics("x", {**log, "in_contact": [True] * 4})

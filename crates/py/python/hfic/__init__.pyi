@@ -258,6 +258,11 @@ class Scenario:
         """The controllers' model (scaled inertias, armature as the scenario says)."""
     def controller(self, law: Union[str, int], speed: float = 1.0) -> Controller:
         """The law (name or index) built as the simulator builds it, path speed scaled by speed."""
+    def metrics(self, law: str, log: Mapping[str, Any], stopped: Optional[str] = None) -> Dict[str, Any]:
+        """The metrics of a run logged elsewhere (your robot, another simulator), computed as for
+        run(): log has t (N,), q, qd (N, nv), f_true, f_des (N,), in_contact (N,) bool, and
+        optionally torque_saturated, phi, tool_v (N, 3), velocity_exceeded. stopped: why the
+        run ended early (then not physical)."""
     def run(self, speed: float = 1.0, laws: Optional[Sequence[str]] = None) -> Dict[str, Dict[str, Any]]:
         """Run the laws on lwr-sim: law -> {t, q, qd, tau_d, tau_j (N, nv), f_true,
         f_tangential, f_meas, f_des, f_phi_ctrl, f_phi_coupling, f_phi_external,
