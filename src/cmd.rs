@@ -440,10 +440,7 @@ pub(crate) fn tick(a: &TickArgs) -> Result<bool, String> {
             "tau": tau.as_slice(),
             "f_des": d.f_des,
             "f_phi_ctrl": d.f_phi_ctrl,
-            "terms": {
-                "f_des": d.terms.f_des, "coupling": d.terms.coupling, "external": d.terms.external,
-                "velocity": d.terms.velocity, "pi": d.terms.pi,
-            },
+            "terms": d.terms,
             "phi": d.phi,
             "activation": d.activation,
             "sigma_min": d.sigma_min,

@@ -109,8 +109,9 @@ impl<'a> ControlInput<'a> {
 /// pressing direction −∇Φ (**pressing positive**, the convention of every force in this crate's
 /// API): F_Φ^ctrl = `f_des + coupling + external + velocity + pi`. The conventional law (eq. 5–6)
 /// has only `f_des` and `pi`; the impedance none of them (all zero). Dropping one named term is
-/// an ablation (Simulation #1 drops `velocity`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// an ablation (Simulation #1 drops `velocity`). Serialises with these field names (`hfic tick`,
+/// the Python `Controller.diagnostics()["terms"]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct ForceTerms {
     /// F_des(t).
     pub f_des: f64,

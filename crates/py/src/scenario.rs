@@ -511,13 +511,8 @@ impl Controller {
         let out = PyDict::new(py);
         out.set_item("f_des", d.f_des)?;
         out.set_item("f_phi_ctrl", d.f_phi_ctrl)?;
-        let terms = PyDict::new(py);
-        terms.set_item("f_des", d.terms.f_des)?;
-        terms.set_item("coupling", d.terms.coupling)?;
-        terms.set_item("external", d.terms.external)?;
-        terms.set_item("velocity", d.terms.velocity)?;
-        terms.set_item("pi", d.terms.pi)?;
-        out.set_item("terms", terms)?;
+        let terms = serde_json::to_value(d.terms).map_err(|e| SimulationError::new_err(e.to_string()))?;
+        out.set_item("terms", json_to_py(py, &terms)?)?;
         out.set_item("p_des", vector_out(py, d.p_des.as_slice()))?;
         out.set_item("phi", d.phi)?;
         out.set_item("activation", d.activation)?;
