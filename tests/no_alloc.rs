@@ -327,6 +327,7 @@ impl hfic::lwr_sim::Controller for GravityCompensation {
 
 #[test]
 fn sim_steps_do_not_allocate() {
+    use hfic::lwr_sim::Controller as _;
     use hfic::lwr_sim::{
         ForceTorqueSensor, Integrator, Log, ObserverConfig, ObserverMapping, PlantConfig, SensorConfig,
         Simulator,
@@ -366,21 +367,34 @@ fn sim_steps_do_not_allocate() {
         let mut ctrl = GravityCompensation { model: m.clone(), ws: Workspace::new(&m) };
         let state = sim.equilibrium_state(&q0).unwrap();
         let (warm, n) = (5, 100);
-        let mut log = Log::with_capacity(m.nv(), warm + n);
+        let mut log = Log::with_capacity(m.nv(), warm + 2 * n);
         sim.start(&mut ctrl, &state).unwrap();
         for _ in 0..warm {
             sim.tick(&mut ctrl, &mut log).unwrap();
         }
-        let steps0 = log.summary.steps;
         let count = allocations(|| {
             for _ in 0..n {
                 sim.tick(&mut ctrl, &mut log).unwrap();
             }
         });
-        let steps = log.summary.steps - steps0;
+        // the stepping API, driven by a controller outside the simulator
+        let mut tau = DVector::zeros(m.nv());
+        let stepped = allocations(|| {
+            for _ in 0..n {
+                sim.sense().unwrap();
+                ctrl.step(&sim.input(), &mut tau).unwrap();
+                sim.apply(&tau).unwrap();
+                sim.record(&mut log, &ctrl.diagnostics()).unwrap();
+                sim.integrate().unwrap();
+            }
+        });
+        sim.finish(&mut log);
+        let steps = log.summary.steps;
         let what = format!("{sensor:?}, {integrator:?}, flexible {}", sim.params().flexible);
+        assert_eq!(log.len(), warm + 2 * n, "{what}: rows");
         assert!(log.in_contact[warm..].iter().filter(|&&c| c).count() > 10, "{what}: no contact");
         assert!(log.f_true.iter().all(|f| f.is_finite()));
-        assert_eq!(count, 0, "{what}: {count} heap allocations in {n} sim ticks ({steps} steps)");
+        assert_eq!(count, 0, "{what}: {count} heap allocations in {n} sim ticks ({steps} steps in all)");
+        assert_eq!(stepped, 0, "{what}: {stepped} heap allocations in {n} stepped ticks");
     }
 }

@@ -11,6 +11,7 @@ use nalgebra::{DVector, SMatrix, Vector5};
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::ModalDamping;
 use crate::error::Result;
+use crate::force_law;
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
@@ -85,11 +86,8 @@ impl ContactLaw for ConventionalLaw {
         inp: &ControlInput<'_>,
         tau: &mut DVector<f64>,
     ) -> Result<()> {
-        let n = task.model.nv();
-        let des = task.begin(inp.t, tau, &self.traj)?;
+        let force_law::Start { des, fe, f_des } = force_law::start(task, inp, tau, &self.traj, &self.force)?;
         task.ensure_projectors()?;
-        let fe = task.free_errors(&des, inp.qd);
-        let f_des = self.force.eval(inp.t).x;
         let task = &*task;
         let cws = &task.cws;
 
@@ -98,32 +96,16 @@ impl ContactLaw for ConventionalLaw {
         let f_imp = -(self.k_x * fe.x) - d_x * fe.xd;
 
         // force command along the constraint: F_des + PID on F̃ = F^ext − F_des (eq. 5–6)
-        let pi = match inp.f_phi_ext {
-            Some(f_meas) if self.fgains.active() => self.pid.update(&self.fgains, inp.t, f_meas - f_des),
-            _ => 0.0,
-        };
+        let pi = force_law::feedback(&mut self.pid, &self.fgains, inp, f_des);
         let terms = ForceTerms { f_des, pi, ..ForceTerms::default() };
-        let pressing = terms.sum();
 
-        // τ = g − J_Φᵀ f (J_Φ points outward: pressing is −f along it) + J_ẋᵀ F_imp
-        let (g, j_phi) = (task.g(), cws.j_phi());
-        for k in 0..n {
-            tau[k] = g[k] - j_phi[(0, k)] * pressing;
-        }
+        // τ = g − J_Φᵀ f + J_ẋᵀ F_imp
+        force_law::pressing_torque(task, terms.sum(), tau);
         add_jt_f(tau, cws.j_x(), f_imp.as_slice());
         // null space: + Nᵀ J₂ᵀ F_v, F_v = −k (q_v − q_v,d) − d q̇_v
         task.null_force(inp, &task.j2, &self.gains, &mut self.f_v);
         task.add_projected_null_torque(task.proj6.null_space_torque(), &self.f_v, &mut self.t_null, tau);
-        task.check_torque(tau, &[("the pressing force F_Φ", pressing)])?;
-        self.diag = Diagnostics {
-            f_des,
-            f_phi_ctrl: pressing,
-            terms,
-            p_des: des.p,
-            phi: cws.phi()[0],
-            activation: 1.0,
-            sigma_min: 0.0,
-        };
+        self.diag = force_law::finish(task, tau, terms, &des, 0.0)?;
         Ok(())
     }
 }

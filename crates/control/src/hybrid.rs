@@ -22,6 +22,7 @@ use nalgebra::{DVector, SMatrix, Vector5};
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::ModalDamping;
 use crate::error::Result;
+use crate::force_law;
 use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
@@ -176,10 +177,8 @@ impl ContactLaw for HybridLaw {
         tau: &mut DVector<f64>,
     ) -> Result<()> {
         let n = task.model.nv();
-        let des = task.begin(inp.t, tau, &self.traj)?;
+        let force_law::Start { des, fe, f_des } = force_law::start(task, inp, tau, &self.traj, &self.force)?;
         task.ensure_extended()?;
-        let fe = task.free_errors(&des, inp.qd);
-        let f_des = self.force.eval(inp.t).x;
         let (ext, cws) = (&task.ext, &task.cws);
 
         // F_ẋ^ctrl = M_ẋ ẍ_des + C_ẋ ẋ_des − K_ẋ x̃ − D_ẋ x̃̇ (eq. 16)
@@ -224,30 +223,13 @@ impl ContactLaw for HybridLaw {
             -lambda_phi * (self.w.dot(&self.cqd) - task.cws.j_phi_dot_qd()[0])
         };
         // the optional PI on the measured force (eq. 20)
-        let pi = match inp.f_phi_ext {
-            Some(f_meas) if self.opts.force_feedback.active() => {
-                self.pi.update(&self.opts.force_feedback, inp.t, f_meas - f_des)
-            }
-            _ => 0.0,
-        };
+        let pi = force_law::feedback(&mut self.pi, &self.opts.force_feedback, inp, f_des);
         let terms = ForceTerms { f_des, coupling, external, velocity, pi };
-        let pressing = terms.sum();
 
         // τ = g + J_Φᵀ F_Φ + J_ẋᵀ F_ẋ + J_vᵀ F_v (eq. 15), F_Φ = −pressing along +∇Φ
-        let (g, j_phi) = (task.g(), task.cws.j_phi());
-        for k in 0..n {
-            tau[k] = g[k] - j_phi[(0, k)] * pressing + self.t_xv[k];
-        }
-        task.check_torque(tau, &[("the pressing force F_Φ", pressing)])?;
-        self.diag = Diagnostics {
-            f_des,
-            f_phi_ctrl: pressing,
-            terms,
-            p_des: des.p,
-            phi: task.cws.phi()[0],
-            activation: 1.0,
-            sigma_min: task.ext.sigma_min(),
-        };
+        force_law::pressing_torque(task, terms.sum(), tau);
+        *tau += &self.t_xv;
+        self.diag = force_law::finish(task, tau, terms, &des, task.ext.sigma_min())?;
         Ok(())
     }
 }

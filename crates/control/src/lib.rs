@@ -85,6 +85,7 @@ pub mod activation;
 pub mod controller;
 pub mod damping;
 pub mod error;
+mod force_law;
 pub mod force_pi;
 pub mod gains;
 pub mod hybrid;

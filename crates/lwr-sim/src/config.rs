@@ -316,10 +316,11 @@ impl Default for RigidContact {
     }
 }
 
-/// The normal force law of the compliant contact.
+/// The normal force model of the compliant contact (the pad's contact model; not a control law,
+/// which is `control::ContactLaw`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum ContactLaw {
+pub enum ContactModel {
     /// Hunt–Crossley: f_n = k δⁿ (1 + d δ̇), zero at touch-down (no force jump, no sticking).
     HuntCrossley,
     /// Kelvin–Voigt: f_n = max(0, k δⁿ + d δ̇).
@@ -331,7 +332,7 @@ pub enum ContactLaw {
 #[serde(deny_unknown_fields, default)]
 pub struct CompliantContact {
     /// Normal force law. Default Hunt–Crossley.
-    pub law: ContactLaw,
+    pub law: ContactModel,
     /// Stiffness k \[N/mⁿ\], a swept parameter. Default 3000 N/m **\[U\]**: no identified value
     /// for a wool pad exists (sheet §7). A lambswool pile pad of ≈ 5e-3 m² (the 40 mm tool
     /// radius of `models/README.md`) and ≈ 20 mm height with an effective modulus of ≈ 10 kPa
@@ -356,7 +357,7 @@ pub struct CompliantContact {
 impl Default for CompliantContact {
     fn default() -> Self {
         Self {
-            law: ContactLaw::HuntCrossley,
+            law: ContactModel::HuntCrossley,
             stiffness: 3000.0,
             damping: 10.0,
             exponent: 1.0,

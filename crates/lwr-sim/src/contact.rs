@@ -17,7 +17,7 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 use rbd::Model;
 
-use crate::config::{CompliantContact, ContactLaw};
+use crate::config::{CompliantContact, ContactModel};
 use crate::error::{Result, SINGULAR_MOBILITY, SimError};
 
 /// The contact force of the compliant pad on the tool (world axes).
@@ -53,8 +53,8 @@ pub fn pad_force(c: &CompliantContact, phi: f64, n: &Vector3<f64>, p_dot: &Vecto
     let delta_dot = -vn;
     let spring = c.stiffness * delta.powf(c.exponent);
     let normal = match c.law {
-        ContactLaw::HuntCrossley => spring * (1.0 + c.damping * delta_dot),
-        ContactLaw::KelvinVoigt => spring + c.damping * delta_dot,
+        ContactModel::HuntCrossley => spring * (1.0 + c.damping * delta_dot),
+        ContactModel::KelvinVoigt => spring + c.damping * delta_dot,
     }
     .max(0.0);
     // regularised Coulomb + viscous friction against the tangential velocity

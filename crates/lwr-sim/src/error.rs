@@ -122,6 +122,16 @@ pub enum SimError {
     /// A tick was requested before [`crate::Simulator::start`].
     #[error("simulator not started: call start() (or run()) first")]
     NotStarted,
+    /// A stepping call out of the tick's order `sense` → `apply` → (`record`) → `integrate`.
+    #[error(
+        "{call}() called out of order: the tick expects {expected}() next (a tick is sense → apply → record (optional) → integrate)"
+    )]
+    OutOfOrder {
+        /// The call made.
+        call: &'static str,
+        /// The call the tick expects next.
+        expected: &'static str,
+    },
     /// An error of the rigid-body layer.
     #[error(transparent)]
     Rbd(#[from] rbd::RbdError),

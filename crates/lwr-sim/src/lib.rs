@@ -9,21 +9,23 @@
 //! Flow: an [`rbd::Model`] + a tool frame + a [`constraints::Surface`] + a [`PlantConfig`] →
 //! [`Simulator::new`] (validates, allocates) → [`Simulator::run`] with any
 //! `&mut dyn` [`Controller`] → [`Log`] (struct of arrays, [`Log::write_csv`]). For a
-//! hand-driven loop: [`Simulator::start`], then [`Simulator::tick`] per control period (no
-//! allocation per tick).
+//! hand-driven loop: [`Simulator::start`], then [`Simulator::tick`] per control period, or,
+//! for a controller outside this crate, the stepping API [`Simulator::sense`] →
+//! [`Simulator::input`] → (your τ) → [`Simulator::apply`] → [`Simulator::record`] →
+//! [`Simulator::integrate`] (MuJoCo's `mj_step1` / `mj_step2`); no allocation per tick.
 //!
 //! ## Modules (one concern each)
 //! | module | content |
 //! |---|---|
 //! | [`plant`] | link dynamics (rbd), elastic joints, motor friction, energy |
 //! | [`torque_loop`] | DLR joint torque controller τ_m = u + K_T(u − τ_J) − K_Sτ̇_J (+ τ̂_f) |
-//! | [`integrator`] | fixed-step RK4 (the reference); the semi-implicit step is [`plant`]'s, selected by `rates.integrator` |
+//! | [`integrator`] | integration in one place: fixed-step RK4 (the reference), the semi-implicit step (the default), the rigid contact's events located inside a step; selected by `rates.integrator` |
 //! | [`contact`] | compliant pad force, rigid contact λ, impact |
-//! | [`sensors`] | F/T sensor model, joint torque sensor |
+//! | [`sensors`] | F/T sensor model, joint torque sensor, measurement delay, the dispatch on the selected force sensor |
 //! | [`observer`] | generalized-momentum observer and its mapping to F_Φ |
-//! | [`log`] | the per-tick log and CSV export |
+//! | [`log`] | the per-tick log: one table of columns ([`COLUMNS`]), CSV export |
 //! | [`config`] | serde configuration with documented defaults and key-naming validation |
-//! | [`sim`] | the loop: ZOH control, torque ticks, integration, events, sensing, logging |
+//! | [`sim`] | the simulator: start states, the tick's stages as a stepping API (`sense` → `apply` → `record` → `integrate`), whole runs |
 //! | [`error`] | [`SimError`] |
 //!
 //! ## Model and notation
@@ -81,14 +83,14 @@ pub mod sim;
 pub mod torque_loop;
 
 pub use config::{
-    CompliantContact, ContactConfig, ContactLaw, FlexibleJoints, ForceTorqueSensor, FrictionConfig,
+    CompliantContact, ContactConfig, ContactModel, FlexibleJoints, ForceTorqueSensor, FrictionConfig,
     Integrator, JointsConfig, LimitsConfig, ObserverConfig, ObserverMapping, PerJoint, PlantConfig,
     RatesConfig, RigidContact, SensorConfig, TorqueLoopConfig,
 };
 // The controller interface the simulator calls (its signatures use these items).
 pub use control::{ControlError, ControlInput, Controller, Diagnostics};
 pub use error::{Result, SimError};
-pub use log::{ImpactEvent, Log, RunSummary};
+pub use log::{COLUMNS, Column, ColumnData, ColumnKind, ImpactEvent, Log, Row, RunSummary};
 pub use plant::{ContactSample, Energy, PlantParams, PlantState};
 pub use sim::{PartialRun, Simulator, run_ticks};
 pub use torque_loop::TorqueLoop;

@@ -1,5 +1,12 @@
 //! The run log: one row per control tick, stored as a struct of arrays, with CSV export.
 //!
+//! **One table of columns.** [`log_columns!`](crate::log_columns) lists every column once —
+//! its field, kind, unit, doc and how a row fills it — in the CSV order, as MuJoCo's
+//! `mjdata.h` field table does for `mjData`. The struct's fields, their capacity, the row
+//! push of the simulator, the CSV header and rows, [`Log::bits`], [`COLUMNS`] (read by the
+//! Python arrays and the docs) and [`Log::column`] are all generated from it: a new column is
+//! one line there (and, if its value is new, a field of [`Row`]).
+//!
 //! Joint quantities are flat arrays of `len() × n` entries (tick-major: entry `k * n + i` is
 //! joint i at tick k; [`Log::joint_row`] slices one tick). 3-vectors are `[f64; 3]` per tick.
 //! Each row is taken just before the integration of the tick's period: the state at t_k, the
@@ -9,7 +16,11 @@
 
 use std::io::Write;
 
+use control::Diagnostics;
+use nalgebra::{DVector, Vector3};
+
 use crate::error::Result;
+use crate::plant::ContactSample;
 
 /// One inelastic impact of the rigid contact.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,106 +54,256 @@ pub struct RunSummary {
     pub steps: u64,
 }
 
-/// Struct-of-arrays log of a run, one entry per control tick.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Log {
-    /// Number of joints n.
-    pub n: usize,
-    /// Joint names (model order).
-    pub joint_names: Vec<String>,
-    /// Name of the controller.
-    pub controller: String,
-    /// Time t_k \[s\].
-    pub t: Vec<f64>,
-    /// Link positions q (len × n) \[rad\].
-    pub q: Vec<f64>,
-    /// Link velocities q̇ (len × n) \[rad/s\].
-    pub qd: Vec<f64>,
-    /// Commanded joint torque τ_d after the limit clamp (len × n) \[Nm\].
-    pub tau_d: Vec<f64>,
-    /// Measured joint torque τ_J (len × n) \[Nm\].
-    pub tau_j: Vec<f64>,
-    /// True pressing force F_Φ^ext (f_n or λ) \[N\].
-    pub f_true: Vec<f64>,
-    /// True tangential contact force magnitude \[N\].
-    pub f_tangential: Vec<f64>,
-    /// Force fed to the controller \[N\] (NaN when the sensor is `none`).
-    pub f_meas: Vec<f64>,
-    /// Desired force F_des from the controller's diagnostics \[N\].
-    pub f_des: Vec<f64>,
-    /// F_Φ^ctrl from the controller's diagnostics, pressing positive \[N\].
-    pub f_phi_ctrl: Vec<f64>,
-    /// The named terms of eq. 19 besides F_des (`control::ForceTerms`, pressing positive): the
-    /// control coupling, the external-force term, the velocity term and the force feedback
-    /// (zero for a law without them) \[N\].
-    pub f_phi_terms: Vec<[f64; 4]>,
-    /// Activation of the force controller from the diagnostics.
-    pub activation: Vec<f64>,
-    /// Desired tool position from the diagnostics (world) \[m\].
-    pub p_des: Vec<[f64; 3]>,
-    /// Φ at the tool point \[m\] (+∞ where the surface reports no contact possible).
-    pub phi: Vec<f64>,
-    /// Tool position (world) \[m\].
-    pub tool_p: Vec<[f64; 3]>,
-    /// Tool velocity (world) \[m/s\].
-    pub tool_v: Vec<[f64; 3]>,
-    /// In contact (rigid: constraint active; compliant: f_n > 0).
-    pub in_contact: Vec<bool>,
-    /// Some joint's τ_d was clamped at this tick.
-    pub torque_saturated: Vec<bool>,
-    /// Some joint exceeded its velocity limit at this tick.
-    pub velocity_exceeded: Vec<bool>,
-    /// Impacts of the rigid contact during the run.
-    pub impacts: Vec<ImpactEvent>,
-    /// Counters.
-    pub summary: RunSummary,
+impl RunSummary {
+    /// Zero counters for `n` joints, with room for 64 lift-offs.
+    pub fn for_joints(n: usize) -> Self {
+        Self {
+            torque_saturations: vec![0; n],
+            motor_saturations: vec![0; n],
+            velocity_violations: vec![0; n],
+            liftoffs: Vec::with_capacity(64),
+            steps: 0,
+        }
+    }
+
+    /// Zero every counter (keeping the buffers).
+    pub fn clear(&mut self) {
+        self.torque_saturations.fill(0);
+        self.motor_saturations.fill(0);
+        self.velocity_violations.fill(0);
+        self.liftoffs.clear();
+        self.steps = 0;
+    }
+}
+
+/// What one row of the log is filled from at tick k: the sensed values, the applied command and
+/// the controller's diagnostics. The fill expressions of [`log_columns!`](crate::log_columns)
+/// read it.
+#[derive(Clone, Copy, Debug)]
+pub struct Row<'a> {
+    /// t_k \[s\].
+    pub t: f64,
+    /// q(t_k).
+    pub q: &'a DVector<f64>,
+    /// q̇(t_k).
+    pub qd: &'a DVector<f64>,
+    /// τ_d, the applied command.
+    pub tau_d: &'a DVector<f64>,
+    /// τ_J at t_k.
+    pub tau_j: &'a DVector<f64>,
+    /// The true contact at t_k.
+    pub contact: &'a ContactSample,
+    /// The force fed to the controller (None: no sensor).
+    pub f_meas: Option<f64>,
+    /// The controller's diagnostics of this tick.
+    pub diag: &'a Diagnostics,
+    /// Φ (+∞ where no contact is possible).
+    pub phi: f64,
+    /// Tool position and velocity (world).
+    pub tool_p: Vector3<f64>,
+    /// Tool velocity (world).
+    pub tool_v: Vector3<f64>,
+    /// In contact.
+    pub in_contact: bool,
+    /// Some joint's τ_d was clamped.
+    pub torque_saturated: bool,
+    /// Some joint exceeded its velocity limit.
+    pub velocity_exceeded: bool,
 }
 
 /// CSV columns of [`Log::f_phi_terms`], in order (eq. 19's terms besides F_des).
 pub const FORCE_TERM_COLUMNS: [&str; 4] = ["f_phi_coupling", "f_phi_external", "f_phi_velocity", "f_phi_pi"];
+/// The axis suffixes of a 3-vector column (`tool_p_x`, …).
+pub const AXES: [&str; 3] = ["x", "y", "z"];
 
-impl Log {
-    /// An empty log for `n` joints with room for `ticks` rows.
-    pub fn with_capacity(n: usize, ticks: usize) -> Self {
-        // the reservation is capped (checked arithmetic: a huge `ticks` cannot overflow or
-        // abort here; runs are bounded by `Simulator::ticks_for`)
-        let cap = crate::error::MAX_LOG_VALUES as usize;
-        let ticks = ticks.min(cap / n.max(1));
-        let v = |m: usize| Vec::with_capacity(ticks.saturating_mul(m).min(cap));
-        Self {
-            n,
-            joint_names: Vec::new(),
-            controller: String::new(),
-            t: v(1),
-            q: v(n),
-            qd: v(n),
-            tau_d: v(n),
-            tau_j: v(n),
-            f_true: v(1),
-            f_tangential: v(1),
-            f_meas: v(1),
-            f_des: v(1),
-            f_phi_ctrl: v(1),
-            f_phi_terms: Vec::with_capacity(ticks),
-            activation: v(1),
-            p_des: Vec::with_capacity(ticks),
-            phi: v(1),
-            tool_p: Vec::with_capacity(ticks),
-            tool_v: Vec::with_capacity(ticks),
-            in_contact: Vec::with_capacity(ticks),
-            torque_saturated: Vec::with_capacity(ticks),
-            velocity_exceeded: Vec::with_capacity(ticks),
-            impacts: Vec::with_capacity(64),
-            summary: RunSummary {
-                torque_saturations: vec![0; n],
-                motor_saturations: vec![0; n],
-                velocity_violations: vec![0; n],
-                liftoffs: Vec::with_capacity(64),
-                steps: 0,
-            },
+/// The kind of a log column: how many values a row holds and how they are named.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnKind {
+    /// One float per row (`name`).
+    Scalar,
+    /// One float per joint (`name0 … name{n−1}`), tick-major.
+    Joint,
+    /// A 3-vector per row (`name_x`, `name_y`, `name_z`).
+    Vec3,
+    /// A boolean per row, 0/1 in the CSV.
+    Flag,
+    /// The four eq. 19 terms per row, named by [`FORCE_TERM_COLUMNS`].
+    Terms,
+}
+
+/// One column of the log: its field name, kind, unit and meaning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Column {
+    /// The field of [`Log`] and the stem of the CSV header and Python keys.
+    pub name: &'static str,
+    /// How many values a row holds.
+    pub kind: ColumnKind,
+    /// SI unit (`1` dimensionless, `0/1` flags).
+    pub unit: &'static str,
+    /// What the column holds.
+    pub doc: &'static str,
+}
+
+impl Column {
+    /// The CSV header cells of this column for `n` joints (`q0 [rad]`, `tool_p_x [m]`, …).
+    pub fn headers(&self, n: usize) -> Vec<String> {
+        let (name, unit) = (self.name, self.unit);
+        match self.kind {
+            ColumnKind::Scalar | ColumnKind::Flag => vec![format!("{name} [{unit}]")],
+            ColumnKind::Joint => (0..n).map(|i| format!("{name}{i} [{unit}]")).collect(),
+            ColumnKind::Vec3 => AXES.iter().map(|a| format!("{name}_{a} [{unit}]")).collect(),
+            ColumnKind::Terms => FORCE_TERM_COLUMNS.iter().map(|t| format!("{t} [{unit}]")).collect(),
         }
     }
+}
 
+/// The values of one column (see [`Log::column`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ColumnData<'a> {
+    /// [`ColumnKind::Scalar`]: one value per row.
+    Scalar(&'a [f64]),
+    /// [`ColumnKind::Joint`]: `n` values per row, tick-major.
+    Joint(&'a [f64]),
+    /// [`ColumnKind::Vec3`].
+    Vec3(&'a [[f64; 3]]),
+    /// [`ColumnKind::Flag`].
+    Flag(&'a [bool]),
+    /// [`ColumnKind::Terms`].
+    Terms(&'a [[f64; 4]]),
+}
+
+/// The storage type of a column kind.
+macro_rules! column_storage {
+    (Scalar) => { Vec<f64> };
+    (Joint) => { Vec<f64> };
+    (Vec3) => { Vec<[f64; 3]> };
+    (Flag) => { Vec<bool> };
+    (Terms) => { Vec<[f64; 4]> };
+}
+
+/// Values per row of a column kind (`n` joints).
+macro_rules! column_width {
+    (Joint, $n:expr) => {
+        $n
+    };
+    ($kind:ident, $n:expr) => {
+        1
+    };
+}
+
+/// Push one row's value of a column kind.
+macro_rules! column_push {
+    (Joint, $v:expr, $value:expr) => {
+        $v.extend($value.iter())
+    };
+    ($kind:ident, $v:expr, $value:expr) => {
+        $v.push($value)
+    };
+}
+
+/// The log's columns, in CSV order: `field: Kind [unit] "doc" = |row| value;` — the one source
+/// of the struct, the row push, the CSV, [`COLUMNS`] and [`Log::column`] (see the module doc).
+/// Invoked with a macro name, it passes the table to it.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! log_columns {
+    ($then:ident) => {
+        $then! {
+            t: Scalar ["s"] "Time t_k" = |r| r.t;
+            q: Joint ["rad"] "Link positions q" = |r| r.q;
+            qd: Joint ["rad/s"] "Link velocities q̇" = |r| r.qd;
+            tau_d: Joint ["Nm"] "Commanded joint torque τ_d after the limit clamp" = |r| r.tau_d;
+            tau_j: Joint ["Nm"] "Measured joint torque τ_J" = |r| r.tau_j;
+            f_true: Scalar ["N"] "True pressing force F_Φ^ext (f_n or λ)" = |r| r.contact.f_normal;
+            f_tangential: Scalar ["N"] "True tangential contact force magnitude" = |r| r.contact.f_tangential.norm();
+            f_meas: Scalar ["N"] "Force fed to the controller (NaN when the sensor is `none`)" = |r| r.f_meas.unwrap_or(f64::NAN);
+            f_des: Scalar ["N"] "Desired force F_des from the controller's diagnostics" = |r| r.diag.f_des;
+            f_phi_ctrl: Scalar ["N"] "F_Φ^ctrl from the controller's diagnostics, pressing positive" = |r| r.diag.f_phi_ctrl;
+            activation: Scalar ["1"] "Activation of the force controller from the diagnostics" = |r| r.diag.activation;
+            p_des: Vec3 ["m"] "Desired tool position from the diagnostics (world)" = |r| [r.diag.p_des.x, r.diag.p_des.y, r.diag.p_des.z];
+            tool_p: Vec3 ["m"] "Tool position (world)" = |r| [r.tool_p.x, r.tool_p.y, r.tool_p.z];
+            tool_v: Vec3 ["m/s"] "Tool velocity (world)" = |r| [r.tool_v.x, r.tool_v.y, r.tool_v.z];
+            phi: Scalar ["m"] "Φ at the tool point (+∞ where the surface reports no contact possible)" = |r| r.phi;
+            in_contact: Flag ["0/1"] "In contact (rigid: constraint active; compliant: f_n > 0)" = |r| r.in_contact;
+            torque_saturated: Flag ["0/1"] "Some joint's τ_d was clamped at this tick" = |r| r.torque_saturated;
+            velocity_exceeded: Flag ["0/1"] "Some joint exceeded its velocity limit at this tick" = |r| r.velocity_exceeded;
+            f_phi_terms: Terms ["N"] "The named terms of eq. 19 besides F_des (`control::ForceTerms`, pressing positive): the control coupling, the external-force term, the velocity term and the force feedback (zero for a law without them)" = |r| [r.diag.terms.coupling, r.diag.terms.external, r.diag.terms.velocity, r.diag.terms.pi];
+        }
+    };
+}
+
+/// Generates [`Log`] and its column-wise methods from [`log_columns!`](crate::log_columns).
+macro_rules! define_log {
+    ($($field:ident: $kind:ident [$unit:literal] $doc:literal = |$r:ident| $fill:expr;)*) => {
+        /// Struct-of-arrays log of a run, one entry per control tick; its columns are the
+        /// table [`COLUMNS`] (joint columns hold `len() × n` entries, tick-major).
+        #[derive(Clone, Debug, Default, PartialEq)]
+        pub struct Log {
+            /// Number of joints n.
+            pub n: usize,
+            /// Joint names (model order).
+            pub joint_names: Vec<String>,
+            /// Name of the controller.
+            pub controller: String,
+            $(
+                #[doc = concat!($doc, " \\[", $unit, "\\].")]
+                pub $field: column_storage!($kind),
+            )*
+            /// Impacts of the rigid contact during the run.
+            pub impacts: Vec<ImpactEvent>,
+            /// Counters.
+            pub summary: RunSummary,
+        }
+
+        /// Every column of [`Log`], in CSV order.
+        pub const COLUMNS: &[Column] = &[
+            $(Column { name: stringify!($field), kind: ColumnKind::$kind, unit: $unit, doc: $doc },)*
+        ];
+
+        impl Log {
+            /// An empty log for `n` joints with room for `ticks` rows.
+            pub fn with_capacity(n: usize, ticks: usize) -> Self {
+                // the reservation is capped (checked arithmetic: a huge `ticks` cannot overflow
+                // or abort here; runs are bounded by `Simulator::ticks_for`)
+                let cap = crate::error::MAX_LOG_VALUES as usize;
+                let ticks = ticks.min(cap / n.max(1));
+                Self {
+                    n,
+                    joint_names: Vec::new(),
+                    controller: String::new(),
+                    $($field: Vec::with_capacity(ticks.saturating_mul(column_width!($kind, n)).min(cap)),)*
+                    impacts: Vec::with_capacity(64),
+                    summary: RunSummary::for_joints(n),
+                }
+            }
+
+            /// Append the row of one tick (no allocation within the reserved capacity).
+            pub fn push_row(&mut self, row: &Row<'_>) {
+                $({
+                    let $r = row;
+                    column_push!($kind, self.$field, $fill);
+                })*
+            }
+
+            /// The values of every column, in the order of [`COLUMNS`].
+            pub fn columns(&self) -> [ColumnData<'_>; COLUMNS.len()] {
+                [$(ColumnData::$kind(&self.$field),)*]
+            }
+
+            /// The column named `name` (a field of [`COLUMNS`]), if there is one.
+            pub fn column(&self, name: &str) -> Option<ColumnData<'_>> {
+                match name {
+                    $(stringify!($field) => Some(ColumnData::$kind(&self.$field)),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+log_columns!(define_log);
+
+impl Log {
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -158,33 +319,17 @@ impl Log {
         &array[k * self.n..(k + 1) * self.n]
     }
 
-    /// Every floating-point value of the log as raw bits, in a fixed order (for bit-identity
-    /// checks of determinism).
+    /// Every value of the log as raw bits, column by column in the order of [`COLUMNS`], then
+    /// the impacts' times and impulses (for bit-identity checks of determinism).
     pub fn bits(&self) -> Vec<u64> {
         let mut out = Vec::new();
-        let scalars = [
-            &self.t,
-            &self.q,
-            &self.qd,
-            &self.tau_d,
-            &self.tau_j,
-            &self.f_true,
-            &self.f_tangential,
-            &self.f_meas,
-            &self.f_des,
-            &self.f_phi_ctrl,
-            &self.activation,
-            &self.phi,
-        ];
-        for a in scalars {
-            out.extend(a.iter().map(|v| v.to_bits()));
-        }
-        for a in [&self.p_des, &self.tool_p, &self.tool_v] {
-            out.extend(a.iter().flat_map(|v| v.iter().map(|x| x.to_bits())));
-        }
-        out.extend(self.f_phi_terms.iter().flat_map(|v| v.iter().map(|x| x.to_bits())));
-        for a in [&self.in_contact, &self.torque_saturated, &self.velocity_exceeded] {
-            out.extend(a.iter().map(|&b| u64::from(b)));
+        for data in self.columns() {
+            match data {
+                ColumnData::Scalar(v) | ColumnData::Joint(v) => out.extend(v.iter().map(|x| x.to_bits())),
+                ColumnData::Vec3(v) => out.extend(v.iter().flatten().map(|x| x.to_bits())),
+                ColumnData::Terms(v) => out.extend(v.iter().flatten().map(|x| x.to_bits())),
+                ColumnData::Flag(v) => out.extend(v.iter().map(|&b| u64::from(b))),
+            }
         }
         for e in &self.impacts {
             out.push(e.t.to_bits());
@@ -193,27 +338,9 @@ impl Log {
         out
     }
 
-    /// Column names of [`Log::write_csv`].
+    /// Column names of [`Log::write_csv`]: each column of [`COLUMNS`] with its unit.
     pub fn csv_header(&self) -> Vec<String> {
-        let mut h = vec!["t [s]".to_string()];
-        for (name, unit) in [("q", "rad"), ("qd", "rad/s"), ("tau_d", "Nm"), ("tau_j", "Nm")] {
-            h.extend((0..self.n).map(|i| format!("{name}{i} [{unit}]")));
-        }
-        for name in ["f_true", "f_tangential", "f_meas", "f_des", "f_phi_ctrl"] {
-            h.push(format!("{name} [N]"));
-        }
-        h.push("activation [1]".to_string());
-        for (name, unit) in [("p_des", "m"), ("tool_p", "m"), ("tool_v", "m/s")] {
-            h.extend(["x", "y", "z"].iter().map(|a| format!("{name}_{a} [{unit}]")));
-        }
-        h.push("phi [m]".to_string());
-        for name in ["in_contact", "torque_saturated", "velocity_exceeded"] {
-            h.push(format!("{name} [0/1]"));
-        }
-        for name in FORCE_TERM_COLUMNS {
-            h.push(format!("{name} [N]"));
-        }
-        h
+        COLUMNS.iter().flat_map(|c| c.headers(self.n)).collect()
     }
 
     /// Write the log as CSV: a header row naming each column with its unit in brackets
@@ -223,32 +350,20 @@ impl Log {
     pub fn write_csv<W: Write>(&self, w: W) -> Result<()> {
         let mut wr = csv::Writer::from_writer(w);
         wr.write_record(self.csv_header())?;
+        let columns = self.columns();
         let mut row: Vec<String> = Vec::new();
         let f = |x: &f64| csv_float(*x);
         for k in 0..self.len() {
             row.clear();
-            row.push(f(&self.t[k]));
-            for a in [&self.q, &self.qd, &self.tau_d, &self.tau_j] {
-                row.extend(self.joint_row(a, k).iter().map(f));
+            for data in &columns {
+                match data {
+                    ColumnData::Scalar(v) => row.push(f(&v[k])),
+                    ColumnData::Joint(v) => row.extend(self.joint_row(v, k).iter().map(f)),
+                    ColumnData::Vec3(v) => row.extend(v[k].iter().map(f)),
+                    ColumnData::Terms(v) => row.extend(v[k].iter().map(f)),
+                    ColumnData::Flag(v) => row.push(u8::from(v[k]).to_string()),
+                }
             }
-            for a in [
-                &self.f_true,
-                &self.f_tangential,
-                &self.f_meas,
-                &self.f_des,
-                &self.f_phi_ctrl,
-                &self.activation,
-            ] {
-                row.push(f(&a[k]));
-            }
-            for a in [&self.p_des, &self.tool_p, &self.tool_v] {
-                row.extend(a[k].iter().map(f));
-            }
-            row.push(f(&self.phi[k]));
-            for a in [&self.in_contact, &self.torque_saturated, &self.velocity_exceeded] {
-                row.push(u8::from(a[k]).to_string());
-            }
-            row.extend(self.f_phi_terms[k].iter().map(f));
             wr.write_record(&row)?;
         }
         wr.flush()?;

@@ -73,18 +73,6 @@ impl MomentumObserver {
         &self.r
     }
 
-    /// p = M q̇ and f = Cᵀq̇ − g at (q, q̇), into `self.p`, `self.f` (one fused rbd pass).
-    fn model_terms(
-        &mut self,
-        model: &Model,
-        ws: &mut rbd::Workspace,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-    ) -> Result<()> {
-        rbd::compute_all_terms(model, ws, q, qd)?;
-        self.model_terms_from_pass(model, ws, qd)
-    }
-
     /// p = M q̇ and f = Cᵀq̇ − g from the `rbd::compute_all_terms` already in `ws` at (q, q̇):
     /// M and g are read, C is one more backward pass over the same data.
     fn model_terms_from_pass(
@@ -106,7 +94,8 @@ impl MomentumObserver {
         Ok(())
     }
 
-    /// Start at (q, q̇): p(0) = M q̇, sums and r zero.
+    /// Start at (q, q̇): p(0) = M q̇, sums and r zero. One fused rbd pass, then
+    /// [`MomentumObserver::reset_from_pass`].
     pub fn reset(
         &mut self,
         model: &Model,
@@ -114,9 +103,8 @@ impl MomentumObserver {
         q: &DVector<f64>,
         qd: &DVector<f64>,
     ) -> Result<()> {
-        self.model_terms(model, ws, q, qd)?;
-        self.start_sums();
-        Ok(())
+        rbd::compute_all_terms(model, ws, q, qd)?;
+        self.reset_from_pass(model, ws, qd)
     }
 
     /// [`MomentumObserver::reset`] from the `rbd::compute_all_terms` already in `ws` at (q, q̇).
@@ -182,6 +170,7 @@ impl MomentumObserver {
     }
 
     /// One sample at (q, q̇) with `tau_integral` = ∫τ_J dt over the last period; returns r.
+    /// One fused rbd pass, then [`MomentumObserver::update_from_pass`].
     pub fn update(
         &mut self,
         model: &Model,
@@ -190,13 +179,8 @@ impl MomentumObserver {
         qd: &DVector<f64>,
         tau_integral: &DVector<f64>,
     ) -> Result<&DVector<f64>> {
-        if !self.started {
-            self.reset(model, ws, q, qd)?;
-            return Ok(&self.r);
-        }
-        self.model_terms(model, ws, q, qd)?;
-        self.advance(tau_integral);
-        Ok(&self.r)
+        rbd::compute_all_terms(model, ws, q, qd)?;
+        self.update_from_pass(model, ws, qd, tau_integral)
     }
 }
 

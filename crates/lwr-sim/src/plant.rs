@@ -474,30 +474,21 @@ impl<S: Surface> Plant<S> {
         let mut rigid_active = false;
         match self.params.contact {
             ContactParams::None => {}
-            ContactParams::Compliant(c) => {
-                // cheap test first: tool placement and surface query only
+            ContactParams::Compliant(_) => {
+                // cheap test first: tool placement and surface query only; in contact, the
+                // tool Jacobian and the pad force of the sensing pass' own evaluation
                 if let Some(phi) = self.phi(x)? {
                     self.ws.out.valid = true;
                     self.ws.out.phi = phi;
                     self.ws.out.normal = self.ws.sp.normal;
                     if phi < 0.0 {
-                        // in contact: ṗ = J_p q̇, pad force, τ^ext = J_pᵀ f
                         let tool = self.contact.tool_frame();
-                        let j = rbd::frame_jacobian(&self.model, &mut self.ws.rbd, &self.ws.q, tool)?;
-                        let mut p_dot = Vector3::zeros();
+                        rbd::frame_jacobian(&self.model, &mut self.ws.rbd, &self.ws.q, tool)?;
+                        self.tool_velocity();
+                        self.contact_at_query();
                         for k in 0..n {
-                            p_dot += Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]) * self.ws.qd[k];
+                            self.ws.tau_link[k] += self.ws.tau_c[k];
                         }
-                        let n_w = self.ws.sp.normal;
-                        let pf: PadForce = contact::pad_force(&c, phi, &n_w, &p_dot);
-                        let f = pf.total(&n_w);
-                        for k in 0..n {
-                            self.ws.tau_link[k] += j[(0, k)] * f.x + j[(1, k)] * f.y + j[(2, k)] * f.z;
-                        }
-                        self.ws.out.phi_dot = n_w.dot(&p_dot);
-                        self.ws.out.f_normal = pf.normal;
-                        self.ws.out.force = f;
-                        self.ws.out.f_tangential = pf.tangential;
                     }
                 }
             }
@@ -606,28 +597,40 @@ impl<S: Surface> Plant<S> {
 
     /// Contact at the state of the last [`Plant::compute_terms`], with the tool Jacobian already
     /// in `ws.rbd` (`rbd::get_frame_jacobian` or `get_frame_motion`) and the tool point `p`:
-    /// ṗ = J_p q̇ (`ws.p_dot`), surface query, Φ, n, J_Φ (`ws.j_phi`), Φ̇, and for the compliant
-    /// pad its force (`ws.out`) and τ^ext = J_pᵀ f (`ws.tau_c`). Returns false when the surface
-    /// reports no contact.
+    /// ṗ = J_p q̇ (`ws.p_dot`), surface query, then [`Plant::contact_at_query`]. Returns false
+    /// when the surface reports no contact.
     pub(crate) fn contact_at_terms(&mut self, p: &Vector3<f64>) -> Result<bool> {
-        let n = self.params.n;
         self.ws.out = ContactSample { phi: f64::INFINITY, ..ContactSample::default() };
         self.ws.tau_c.fill(0.0);
-        // ṗ = J_p q̇
-        let j = self.ws.rbd.jacobian();
-        let mut p_dot = Vector3::zeros();
-        for k in 0..n {
-            p_dot += Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]) * self.ws.qd[k];
-        }
-        self.ws.p_dot = p_dot;
+        self.tool_velocity();
         // Φ is evaluated for every contact model (logged also without contact forces)
         match self.contact.surface().query(p, &mut self.ws.sp) {
             Ok(()) => {}
             Err(e) if no_contact(&e) => return Ok(false),
             Err(e) => return Err(e.into()),
         }
-        let n_w = self.ws.sp.normal;
-        // J_Φ = nᵀJ_p
+        self.contact_at_query();
+        Ok(true)
+    }
+
+    /// ṗ = J_p q̇ into `ws.p_dot`, from the tool Jacobian in `ws.rbd` and q̇ in `ws.qd`.
+    fn tool_velocity(&mut self) {
+        let j = self.ws.rbd.jacobian();
+        let mut p_dot = Vector3::zeros();
+        for k in 0..self.params.n {
+            p_dot += Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]) * self.ws.qd[k];
+        }
+        self.ws.p_dot = p_dot;
+    }
+
+    /// The one contact evaluation of the plant, read by the sensing pass and both integrators:
+    /// from the surface point in `ws.sp`, the tool Jacobian in `ws.rbd` and ṗ in `ws.p_dot`:
+    /// J_Φ = nᵀJ_p (`ws.j_phi`), Φ, Φ̇ = nᵀṗ, n, and for the pressed compliant pad its force
+    /// (`ws.out`) and τ^ext = J_pᵀ f (`ws.tau_c`, zero otherwise).
+    fn contact_at_query(&mut self) {
+        let n = self.params.n;
+        let j = self.ws.rbd.jacobian();
+        let (n_w, p_dot) = (self.ws.sp.normal, self.ws.p_dot);
         for k in 0..n {
             self.ws.j_phi[(0, k)] = n_w.dot(&Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]));
         }
@@ -636,6 +639,7 @@ impl<S: Surface> Plant<S> {
         self.ws.out.phi = phi;
         self.ws.out.phi_dot = n_w.dot(&p_dot);
         self.ws.out.normal = n_w;
+        self.ws.tau_c.fill(0.0);
         if let ContactParams::Compliant(c) = self.params.contact
             && phi < 0.0
         {
@@ -648,7 +652,6 @@ impl<S: Surface> Plant<S> {
             self.ws.out.force = f;
             self.ws.out.f_tangential = pf.tangential;
         }
-        Ok(true)
     }
 
     /// The rigid-contact multiplier λ at the state of the last [`Plant::compute_terms`] and
@@ -688,85 +691,6 @@ impl<S: Surface> Plant<S> {
         self.ws.out.f_normal = lambda;
         self.ws.out.force = n_w * lambda;
         Ok(lambda)
-    }
-
-    /// One linearly implicit (semi-implicit) Euler step of length `h` from x into `x1` with the
-    /// input `tau` (rigid: τ_J; flexible: τ_m) and `tau_dist` held, in generalized velocities
-    /// u = (q̇, θ̇), positions updated with the new velocities (q⁺ = q + h q̇⁺, θ⁺ = θ + h θ̇⁺).
-    ///
-    /// Implicit: the joint spring and damper τ_J = K(θ − q) + D(θ̇ − q̇) at the end of the step
-    /// and the motor friction linearised at θ̇, τ_f(θ̇⁺) ≈ τ_f(θ̇) + τ_f'(θ̇) Δθ̇. Explicit (at
-    /// the start of the step): M, C q̇ + g and the pad force. With e = h²K + hD,
-    /// b = B + h τ_f', r = τ_J + hK(θ̇ − q̇) and the motor row
-    /// (b + e) Δθ̇ = h(τ_m − τ_f − r) + e Δq̇ eliminated,
-    /// (M + diag(e b/(b + e))) Δq̇ = h[r + τ_dist + τ^ext − C q̇ − g + e/(b + e)(τ_m − τ_f − r)],
-    /// which keeps the tree sparsity of M (`rbd::cholesky::factor_shifted`). Rigid joints:
-    /// M Δq̇ = h(τ + τ_dist + τ^ext − C q̇ − g).
-    ///
-    /// `terms_fresh`: the workspace already holds [`Plant::compute_terms`] and
-    /// [`Plant::contact_at_terms`] at x (the sensing pass of the tick), so the step reuses them.
-    pub(crate) fn semi_implicit_step(
-        &mut self,
-        x: &DVector<f64>,
-        tau: &DVector<f64>,
-        tau_dist: &DVector<f64>,
-        h: f64,
-        terms_fresh: bool,
-        x1: &mut DVector<f64>,
-    ) -> Result<()> {
-        let n = self.params.n;
-        if !terms_fresh {
-            self.compute_terms(x)?;
-            if !matches!(self.params.contact, ContactParams::None) {
-                let tool = self.contact.tool_frame();
-                rbd::get_frame_jacobian(&self.model, &mut self.ws.rbd, tool)?;
-                let p = rbd::get_frame_placement(&self.model, &self.ws.rbd, tool)?.translation;
-                self.contact_at_terms(&p)?;
-            } else {
-                self.ws.tau_c.fill(0.0);
-            }
-        }
-        let p = &self.params;
-        let l = p.layout();
-        let nle = self.ws.rbd.nonlinear_effects();
-        if p.flexible {
-            let (q, qd, th, thd) = (l.q(x), l.qd(x), l.theta(x), l.theta_dot(x));
-            for i in 0..n {
-                let e = h * (h * p.k[i] + p.d[i]);
-                let (tau_f, slope) = p.friction_and_slope(i, thd[i]);
-                let b = p.b[i] + h * slope;
-                let r = p.k[i] * (th[i] - q[i]) + p.d[i] * (thd[i] - qd[i]) + h * p.k[i] * (thd[i] - qd[i]);
-                let motor = tau[i] - tau_f - r;
-                self.ws.shift[i] = e * b / (b + e);
-                self.ws.dv[i] = h * (r + tau_dist[i] + self.ws.tau_c[i] - nle[i] + e / (b + e) * motor);
-                // keep h(τ_m − τ_f − r) and 1/(b + e) for the motor row
-                self.ws.y[i] = h * motor;
-                self.ws.inv_be[i] = 1.0 / (b + e);
-            }
-            rbd::cholesky::factor_shifted(&self.model, &mut self.ws.rbd, &self.ws.shift)?;
-        } else {
-            for i in 0..n {
-                self.ws.dv[i] = h * (tau[i] + tau_dist[i] + self.ws.tau_c[i] - nle[i]);
-            }
-            rbd::cholesky::factor(&self.model, &mut self.ws.rbd)?;
-        }
-        rbd::cholesky::solve(&self.model, &self.ws.rbd, &mut self.ws.dv)?;
-        // velocities, then positions with the new velocities
-        x1.copy_from(x);
-        let (q1, v1, th1, w1) = l.blocks_mut(x1);
-        for i in 0..n {
-            v1[i] += self.ws.dv[i];
-            q1[i] += h * v1[i];
-        }
-        if p.flexible {
-            for i in 0..n {
-                // Δθ̇ = (h(τ_m − τ_f − r) + e Δq̇)/(b + e)
-                let e = h * (h * p.k[i] + p.d[i]);
-                w1[i] += (self.ws.y[i] + e * self.ws.dv[i]) * self.ws.inv_be[i];
-                th1[i] += h * w1[i];
-            }
-        }
-        Ok(())
     }
 
     /// Energy at x.

@@ -15,13 +15,15 @@
 //!   observer's residual) can reach the controller a whole number of control ticks late
 //!   ([`MeasurementDelay`]; `plant.measurement_delay`), as a bus or a filter's group delay would.
 
-use nalgebra::{DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::config::ForceTorqueSensor;
+use crate::config::{ForceTorqueSensor, ObserverMapping, SensorConfig};
 use crate::error::{Result, SimError};
+use crate::observer::{self, MomentumObserver};
+use crate::plant::ContactSample;
 
 /// The F/T sensor model's state.
 #[derive(Clone, Debug)]
@@ -144,5 +146,129 @@ impl MeasurementDelay {
     /// The residual of the sample [`MeasurementDelay::push`] returned last.
     pub fn residual(&self) -> &DVector<f64> {
         &self.residual[self.head]
+    }
+}
+
+/// What one sensing pass gives a force sensor: the true contact at x(t_k) and the fused rbd
+/// pass it came from (M, C, g for the observer), read by [`ForceSensor::measure`].
+#[derive(Debug)]
+pub(crate) struct SensingPass<'a> {
+    pub(crate) model: &'a rbd::Model,
+    pub(crate) rbd: &'a mut rbd::Workspace,
+    /// The true contact at x(t_k) with the held input.
+    pub(crate) contact: &'a ContactSample,
+    /// The surface query succeeded at the tool point.
+    pub(crate) valid: bool,
+    /// J_Φ = nᵀJ_p at x(t_k).
+    pub(crate) j_phi: &'a DMatrix<f64>,
+    /// The tool frame's rotation (world).
+    pub(crate) tool_rotation: &'a Matrix3<f64>,
+    /// The last valid surface normal (world).
+    pub(crate) normal: &'a Vector3<f64>,
+    /// q̇(t_k).
+    pub(crate) qd: &'a DVector<f64>,
+    /// ∫τ_J dt over the last control period (the observer's input).
+    pub(crate) tau_integral: &'a DVector<f64>,
+    /// The first tick of a run (the observer was started at this state).
+    pub(crate) first: bool,
+    /// Scratch of length n.
+    pub(crate) scratch: &'a mut DVector<f64>,
+}
+
+/// The selected force measurement with its state (`sensor` in the plant configuration): the
+/// one place that dispatches on the sensor kind.
+#[derive(Clone, Debug)]
+pub(crate) enum ForceSensor {
+    /// The true pressing force and tool force.
+    True,
+    /// The F/T sensor model.
+    ForceTorque(ForceTorqueModel),
+    /// The momentum observer, mapped to F_Φ.
+    Observer(MomentumObserver, ObserverMapping),
+    /// No force measurement.
+    None,
+}
+
+impl ForceSensor {
+    /// The sensor of `cfg` for an `n`-joint robot sampled every `dt` seconds.
+    pub(crate) fn new(cfg: &SensorConfig, n: usize, dt: f64) -> Result<Self> {
+        Ok(match cfg {
+            SensorConfig::True {} => Self::True,
+            SensorConfig::None {} => Self::None,
+            SensorConfig::ForceTorque(f) => Self::ForceTorque(ForceTorqueModel::new(f, dt)?),
+            SensorConfig::Observer(o) => Self::Observer(MomentumObserver::new(n, o.gain, dt)?, o.mapping),
+        })
+    }
+
+    /// The momentum observer, if it is the selected sensor.
+    pub(crate) fn observer(&self) -> Option<&MomentumObserver> {
+        match self {
+            Self::Observer(o, _) => Some(o),
+            _ => None,
+        }
+    }
+
+    /// Restart the F/T filter (the other kinds have no filter state).
+    pub(crate) fn reset_filter(&mut self) {
+        if let Self::ForceTorque(f) = self {
+            f.reset();
+        }
+    }
+
+    /// Start a run: the F/T filter restarts; the observer starts from the fused pass in `ws`
+    /// at (q, q̇) and, when the run starts at rest pressed on the pad, at that contact's
+    /// residual `steady` (τ^ext = J_pᵀ f).
+    pub(crate) fn start(
+        &mut self,
+        model: &rbd::Model,
+        ws: &mut rbd::Workspace,
+        qd: &DVector<f64>,
+        steady: Option<&DVector<f64>>,
+    ) -> Result<()> {
+        match self {
+            Self::ForceTorque(f) => f.reset(),
+            Self::Observer(o, _) => {
+                o.reset_from_pass(model, ws, qd)?;
+                if let Some(tau_ext) = steady {
+                    o.assume_steady(tau_ext);
+                }
+            }
+            Self::True | Self::None => {}
+        }
+        Ok(())
+    }
+
+    /// This tick's measurement: the pressing force fed to the controller and, where the sensor
+    /// gives it, the 3-D force the tool exerts on the surface (world; −force of the surface on
+    /// the tool).
+    pub(crate) fn measure(&mut self, pass: SensingPass<'_>) -> Result<(Option<f64>, Option<Vector3<f64>>)> {
+        let out = pass.contact;
+        Ok(match self {
+            Self::True => (Some(out.f_normal), Some(-out.force)),
+            Self::None => (None, None),
+            Self::ForceTorque(ft) => {
+                let y = ft.sample(&out.force, pass.tool_rotation);
+                let w = pass.tool_rotation * y;
+                (Some(pass.normal.dot(&w)), Some(-w))
+            }
+            Self::Observer(obs, mapping) => {
+                if !pass.first {
+                    obs.update_from_pass(pass.model, pass.rbd, pass.qd, pass.tau_integral)?;
+                }
+                let f = if pass.valid {
+                    observer::constraint_force_from_pass(
+                        *mapping,
+                        pass.model,
+                        pass.rbd,
+                        pass.j_phi,
+                        obs.residual(),
+                        pass.scratch,
+                    )?
+                } else {
+                    0.0
+                };
+                (Some(f), None)
+            }
+        })
     }
 }

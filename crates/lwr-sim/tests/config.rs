@@ -46,7 +46,7 @@ fn partial_tables_keep_the_other_defaults() {
     assert_eq!(f.k, PerJoint::All(15000.0));
     assert_eq!(f.b, FlexibleJoints::default().b);
     let ContactConfig::Compliant(cc) = &c.contact else { panic!("not compliant") };
-    assert_eq!((cc.stiffness, cc.law, cc.mu), (2000.0, ContactLaw::KelvinVoigt, 0.3));
+    assert_eq!((cc.stiffness, cc.law, cc.mu), (2000.0, ContactModel::KelvinVoigt, 0.3));
     let SensorConfig::ForceTorque(s) = &c.sensor else { panic!("not F/T") };
     assert_eq!((s.seed, s.noise), (7, 0.05));
     assert_eq!(parse("[joints]\nkind = \"rigid\"\n").unwrap().joints, JointsConfig::Rigid {});

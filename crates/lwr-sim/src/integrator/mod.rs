@@ -1,4 +1,6 @@
-//! Fixed-step classical Runge–Kutta (RK4) for ẋ = f(x), allocation-free.
+//! Integration of the plant, in one place: fixed-step classical Runge–Kutta (RK4) for
+//! ẋ = f(x), allocation-free (this file); the semi-implicit step (`semi_implicit`); one step
+//! with the rigid contact's events located inside it (`events`).
 //!
 //! RK4 is fourth order (global error O(h⁴), verified by `tests/integrator.rs`), explicit (one
 //! forward-dynamics evaluation per stage, no Jacobian of the contact or friction laws), and its
@@ -11,12 +13,15 @@
 //!
 //! RK4 is the reference scheme (`rates.integrator = "rk4"`) and the one used with the rigid
 //! contact. The default for the compliant pad is the semi-implicit step of
-//! `Plant::semi_implicit_step` (see [`crate::config::Integrator`]): first order, one fused rbd
+//! the semi-implicit step (see [`crate::config::Integrator`]): first order, one fused rbd
 //! pass per step, stable on the joint springs at one step per 3 kHz torque tick.
 
 use nalgebra::DVector;
 
 use crate::error::Result;
+
+mod events;
+pub(crate) mod semi_implicit;
 
 /// A first-order ODE ẋ = f(x) with a fixed dimension.
 pub trait OdeSystem {
