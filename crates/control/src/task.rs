@@ -7,6 +7,8 @@
 //! allocation per tick.
 
 use constraints::{ConstraintWorkspace, ContactConstraint, Surface, SurfacePoint};
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector, Matrix2x3, Vector2, Vector3};
 use nullspace::{ExtendedJacobian, TaskJacobians, TaskProjector, joint_selection};
 use rbd::{Model, Workspace};
@@ -18,7 +20,7 @@ use crate::reference::Point3;
 /// A tool frame of a robot in contact with a surface, with a joint-space null-space task.
 #[derive(Debug)]
 pub struct ContactTask {
-    pub(crate) model: Model,
+    pub(crate) model: Arc<Model>,
     pub(crate) rws: Workspace,
     pub(crate) contact: ContactConstraint<Box<dyn Surface>>,
     pub(crate) cws: ConstraintWorkspace,
@@ -67,13 +69,15 @@ impl ContactTask {
     /// The contact of `tool_frame` with `surface` on `model`; the null-space task is a joint
     /// impedance on `null_joints` (p = n − 6 of them, footnote 5; e.g. `[2]`, the E1 joint of
     /// the LWR IV+). Its set point is the posture at the first tick unless
-    /// [`ContactTask::with_null_posture`] sets it.
+    /// [`ContactTask::with_null_posture`] sets it. `model`: an `Arc<Model>` shares the model
+    /// with the simulator and other tasks (never copied); a `&Model` is copied once.
     pub fn new(
-        model: &Model,
+        model: impl Into<Arc<Model>>,
         tool_frame: &str,
         surface: Box<dyn Surface>,
         null_joints: &[usize],
     ) -> Result<Self> {
+        let model: Arc<Model> = model.into();
         let n = model.nv();
         let (c, mf) = (constraints::C_POINT, constraints::M_FREE_POINT);
         if n < c + mf || null_joints.len() != n - c - mf {
@@ -95,10 +99,9 @@ impl ContactTask {
         let scale = surface.coordinate_scale();
         let j2 = joint_selection(n, null_joints);
         Ok(Self {
-            model: model.clone(),
-            rws: Workspace::new(model),
-            contact: ContactConstraint::new(model, tool_frame, surface)?,
-            cws: ConstraintWorkspace::new(model),
+            rws: Workspace::new(&model),
+            contact: ContactConstraint::new(&model, tool_frame, surface)?,
+            cws: ConstraintWorkspace::new(&model),
             ext: ExtendedJacobian::new(n, c, mf)?,
             proj6: TaskProjector::new(n, c + mf),
             lambda_x: nalgebra::SMatrix::zeros(),
@@ -108,6 +111,7 @@ impl ContactTask {
             q_null_des: None,
             scale,
             sp_des: SurfacePoint::default(),
+            model,
             stages: TaskStages::default(),
         })
     }
@@ -146,6 +150,11 @@ impl ContactTask {
 
     /// The robot model.
     pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The robot model as shared (to build a simulator or another task on the same one).
+    pub fn shared_model(&self) -> &Arc<Model> {
         &self.model
     }
 

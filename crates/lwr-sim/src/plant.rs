@@ -16,6 +16,8 @@
 //! (`Plant::compute_terms`, i.e. `rbd::compute_all_terms`) per step.
 
 use constraints::{ConstraintError, ConstraintWorkspace, ContactConstraint, Surface, SurfacePoint};
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut, Vector3};
 use rbd::Model;
 
@@ -364,7 +366,7 @@ pub(crate) struct PlantWs {
 /// The plant: model, contact constraint on the tool frame, parameters and buffers.
 #[derive(Debug)]
 pub(crate) struct Plant<S: Surface> {
-    pub(crate) model: Model,
+    pub(crate) model: Arc<Model>,
     pub(crate) contact: ContactConstraint<S>,
     pub(crate) params: PlantParams,
     pub(crate) ws: PlantWs,
@@ -376,7 +378,7 @@ fn no_contact(e: &ConstraintError) -> bool {
 }
 
 impl<S: Surface> Plant<S> {
-    pub(crate) fn new(model: Model, contact: ContactConstraint<S>, params: PlantParams) -> Self {
+    pub(crate) fn new(model: Arc<Model>, contact: ContactConstraint<S>, params: PlantParams) -> Self {
         let n = model.nv();
         let ws = PlantWs {
             rbd: rbd::Workspace::new(&model),

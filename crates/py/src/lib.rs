@@ -16,6 +16,7 @@
 mod convert;
 pub mod model;
 pub mod scenario;
+pub mod simulator;
 pub mod surface;
 
 use pyo3::prelude::*;
@@ -29,6 +30,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<surface::ContactConstraint>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<scenario::Controller>()?;
+    m.add_class::<simulator::Simulator>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -309,6 +309,17 @@ impl Scenario {
         Ok(Controller { law: spec.name.clone(), n, buffers: Mutex::new(b) })
     }
 
+    /// The simulated LWR IV+ of this scenario (lwr-sim: its plant, surface and start state,
+    /// as `run` builds them), to step by hand with a `Controller` or any τ of yours: `start`,
+    /// then per control tick `sense()` → τ → `apply(tau)` → `record(...)` → `integrate()`;
+    /// `log()` returns the rows as `run` does. The same law stepped this way reproduces `run`
+    /// bit for bit.
+    fn simulator(&self) -> PyResult<crate::simulator::Simulator> {
+        let (sim, start) = repro::case_sim::case_simulator(&self.scenario, &self.built, "simulator")
+            .map_err(|e| SimulationError::new_err(e.to_string()))?;
+        crate::simulator::Simulator::new(sim, start, self.scenario.duration)
+    }
+
     /// Run the laws (all, or those named in `laws`) on the simulated LWR IV+ (lwr-sim) with the
     /// path speed scaled by `speed`. Returns a dict law name → dict of numpy arrays, one entry
     /// per control tick: `t`, `q`, `qd`, `tau_d`, `tau_j` (N, nv), `f_true`, `f_tangential`,
@@ -393,40 +404,32 @@ impl Scenario {
     }
 }
 
-/// The log's columns into `d`.
-fn log_to_dict(py: Python<'_>, log: &lwr_sim::Log, d: &Bound<'_, PyDict>) -> PyResult<()> {
-    let n = log.n;
-    let flat3 = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
-    let bools = |v: &[bool]| PyArray1::from_iter(py, v.iter().copied());
+/// The log's columns into `d`, from the log's column table (`lwr_sim::COLUMNS`): joint and
+/// 3-vector columns as (N, nv) and (N, 3) arrays, scalars as (N,), flags as (N,) bool, and the
+/// eq. 19 terms as one (N,) array each (`f_phi_coupling`, …).
+pub(crate) fn log_to_dict(py: Python<'_>, log: &lwr_sim::Log, d: &Bound<'_, PyDict>) -> PyResult<()> {
+    use lwr_sim::ColumnData;
     d.set_item("joint_names", PyList::new(py, &log.joint_names)?)?;
-    d.set_item("t", vector_out(py, &log.t))?;
-    d.set_item("q", rows_out(py, &log.q, n))?;
-    d.set_item("qd", rows_out(py, &log.qd, n))?;
-    d.set_item("tau_d", rows_out(py, &log.tau_d, n))?;
-    d.set_item("tau_j", rows_out(py, &log.tau_j, n))?;
-    d.set_item("f_true", vector_out(py, &log.f_true))?;
-    d.set_item("f_tangential", vector_out(py, &log.f_tangential))?;
-    d.set_item("f_meas", vector_out(py, &log.f_meas))?;
-    d.set_item("f_des", vector_out(py, &log.f_des))?;
-    d.set_item("f_phi_ctrl", vector_out(py, &log.f_phi_ctrl))?;
-    for (k, name) in lwr_sim::log::FORCE_TERM_COLUMNS.iter().enumerate() {
-        let col: Vec<f64> = log.f_phi_terms.iter().map(|t| t[k]).collect();
-        d.set_item(*name, vector_out(py, &col))?;
+    for (column, data) in lwr_sim::COLUMNS.iter().zip(log.columns()) {
+        match data {
+            ColumnData::Scalar(v) => d.set_item(column.name, vector_out(py, v))?,
+            ColumnData::Joint(v) => d.set_item(column.name, rows_out(py, v, log.n))?,
+            ColumnData::Vec3(v) => d.set_item(column.name, rows_out(py, v.as_flattened(), 3))?,
+            ColumnData::Flag(v) => d.set_item(column.name, PyArray1::from_iter(py, v.iter().copied()))?,
+            ColumnData::Terms(v) => {
+                for (k, name) in lwr_sim::log::FORCE_TERM_COLUMNS.iter().enumerate() {
+                    let col: Vec<f64> = v.iter().map(|t| t[k]).collect();
+                    d.set_item(*name, vector_out(py, &col))?;
+                }
+            }
+        }
     }
-    d.set_item("activation", vector_out(py, &log.activation))?;
-    d.set_item("phi", vector_out(py, &log.phi))?;
-    d.set_item("p_des", rows_out(py, &flat3(&log.p_des), 3))?;
-    d.set_item("tool_p", rows_out(py, &flat3(&log.tool_p), 3))?;
-    d.set_item("tool_v", rows_out(py, &flat3(&log.tool_v), 3))?;
-    d.set_item("in_contact", bools(&log.in_contact))?;
-    d.set_item("torque_saturated", bools(&log.torque_saturated))?;
-    d.set_item("velocity_exceeded", bools(&log.velocity_exceeded))?;
     Ok(())
 }
 
 /// The mutable part of a [`Controller`].
-struct CtrlBuffers {
-    ctrl: Box<dyn control::Controller>,
+pub(crate) struct CtrlBuffers {
+    pub(crate) ctrl: Box<dyn control::Controller>,
     q: DVector<f64>,
     qd: DVector<f64>,
     tau_ext: DVector<f64>,
@@ -450,7 +453,7 @@ impl std::fmt::Debug for Controller {
 }
 
 impl Controller {
-    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, CtrlBuffers> {
+    pub(crate) fn lock(&self, py: Python<'_>) -> MutexGuard<'_, CtrlBuffers> {
         self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
     }
 }

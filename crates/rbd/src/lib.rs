@@ -110,3 +110,13 @@ pub use terms::{
     get_mass_matrix_inverse,
 };
 pub use workspace::Workspace;
+
+/// A model behind an [`std::sync::Arc`] from a borrowed one (a deep copy): lets the crates that
+/// keep a shared model (`control::ContactTask`, `lwr_sim::Simulator`, the bindings) take
+/// either `&Model` (copied once) or an `Arc<Model>` (shared, never copied), as Pinocchio's
+/// `Data` refers to a `Model` it does not own.
+impl From<&Model> for std::sync::Arc<Model> {
+    fn from(model: &Model) -> Self {
+        std::sync::Arc::new(model.clone())
+    }
+}

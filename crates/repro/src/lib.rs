@@ -16,6 +16,7 @@
 //! The `hfic` command-line tool (`hfic run`, `hfic reproduce`, `hfic sweep`, …) drives this
 //! crate; it is also a library of its own for scripts in Rust.
 
+pub mod case_sim;
 pub mod conformance;
 pub mod metrics;
 pub mod plot;

@@ -26,6 +26,8 @@
 //! nothing (impact events, which store their states, are the exception). The run is
 //! deterministic: the same inputs and seed give a bit-identical [`Log`].
 
+use std::sync::Arc;
+
 use constraints::{ContactConstraint, Surface};
 use control::Controller;
 use nalgebra::{DVector, Vector3};
@@ -212,8 +214,16 @@ impl Phase {
 
 impl<S: Surface> Simulator<S> {
     /// A simulator of `model` with the contact point at frame `tool_frame` on `surface`.
-    /// Validates `config` (errors name the key) and allocates every buffer.
-    pub fn new(model: Model, tool_frame: &str, surface: S, config: PlantConfig) -> Result<Self> {
+    /// Validates `config` (errors name the key) and allocates every buffer. `model`: a `Model`
+    /// (moved in), an `Arc<Model>` (shared with the controllers' tasks, never copied) or a
+    /// `&Model` (copied once).
+    pub fn new(
+        model: impl Into<Arc<Model>>,
+        tool_frame: &str,
+        surface: S,
+        config: PlantConfig,
+    ) -> Result<Self> {
+        let model: Arc<Model> = model.into();
         let params = PlantParams::new(&model, &config)?;
         let contact = ContactConstraint::new(&model, tool_frame, surface)?;
         let torque_loop = TorqueLoop::new(&config, &params)?;
@@ -266,6 +276,11 @@ impl<S: Surface> Simulator<S> {
 
     /// The robot model.
     pub fn model(&self) -> &Model {
+        &self.plant.model
+    }
+
+    /// The robot model as shared (to build controllers' tasks on the same one).
+    pub fn shared_model(&self) -> &Arc<Model> {
         &self.plant.model
     }
 

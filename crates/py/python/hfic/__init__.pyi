@@ -209,6 +209,36 @@ class Controller:
     def nv(self) -> int:
         """Number of joints."""
 
+class Simulator:
+    """The simulated LWR IV+ of a scenario (Scenario.simulator()), stepped by hand: start(c),
+    then per control tick sense() -> your tau -> apply(tau) -> record(c) -> integrate(); the
+    same law stepped this way reproduces Scenario.run bit for bit."""
+
+    def start(self, controller: Controller) -> None:
+        """Reset controller, put the plant at the scenario's start (at rest on the surface, the
+        pad carrying F_des(0)), close a rigid contact with its first command, clear the log."""
+    def sense(self) -> Dict[str, Any]:
+        """Measure at the current tick: t [s], q, qd (nv,), f_meas [N] (pressing positive, or
+        None), f_tool (3,) or None, tau_ext (nv,) or None: the arguments of Controller.step."""
+    def apply(self, tau: ArrayLike) -> None:
+        """The joint torque (nv,) for this control period (non-finite: SimulationError;
+        clamped to the URDF effort limits)."""
+    def record(self, controller: Optional[Controller] = None) -> None:
+        """Log this tick's row, with controller's diagnostics if given."""
+    def integrate(self) -> None:
+        """Integrate one control period and advance to the next tick."""
+    def log(self) -> Dict[str, Any]:
+        """The recorded rows as Scenario.run returns them for a law."""
+    @property
+    def time(self) -> float:
+        """Time of the next control tick [s]."""
+    @property
+    def ticks(self) -> int:
+        """Control ticks of the scenario's duration."""
+    @property
+    def nv(self) -> int:
+        """Number of joints."""
+
 class Scenario:
     """A scenario file (scenarios/*.toml): robot, surface, reference, laws, simulated plant."""
 
@@ -219,6 +249,9 @@ class Scenario:
     @staticmethod
     def from_string(text: str, path: Union[str, PathLike[str]] = "scenario.toml") -> "Scenario":
         """A scenario from TOML text, as if read from path (relative paths resolve there)."""
+    def simulator(self) -> Simulator:
+        """The simulated LWR IV+ of this scenario (plant, surface, start as run builds them),
+        to step by hand."""
     def with_values(self, values: Mapping[str, Any]) -> "Scenario":
         """A copy with values at dotted keys replaced, e.g. {"plant.sensor": {"kind": "true"},
         "laws.0.force_feedback": {"kp": 1.0, "ki": 10.0}}; validated like a file."""
