@@ -89,6 +89,7 @@ pub mod rnea;
 pub mod spatial;
 pub mod terms;
 pub mod urdf;
+mod validate;
 pub mod workspace;
 
 pub use aba::{aba, mass_matrix_inverse};

@@ -375,8 +375,8 @@ impl Model {
     /// Set the gravity acceleration (world frame) \[m/s²\]. Each component must be finite and
     /// at most [`crate::limits::MAX_GRAVITY`] in magnitude ([`RbdError::OutOfRange`]).
     pub fn set_gravity(&mut self, gravity: Vector3<f64>) -> Result<()> {
-        crate::check::finite3("gravity", &gravity)?;
-        crate::check::bounded(
+        crate::validate::finite3("gravity", &gravity)?;
+        crate::validate::bounded(
             "model",
             &self.name,
             "gravity [m/s²]",
@@ -430,7 +430,7 @@ impl Model {
         if a.len() != self.nv() {
             return Err(RbdError::DimensionMismatch { what: "armature", expected: self.nv(), got: a.len() });
         }
-        crate::check::finite("armature", a.iter().copied())?;
+        crate::validate::finite("armature", a.iter().copied())?;
         for (b, &x) in self.bodies.iter().zip(a) {
             if !(0.0..=crate::limits::MAX_INERTIA).contains(&x) {
                 return Err(RbdError::OutOfRange {
@@ -441,7 +441,7 @@ impl Model {
                     bound: "0 <= a <= 1e12",
                 });
             }
-            crate::check::not_subnormal("joint", &b.joint.name, "armature [kg m²]", &[x])?;
+            crate::validate::not_subnormal("joint", &b.joint.name, "armature [kg m²]", &[x])?;
         }
         let mut m = self.clone();
         m.armature = DVector::from_column_slice(a);
@@ -466,8 +466,8 @@ impl Model {
     /// ([`RbdError::OutOfRange`]) and a proper rotation within [`crate::limits::ROTATION_TOL`]
     /// ([`RbdError::NotARotation`]).
     pub fn add_frame(&mut self, name: &str, parent_frame: &str, offset: Se3) -> Result<FrameId> {
-        crate::check::finite3("frame offset translation", &offset.translation)?;
-        crate::check::bounded(
+        crate::validate::finite3("frame offset translation", &offset.translation)?;
+        crate::validate::bounded(
             "frame",
             name,
             "offset translation [m]",
@@ -475,7 +475,7 @@ impl Model {
             crate::limits::MAX_LENGTH,
             "|x| <= 1e6 m",
         )?;
-        crate::check::rotation("frame offset rotation", &offset.rotation)?;
+        crate::validate::rotation("frame offset rotation", &offset.rotation)?;
         if self.frames.iter().any(|f| f.name == name) {
             return Err(RbdError::DuplicateFrame { name: name.to_owned() });
         }
@@ -523,7 +523,7 @@ impl Model {
         m.tree.links.iter_mut().for_each(|l| scale(&mut l.inertia));
         for l in &m.tree.links {
             let i = &l.inertia;
-            crate::check::bounded(
+            crate::validate::bounded(
                 "link",
                 &l.name,
                 "scaled mass [kg]",
@@ -531,7 +531,7 @@ impl Model {
                 crate::limits::MAX_MASS,
                 "<= 1e9 kg",
             )?;
-            crate::check::bounded(
+            crate::validate::bounded(
                 "link",
                 &l.name,
                 "scaled inertia entry [kg m²]",
@@ -539,8 +539,13 @@ impl Model {
                 crate::limits::MAX_INERTIA,
                 "|I_ij| <= 1e12 kg m²",
             )?;
-            crate::check::not_subnormal("link", &l.name, "scaled mass [kg]", &[i.mass])?;
-            crate::check::not_subnormal("link", &l.name, "scaled inertia entry [kg m²]", i.i_o.as_slice())?;
+            crate::validate::not_subnormal("link", &l.name, "scaled mass [kg]", &[i.mass])?;
+            crate::validate::not_subnormal(
+                "link",
+                &l.name,
+                "scaled inertia entry [kg m²]",
+                i.i_o.as_slice(),
+            )?;
         }
         Ok(m)
     }
@@ -558,8 +563,8 @@ impl Model {
                 got: values.len(),
             });
         }
-        crate::check::finite("locked joint values", values.iter().copied())?;
-        crate::check::bounded(
+        crate::validate::finite("locked joint values", values.iter().copied())?;
+        crate::validate::bounded(
             "model",
             &self.name,
             "locked joint value",

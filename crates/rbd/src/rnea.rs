@@ -11,6 +11,7 @@ use crate::error::{RbdError, Result};
 use crate::kinematics;
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
+use crate::validate;
 use crate::workspace::Workspace;
 
 /// The RNEA forward pass in world coordinates (Pinocchio's world-frame RNEA; RBDA §5.3 with
@@ -122,7 +123,7 @@ pub fn rnea_with_external_forces<'w>(
     if f_ext.len() != model.nv() {
         return Err(RbdError::DimensionMismatch { what: "f_ext", expected: model.nv(), got: f_ext.len() });
     }
-    check::finite("f_ext", f_ext.iter().flat_map(|f| f.lin.iter().chain(f.ang.iter()).copied()))?;
+    validate::finite("f_ext", f_ext.iter().flat_map(|f| f.lin.iter().chain(f.ang.iter()).copied()))?;
     pass(model, ws, q, Some(qd), Some(qdd), true, Some(f_ext));
     check::output("RNEA torques", ws.tau.as_slice())?;
     Ok(&ws.tau)

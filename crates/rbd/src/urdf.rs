@@ -34,11 +34,11 @@ use std::collections::{HashMap, HashSet};
 
 use nalgebra::{DVector, Matrix3, SymmetricEigen, Vector3};
 
-use crate::check;
 use crate::error::{Num, RbdError, Result};
 use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_URDF_BYTES, MAX_URDF_DEPTH};
 use crate::model::{Body, Frame, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning};
 use crate::spatial::{Inertia, Se3};
+use crate::validate;
 
 /// Relative tolerance of the inertia checks (scaled by the largest principal moment).
 const INERTIA_TOL: f64 = 1e-10;
@@ -194,9 +194,9 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
         if m < 0.0 {
             return Err(RbdError::NegativeMass { link: l.name.clone(), mass: m });
         }
-        check::bounded("link", &l.name, "mass [kg]", &[m], MAX_MASS, "<= 1e9 kg")?;
+        validate::bounded("link", &l.name, "mass [kg]", &[m], MAX_MASS, "<= 1e9 kg")?;
         let entries = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
-        check::bounded(
+        validate::bounded(
             "link",
             &l.name,
             "inertia entry [kg m²]",
@@ -204,9 +204,9 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
             MAX_INERTIA,
             "|I_ij| <= 1e12 kg m²",
         )?;
-        check::not_subnormal("link", &l.name, "mass [kg]", &[m])?;
-        check::not_subnormal("link", &l.name, "inertia entry [kg m²]", &entries)?;
-        check::bounded("link", &l.name, "CoM offset [m]", &inr.origin.xyz.0, MAX_LENGTH, "|x| <= 1e6 m")?;
+        validate::not_subnormal("link", &l.name, "mass [kg]", &[m])?;
+        validate::not_subnormal("link", &l.name, "inertia entry [kg m²]", &entries)?;
+        validate::bounded("link", &l.name, "CoM offset [m]", &inr.origin.xyz.0, MAX_LENGTH, "|x| <= 1e6 m")?;
         let i_com = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
         let mut ev = SymmetricEigen::new(i_com).eigenvalues;
         ev.as_mut_slice().sort_by(f64::total_cmp);
@@ -269,7 +269,7 @@ pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
         parent_of[child] = Some(joints.len());
         children[parent].push(joints.len());
         finite_or("joint", &j.name, "origin", &[j.origin.xyz.0, j.origin.rpy.0].concat())?;
-        check::bounded("joint", &j.name, "origin xyz [m]", &j.origin.xyz.0, MAX_LENGTH, "|x| <= 1e6 m")?;
+        validate::bounded("joint", &j.name, "origin xyz [m]", &j.origin.xyz.0, MAX_LENGTH, "|x| <= 1e6 m")?;
         finite_or("joint", &j.name, "axis", &j.axis.xyz.0)?;
         // scaled norm: no overflow for 1e300 components, no underflow for tiny ones
         let axis = Vector3::from(j.axis.xyz.0);

@@ -113,7 +113,7 @@ impl Workspace {
     /// 6 × nv of the M⁻¹ recursion: about 80 · nv² bytes (4 MB at nv = 200, 320 MB at 2,000),
     /// plus O(nv + frames) for the rest. Use this for models from untrusted URDFs.
     pub fn try_new(model: &Model) -> Result<Self> {
-        crate::check::dense_size(model.nv())?;
+        crate::validate::dense_size(model.nv())?;
         Ok(Self::new(model))
     }
 
