@@ -11,7 +11,7 @@ use crate::check;
 use crate::error::Result;
 use crate::kinematics;
 use crate::model::{FrameId, Model};
-use crate::spatial::Motion;
+use crate::spatial::{Motion, Se3};
 use crate::workspace::Workspace;
 
 #[inline]
@@ -154,7 +154,7 @@ pub fn frame_jdot_qd(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameMotion {
     /// Placement of the frame in world.
-    pub placement: crate::Se3,
+    pub placement: Se3,
     /// Twist `J q̇`: [velocity of the frame origin; angular velocity], world axes.
     pub velocity: Motion,
     /// `J̇ q̇`: classical acceleration of the origin and angular acceleration at q̈ = 0.

@@ -43,6 +43,12 @@
 //!   C and g are unchanged.
 //! - Gravity enters RNEA and ABA as a base acceleration −g; `τ = M q̈ + C q̇ + g(q)`.
 //!
+//! ## Model and parsing
+//! [`model`] holds the immutable description ([`Model`], [`Body`], [`Joint`], [`Frame`], the load
+//! options and warnings) and knows no file format; [`urdf`] parses URDF text into a validated
+//! tree description and builds the model from it (as Pinocchio keeps `parsers/` apart from
+//! `multibody/`).
+//!
 //! ## Algorithms (one module each)
 //! | module | functions | source |
 //! |---|---|---|
@@ -75,6 +81,7 @@ pub struct ReadmeDoctests;
 pub use nalgebra;
 
 pub mod aba;
+mod build;
 mod check;
 pub mod cholesky;
 pub mod coriolis;

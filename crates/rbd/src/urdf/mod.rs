@@ -1,4 +1,5 @@
-//! URDF → [`Model`]: parsing (urdf-rs 0.10), validation, and the depth-first tree build.
+//! URDF → [`Model`]: the bounds scan of the text, parsing (urdf-rs 0.10) and validation into
+//! the tree description of the model, then the model's depth-first build.
 //!
 //! What is supported and what the loader does with urdf-rs's silent defaults:
 //! - Fixed-base kinematic trees of any shape. The root link (the one link that is no joint's
@@ -21,7 +22,7 @@
 //!   [`ModelWarning::TriangleInequality`] (an error with [`LoadOptions::strict`]).
 //! - Joint order is depth first from the root, children in URDF order (`Model::joint_names`).
 //! - Bounds ([`crate::limits`]): the text is scanned before the XML parser sees it (at most
-//!   [`MAX_URDF_BYTES`] bytes and [`MAX_URDF_DEPTH`] levels of nesting, counted past comments,
+//!   [`MAX_URDF_BYTES`] bytes and [`MAX_URDF_DEPTH`](crate::limits::MAX_URDF_DEPTH) levels of nesting, counted past comments,
 //!   CDATA, processing instructions, self-closing tags and quoted `>`); lengths `<=`
 //!   [`MAX_LENGTH`], masses `<=` [`MAX_MASS`], inertia entries `<=` [`MAX_INERTIA`], no
 //!   subnormal mass or inertia entry ([`RbdError::OutOfRange`] naming the link or joint). An axis
@@ -30,65 +31,59 @@
 //!   limits are [`RbdError::InvalidValue`] errors (`lower = upper = 0`, what a missing `<limit>`
 //!   reads as, is "no limit").
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
-use nalgebra::{DVector, Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use crate::build::build;
 use crate::error::{Num, RbdError, Result};
-use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_URDF_BYTES, MAX_URDF_DEPTH};
-use crate::model::{Body, Frame, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning};
+use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_URDF_BYTES};
+use crate::model::tree::{JointDesc, JointDescKind, LinkDesc, TreeDesc};
+use crate::model::{JointKind, JointLimits, LoadOptions, Model, ModelWarning};
 use crate::spatial::{Inertia, Se3};
 use crate::validate;
+
+mod prescan;
 
 /// Relative tolerance of the inertia checks (scaled by the largest principal moment).
 const INERTIA_TOL: f64 = 1e-10;
 
-#[derive(Clone, Debug)]
-pub(crate) struct LinkDesc {
-    pub(crate) name: String,
-    /// Inertia in the link frame.
-    pub(crate) inertia: Inertia,
-}
+impl Model {
+    /// Load a model from a URDF file (see [the module docs](self) for what is supported).
+    pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        Self::from_urdf_file_with(path, LoadOptions::default())
+    }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum JointDescKind {
-    Movable(JointKind),
-    Fixed,
-}
-
-#[derive(Clone, Debug)]
-pub(crate) struct JointDesc {
-    pub(crate) name: String,
-    pub(crate) kind: JointDescKind,
-    pub(crate) child: usize,
-    pub(crate) origin: Se3,
-    pub(crate) axis: Vector3<f64>,
-    pub(crate) limits: JointLimits,
-}
-
-/// The validated URDF tree, before fixed joints are merged. Kept by the model for `reduced`.
-#[derive(Clone, Debug)]
-pub(crate) struct TreeDesc {
-    pub(crate) name: String,
-    pub(crate) links: Vec<LinkDesc>,
-    pub(crate) joints: Vec<JointDesc>,
-    /// Joint indices leaving each link, in URDF order.
-    pub(crate) children: Vec<Vec<usize>>,
-    pub(crate) root: usize,
-    pub(crate) warnings: Vec<ModelWarning>,
-    pub(crate) inertia_issues: Vec<(String, [f64; 3])>,
-}
-
-impl TreeDesc {
-    /// Turn a movable joint into a fixed one at position `q` (`Model::reduced`).
-    pub(crate) fn lock(&mut self, name: &str, q: f64) {
-        if let Some(j) = self.joints.iter_mut().find(|j| j.name == name)
-            && let JointDescKind::Movable(kind) = j.kind
-        {
-            let joint = Joint { name: j.name.clone(), kind, axis: j.axis, limits: j.limits };
-            j.origin = j.origin.compose(&joint.transform(q));
-            j.kind = JointDescKind::Fixed;
+    /// Load a model from a URDF file with options. A file larger than
+    /// [`crate::limits::MAX_URDF_BYTES`] is [`RbdError::UrdfTooLarge`] without being read whole.
+    pub fn from_urdf_file_with(path: impl AsRef<std::path::Path>, options: LoadOptions) -> Result<Self> {
+        use std::io::Read;
+        let path = path.as_ref();
+        let io = |source| RbdError::Io { path: path.display().to_string(), source };
+        let limit = MAX_URDF_BYTES;
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .map_err(io)?
+            .take(limit as u64 + 1)
+            .read_to_string(&mut text)
+            .map_err(io)?;
+        if text.len() > limit {
+            let bytes = std::fs::metadata(path)
+                .map_or(text.len(), |m| usize::try_from(m.len()).unwrap_or(usize::MAX));
+            return Err(RbdError::UrdfTooLarge { bytes, limit });
         }
+        Self::from_urdf_str_with(&text, options)
+    }
+
+    /// Load a model from URDF text.
+    pub fn from_urdf_str(urdf: &str) -> Result<Self> {
+        Self::from_urdf_str_with(urdf, LoadOptions::default())
+    }
+
+    /// Load a model from URDF text with options.
+    pub fn from_urdf_str_with(urdf: &str, options: LoadOptions) -> Result<Self> {
+        let tree = parse(urdf, options)?;
+        build(tree, options)
     }
 }
 
@@ -103,77 +98,9 @@ fn finite_or(element: &'static str, name: &str, what: &str, v: &[f64]) -> Result
     Ok(())
 }
 
-/// Index just past the first `pat` at or after `from` (or the end of the text).
-fn skip_past(b: &[u8], from: usize, pat: &[u8]) -> usize {
-    let from = from.min(b.len());
-    b[from..].windows(pat.len()).position(|w| w == pat).map_or(b.len(), |p| from + p + pat.len())
-}
-
-/// The bounds checked before the XML parser sees the text: size and element nesting depth
-/// (serde-xml-rs recurses per level, so deep nesting would overflow the stack). One linear
-/// scan; comments, CDATA sections, `<?…?>`, `<!DOCTYPE …>`, self-closing tags and quoted
-/// attribute values (which may contain `>` or `/`) do not count as levels.
-pub(crate) fn prescan(text: &str) -> Result<()> {
-    let b = text.as_bytes();
-    let n = b.len();
-    if n > MAX_URDF_BYTES {
-        return Err(RbdError::UrdfTooLarge { bytes: n, limit: MAX_URDF_BYTES });
-    }
-    let mut depth = 0usize;
-    let mut i = 0;
-    while let Some(p) = b[i..].iter().position(|&c| c == b'<') {
-        i += p;
-        let rest = &b[i..];
-        if rest.starts_with(b"<!--") {
-            i = skip_past(b, i + 4, b"-->");
-        } else if rest.starts_with(b"<![CDATA[") {
-            i = skip_past(b, i + 9, b"]]>");
-        } else if rest.starts_with(b"<?") {
-            i = skip_past(b, i + 2, b"?>");
-        } else if rest.starts_with(b"</") {
-            depth = depth.saturating_sub(1);
-            i = skip_past(b, i + 2, b">");
-        } else {
-            // a start tag or a declaration: up to the '>' outside quotes (and, for <!…>, outside [ ])
-            let decl = rest.starts_with(b"<!");
-            let (mut j, mut quote, mut bracket, mut prev) = (i + 1, 0u8, 0usize, 0u8);
-            while j < n {
-                let c = b[j];
-                if quote != 0 {
-                    if c == quote {
-                        quote = 0;
-                    }
-                } else if c == b'"' || c == b'\'' {
-                    quote = c;
-                } else if decl && c == b'[' {
-                    bracket += 1;
-                } else if decl && c == b']' {
-                    bracket = bracket.saturating_sub(1);
-                } else if c == b'>' && bracket == 0 {
-                    break;
-                }
-                prev = c;
-                j += 1;
-            }
-            if !decl && prev != b'/' {
-                depth += 1;
-                if depth > MAX_URDF_DEPTH {
-                    let line = 1 + b[..i].iter().filter(|&&c| c == b'\n').count();
-                    return Err(RbdError::UrdfTooDeep { limit: MAX_URDF_DEPTH, line });
-                }
-            }
-            i = (j + 1).min(n);
-        }
-        if i >= n {
-            break;
-        }
-    }
-    Ok(())
-}
-
 /// Parse and validate URDF text into a tree description.
-pub(crate) fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
-    prescan(text)?;
+fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
+    prescan::prescan(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| RbdError::Urdf { message: e.to_string() })?;
     let mut warnings = Vec::new();
     let mut inertia_issues = Vec::new();
@@ -394,90 +321,4 @@ fn read_limits(
     let velocity = positive(l.velocity, "velocity");
     let effort = positive(l.effort, "effort");
     Ok(JointLimits { lower, upper, velocity, effort })
-}
-
-/// Build the model: depth-first traversal from the root, merging fixed joints.
-pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
-    let mut warnings = tree.warnings.clone();
-    for (link, moments) in &tree.inertia_issues {
-        if options.strict {
-            return Err(RbdError::TriangleInequality { link: link.clone(), moments: *moments });
-        }
-        warnings.push(ModelWarning::TriangleInequality { link: link.clone(), moments: *moments });
-    }
-
-    // depth first over joints, bodies numbered in visiting order (so parent(i) < i)
-    let mut bodies: Vec<Body> = Vec::new();
-    let mut frames: Vec<Frame> = Vec::new();
-    let root = &tree.links[tree.root];
-    frames.push(Frame {
-        name: root.name.clone(),
-        body: None,
-        placement: Se3::identity(),
-        kind: FrameKind::Link,
-    });
-
-    // stack entries: (joint index, parent body, placement of the joint's parent link in that body)
-    let mut frame_names: HashSet<String> = HashSet::with_capacity(2 * tree.links.len());
-    frame_names.insert(root.name.clone());
-    let mut stack: Vec<(usize, Option<usize>, Se3)> =
-        tree.children[tree.root].iter().rev().map(|&j| (j, None, Se3::identity())).collect();
-    while let Some((ji, parent_body, x_parent_link)) = stack.pop() {
-        let j = &tree.joints[ji];
-        let child = &tree.links[j.child];
-        let x_joint = x_parent_link.compose(&j.origin);
-        // (body of the child link, placement of the child link in that body)
-        let (body, x_child) = match j.kind {
-            JointDescKind::Fixed => {
-                if let Some(b) = parent_body {
-                    bodies[b].inertia += x_joint.act_inertia(&child.inertia);
-                }
-                (parent_body, x_joint)
-            }
-            JointDescKind::Movable(kind) => {
-                bodies.push(Body {
-                    link: child.name.clone(),
-                    joint: Joint { name: j.name.clone(), kind, axis: j.axis, limits: j.limits },
-                    parent: parent_body,
-                    x_tree: x_joint,
-                    inertia: child.inertia,
-                });
-                (Some(bodies.len() - 1), Se3::identity())
-            }
-        };
-        frames.push(Frame { name: child.name.clone(), body, placement: x_child, kind: FrameKind::Link });
-        frame_names.insert(child.name.clone());
-        if frame_names.insert(j.name.clone()) {
-            frames.push(Frame { name: j.name.clone(), body, placement: x_child, kind: FrameKind::Joint });
-        }
-        stack.extend(tree.children[j.child].iter().rev().map(|&c| (c, body, x_child)));
-    }
-
-    for b in &bodies {
-        if b.inertia.mass == 0.0 && b.inertia.i_o.norm() == 0.0 {
-            warnings.push(ModelWarning::Massless { link: b.link.clone() });
-        }
-    }
-    let n = bodies.len();
-    let lim =
-        |f: fn(&JointLimits) -> f64| DVector::from_iterator(n, bodies.iter().map(|b| f(&b.joint.limits)));
-    let (lower, upper, velocity, effort) =
-        (lim(|l| l.lower), lim(|l| l.upper), lim(|l| l.velocity), lim(|l| l.effort));
-    Ok(Model {
-        name: tree.name.clone(),
-        root_link: root.name.clone(),
-        parents: bodies.iter().map(|b| b.parent.unwrap_or(usize::MAX)).collect(),
-        bodies,
-        frames,
-        gravity: Vector3::new(0.0, 0.0, -9.81),
-        warnings,
-        lower,
-        upper,
-        velocity,
-        effort,
-        options,
-        tree,
-        user_frames: Vec::new(),
-        armature: DVector::zeros(n),
-    })
 }
