@@ -64,6 +64,11 @@
 //!
 //! RBDA = R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008.
 //!
+//! ## Features
+//! - `conformance` (off by default): the module `rbd::conformance`, the JSON format of the
+//!   cross-check against Pinocchio (read oracle files, evaluate every quantity, compare); it adds
+//!   `serde_json`. `hfic-repro` turns it on.
+//!
 //! ## Errors
 //! Every entry point returns [`Result`]: wrong vector lengths, non-finite inputs, unknown frames,
 //! a workspace of another model, and every URDF problem are typed [`RbdError`]s. The bounds that
@@ -84,6 +89,8 @@ pub mod aba;
 mod build;
 mod check;
 pub mod cholesky;
+#[cfg(feature = "conformance")]
+pub mod conformance;
 pub mod coriolis;
 pub mod crba;
 pub mod energy;

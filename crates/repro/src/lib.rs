@@ -11,16 +11,20 @@
 //!   summary; speed sweeps.
 //! - [`metrics`]: force error, contact loss, speeds, validity of a run.
 //! - [`plot`]: stacked time-series panels and x–y figures (PNG and SVG).
-//! - [`conformance`]: evaluate rbd at the states of a Pinocchio oracle file, compare.
+//! - [`conformance`]: evaluate rbd at the states of a Pinocchio oracle file, compare: `rbd::conformance`,
+//!   re-exported (this crate turns on rbd's `conformance` feature).
 //!
 //! The `hfic` command-line tool (`hfic run`, `hfic reproduce`, `hfic sweep`, …) drives this
 //! crate; it is also a library of its own for scripts in Rust.
 
-pub mod conformance;
 pub mod metrics;
 pub mod plot;
 pub mod reproduce;
 pub mod scenario;
+
+// The Pinocchio conformance format needs nothing but rbd, so it lives there (behind rbd's
+// `conformance` feature); this path is kept for the `hfic` binary, the tests and scripts.
+pub use rbd::conformance;
 
 // The README's example runs as a doctest.
 #[doc = include_str!("../README.md")]

@@ -1,11 +1,22 @@
-//! Cross-checking `rbd` against other libraries in the JSON format of the Pinocchio oracle
+//! Cross-checking this crate against other libraries in the JSON format of the Pinocchio oracle
 //! (`scripts/pinocchio_oracle.py`, see `docs/pinocchio-crosscheck.md`): read sampled states,
 //! evaluate every quantity, write them back in the oracle's joint order and conventions, and
 //! compare. Used by `hfic dump`, `hfic conformance` and the fixture tests.
+//!
+//! Behind the cargo feature `conformance` (off by default; it adds `serde_json`). It needs
+//! nothing but this crate, so it lives here; `hfic_repro::conformance` re-exports it.
+//!
+//! ```toml
+//! rbd = { path = "../hfic/crates/rbd", features = ["conformance"] }
+//! ```
 
 use nalgebra::{DMatrix, DVector};
-use rbd::{Model, Workspace};
 use serde_json::{Value, json};
+
+use crate::error::RbdError;
+use crate::model::{LoadOptions, Model};
+use crate::workspace::Workspace;
+use crate::{aba, coriolis, crba, jacobian, kinematics, rnea};
 
 /// What can go wrong when reading an oracle file or evaluating it.
 #[derive(Debug, thiserror::Error)]
@@ -24,11 +35,11 @@ pub enum ConformanceError {
         sample: usize,
         /// The model's error.
         #[source]
-        source: rbd::RbdError,
+        source: RbdError,
     },
     /// The model rejected the set-up (unknown frame).
     #[error(transparent)]
-    Model(#[from] rbd::RbdError),
+    Model(#[from] RbdError),
 }
 
 /// One sampled state of an oracle file, in the file's joint order.
@@ -150,14 +161,14 @@ pub fn dump(model: &Model, tip: &str, input: &OracleInput) -> Result<Value, Conf
             to_model(&s.qdd, "qdd", i)?,
             to_model(&s.aba_tau, "aba_tau", i)?,
         );
-        let g = rbd::generalized_gravity(model, &mut ws, &q).map_err(e)?.clone();
-        let m = rbd::crba(model, &mut ws, &q).map_err(e)?.clone();
-        let c = rbd::coriolis_matrix(model, &mut ws, &q, &qd).map_err(e)?.clone();
-        let tau = rbd::rnea(model, &mut ws, &q, &qd, &qdd).map_err(e)?.clone();
-        let jdqd = rbd::frame_jdot_qd(model, &mut ws, &q, &qd, fid).map_err(e)?;
+        let g = rnea::generalized_gravity(model, &mut ws, &q).map_err(e)?.clone();
+        let m = crba::crba(model, &mut ws, &q).map_err(e)?.clone();
+        let c = coriolis::coriolis_matrix(model, &mut ws, &q, &qd).map_err(e)?.clone();
+        let tau = rnea::rnea(model, &mut ws, &q, &qd, &qdd).map_err(e)?.clone();
+        let jdqd = jacobian::frame_jdot_qd(model, &mut ws, &q, &qd, fid).map_err(e)?;
         let j = ws.jacobian().clone();
-        let x = rbd::frame_placement(model, &mut ws, &q, fid).map_err(e)?;
-        let qdd_aba = rbd::aba(model, &mut ws, &q, &qd, &tau_in).map_err(e)?.clone();
+        let x = kinematics::frame_placement(model, &mut ws, &q, fid).map_err(e)?;
+        let qdd_aba = aba::aba(model, &mut ws, &q, &qd, &tau_in).map_err(e)?.clone();
         let j_out: Vec<Vec<f64>> = (0..6).map(|r| perm.iter().map(|&c| j[(r, c)]).collect()).collect();
         let rot: Vec<Vec<f64>> = (0..3).map(|r| (0..3).map(|c| x.rotation[(r, c)]).collect()).collect();
         out.push(json!({
@@ -237,7 +248,7 @@ pub fn check_manifest(root: &std::path::Path) -> Result<Vec<CaseReport>, Conform
     let mut reports = Vec::with_capacity(cases.len());
     for case in cases {
         let name = field(case, "name")?;
-        let opts = rbd::LoadOptions { mimic_as_independent: true, ..Default::default() };
+        let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
         let mut model = Model::from_urdf_file_with(root.join(field(case, "urdf")?), opts)?;
         let lock: Vec<&str> =
             case["lock"].as_array().map(|a| a.iter().filter_map(Value::as_str).collect()).unwrap_or_default();
