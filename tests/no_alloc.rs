@@ -250,6 +250,38 @@ fn projectors_and_extended_jacobian_do_not_allocate() {
 }
 
 #[test]
+fn dense_products_do_not_allocate() {
+    use hfic::nullspace::kernels::{gemm, mul, mul_add, mul_sub, neg_mul, tr};
+    use nalgebra::DMatrix;
+    // faer's path (both sides > 1, robot sizes and a large one) and the dot-product path (a row
+    // or a column), every transpose pair
+    for (m, k, n) in [(7, 7, 7), (6, 7, 5), (64, 48, 32), (1, 7, 7), (7, 7, 1), (1, 1, 1)] {
+        let a = DMatrix::from_fn(m, k, |i, j| 0.1 * i as f64 - 0.2 * j as f64 + 1.0);
+        let at = a.transpose();
+        let b = DMatrix::from_fn(k, n, |i, j| 0.3 * i as f64 + 0.1 * j as f64 - 0.5);
+        let bt = b.transpose();
+        let mut d = DMatrix::zeros(m, n);
+        let pass = |d: &mut DMatrix<f64>| {
+            mul(d, &a, &b);
+            mul_add(d, tr(&at), &b);
+            mul_sub(d, &a, tr(&bt));
+            neg_mul(d, tr(&at), tr(&bt));
+            gemm(d, 0.5, &a, &b, 0.25);
+            d[(0, 0)]
+        };
+        let warm = pass(&mut d);
+        let mut sum = 0.0;
+        let count = allocations(|| {
+            for _ in 0..10 {
+                sum += pass(&mut d);
+            }
+        });
+        assert!(warm.is_finite() && sum.is_finite());
+        assert_eq!(count, 0, "{m}×{k}×{n}: {count} heap allocations in 10 passes over the products");
+    }
+}
+
+#[test]
 fn control_steps_do_not_allocate() {
     use hfic::control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
     use hfic::control::{

@@ -1,17 +1,19 @@
-//! Allocation-free dense kernels on faer behind one adapter: SVD of a square matrix and the
-//! inverse of a symmetric positive definite one, on nalgebra storage (both are column-major,
-//! so faer views the same memory).
+//! Allocation-free dense factorisations on nalgebra storage: SVD of a square matrix (faer; both
+//! are column-major, so faer views the same memory), the inverses of a symmetric positive
+//! definite and of a general square matrix, and a power-iteration estimate of σ_max. The
+//! products are [`crate::kernels`].
 //!
 //! faer's in-place kernels take their scratch as a `MemStack`; [`Dense`] owns a `MemBuffer`
 //! sized once for the largest problem, so the per-step calls never allocate.
 
+use faer::Par;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt;
 use faer::linalg::svd::{self, ComputeSvdVectors};
-use faer::{MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{NullspaceError, Result};
+use crate::kernels::{view, view_mut};
 
 /// A symmetric matrix whose smallest Cholesky pivot² is below this fraction of the largest is
 /// treated as singular (its inverse would carry no correct digits beyond ~4).
@@ -23,15 +25,6 @@ pub struct Dense {
     buf: MemBuffer,
     tmp: DMatrix<f64>,
     perm: Vec<usize>,
-}
-
-fn view(m: &DMatrix<f64>) -> MatRef<'_, f64> {
-    MatRef::from_column_major_slice(m.as_slice(), m.nrows(), m.ncols())
-}
-
-fn view_mut(m: &mut DMatrix<f64>) -> MatMut<'_, f64> {
-    let (r, c) = (m.nrows(), m.ncols());
-    MatMut::from_column_major_slice_mut(m.as_mut_slice(), r, c)
 }
 
 impl std::fmt::Debug for Dense {
@@ -249,63 +242,4 @@ pub fn power_sigma_max(
         sigma = s;
     }
     (sigma, max_iter)
-}
-
-/// `c = α op(a) op(b) + β c` with op the identity or the transpose (`ta`, `tb`), on faer's
-/// matmul: nalgebra's dynamic-size `mul_to`/`gemm` hand products with every dimension above 5
-/// to `matrixmultiply`, which allocates a packing buffer per call.
-#[allow(clippy::too_many_arguments)]
-pub fn gemm(
-    c: &mut DMatrix<f64>,
-    beta: f64,
-    a: &DMatrix<f64>,
-    ta: bool,
-    b: &DMatrix<f64>,
-    tb: bool,
-    alpha: f64,
-) {
-    let (m, n) = c.shape();
-    if m == 1 || n == 1 {
-        vector_gemm(c, beta, a, ta, b, tb, alpha);
-        return;
-    }
-    use faer::Accum;
-    let (av, bv) = (view(a), view(b));
-    let av = if ta { av.transpose() } else { av };
-    let bv = if tb { bv.transpose() } else { bv };
-    let accum = if beta == 0.0 {
-        Accum::Replace
-    } else {
-        if beta != 1.0 {
-            c.scale_mut(beta);
-        }
-        Accum::Add
-    };
-    faer::linalg::matmul::matmul(view_mut(c), accum, av, bv, alpha, Par::Seq);
-}
-
-/// [`gemm`] when the result is a row or a column (J₂-sized tasks, c = 1 contacts): plain dot
-/// products, cheaper than faer's dispatch for a single row or column.
-fn vector_gemm(
-    c: &mut DMatrix<f64>,
-    beta: f64,
-    a: &DMatrix<f64>,
-    ta: bool,
-    b: &DMatrix<f64>,
-    tb: bool,
-    alpha: f64,
-) {
-    let (m, n) = c.shape();
-    let k = if ta { a.nrows() } else { a.ncols() };
-    for j in 0..n {
-        for i in 0..m {
-            let mut s = 0.0;
-            for p in 0..k {
-                let a_ip = if ta { a[(p, i)] } else { a[(i, p)] };
-                let b_pj = if tb { b[(j, p)] } else { b[(p, j)] };
-                s += a_ip * b_pj;
-            }
-            c[(i, j)] = if beta == 0.0 { alpha * s } else { beta * c[(i, j)] + alpha * s };
-        }
-    }
 }

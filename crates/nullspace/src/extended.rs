@@ -31,8 +31,9 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
-use crate::dense::{Dense, gemm, power_sigma_max};
+use crate::dense::{Dense, power_sigma_max};
 use crate::error::{NullspaceError, Result, check};
+use crate::kernels::{mul, mul_add, mul_sub, neg_mul, tr};
 use crate::projector::TaskProjector;
 
 /// Most joints (and task coordinates) of an [`ExtendedJacobian`]: 512 (≈ 25 dense n × n
@@ -231,7 +232,7 @@ impl ExtendedJacobian {
         self.j_task_dot.rows_mut(c, mf).copy_from(t.j_x_dot);
         // a task that lost rank fails here as NotPositiveDefinite (J M⁻¹ Jᵀ), before the SVD
         self.proj.update(&self.j_task, minv)?;
-        gemm(&mut self.j_v, 0.0, t.j2, false, self.proj.null_space_velocity(), false, 1.0);
+        mul(&mut self.j_v, t.j2, self.proj.null_space_velocity());
 
         // J̄ (eq. 9), A = J̄⁻¹ (eq. 10) by LU, conditioning σ_min(J̄) = 1/σ_max(A)
         let mm = c + mf;
@@ -246,8 +247,8 @@ impl ExtendedJacobian {
         self.update_m_bar_c_bar(m, cmat);
 
         // Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (eq. 14)
-        gemm(&mut self.j_phi_minv, 0.0, t.j_phi, false, minv, false, 1.0);
-        gemm(&mut self.inv_lambda_phi, 0.0, &self.j_phi_minv, false, t.j_phi, true, 1.0);
+        mul(&mut self.j_phi_minv, t.j_phi, minv);
+        mul(&mut self.inv_lambda_phi, &self.j_phi_minv, tr(t.j_phi));
         if c == 1 {
             // point contact: the scalar 1/(J_Φ M⁻¹ J_Φᵀ), relative to the inertia scale of M⁻¹
             let inv_lambda = self.inv_lambda_phi[(0, 0)];
@@ -274,7 +275,7 @@ impl ExtendedJacobian {
         self.mdot.tr_copy_from(cmat);
         self.mdot += cmat;
         // Λ̇
-        gemm(&mut self.inv_lambda_dot, 0.0, &self.j_task_dot, false, jminv, true, 1.0);
+        mul(&mut self.inv_lambda_dot, &self.j_task_dot, tr(jminv));
         let mm = self.c + self.mf;
         for i in 0..mm {
             for j in 0..i {
@@ -284,34 +285,34 @@ impl ExtendedJacobian {
             }
             self.inv_lambda_dot[(i, i)] *= 2.0;
         }
-        gemm(&mut self.jminv_mdot, 0.0, jminv, false, &self.mdot, false, 1.0);
-        gemm(&mut self.inv_lambda_dot, 1.0, &self.jminv_mdot, false, jminv, true, -1.0);
-        gemm(&mut self.lambda_inv_lambda_dot, 0.0, lambda, false, &self.inv_lambda_dot, false, 1.0);
-        gemm(&mut self.lambda_dot, 0.0, &self.lambda_inv_lambda_dot, false, lambda, false, -1.0);
+        mul(&mut self.jminv_mdot, jminv, &self.mdot);
+        mul_sub(&mut self.inv_lambda_dot, &self.jminv_mdot, tr(jminv));
+        mul(&mut self.lambda_inv_lambda_dot, lambda, &self.inv_lambda_dot);
+        neg_mul(&mut self.lambda_dot, &self.lambda_inv_lambda_dot, lambda);
         // J₂ d/dt J^{M+}
-        gemm(&mut self.j2_minv, 0.0, t.j2, false, minv, false, 1.0);
-        gemm(&mut self.j2_minv_mdot, 0.0, &self.j2_minv, false, &self.mdot, false, 1.0);
-        gemm(&mut self.j2_dminv_jt, 0.0, &self.j2_minv_mdot, false, jminv, true, -1.0);
-        gemm(&mut self.j2_dminv_jt, 1.0, &self.j2_minv, false, &self.j_task_dot, true, 1.0);
-        gemm(&mut self.j2_d_jmplus, 0.0, &self.j2_dminv_jt, false, lambda, false, 1.0);
-        gemm(&mut self.j2_minv_jt, 0.0, &self.j2_minv, false, &self.j_task, true, 1.0);
-        gemm(&mut self.j2_d_jmplus, 1.0, &self.j2_minv_jt, false, &self.lambda_dot, false, 1.0);
+        mul(&mut self.j2_minv, t.j2, minv);
+        mul(&mut self.j2_minv_mdot, &self.j2_minv, &self.mdot);
+        neg_mul(&mut self.j2_dminv_jt, &self.j2_minv_mdot, tr(jminv));
+        mul_add(&mut self.j2_dminv_jt, &self.j2_minv, tr(&self.j_task_dot));
+        mul(&mut self.j2_d_jmplus, &self.j2_dminv_jt, lambda);
+        mul(&mut self.j2_minv_jt, &self.j2_minv, tr(&self.j_task));
+        mul_add(&mut self.j2_d_jmplus, &self.j2_minv_jt, &self.lambda_dot);
         // J̇_v = J̇₂ N − (J₂ d/dt J^{M+}) J − (J₂ J^{M+}) J̇
-        gemm(&mut self.j_v_dot, 0.0, t.j2_dot, false, self.proj.null_space_velocity(), false, 1.0);
-        gemm(&mut self.j_v_dot, 1.0, &self.j2_d_jmplus, false, &self.j_task, false, -1.0);
-        gemm(&mut self.j2_jmplus, 0.0, &self.j2_minv_jt, false, lambda, false, 1.0);
-        gemm(&mut self.j_v_dot, 1.0, &self.j2_jmplus, false, &self.j_task_dot, false, -1.0);
+        mul(&mut self.j_v_dot, t.j2_dot, self.proj.null_space_velocity());
+        mul_sub(&mut self.j_v_dot, &self.j2_d_jmplus, &self.j_task);
+        mul(&mut self.j2_jmplus, &self.j2_minv_jt, lambda);
+        mul_sub(&mut self.j_v_dot, &self.j2_jmplus, &self.j_task_dot);
     }
 
     /// Ȧ = −A J̄̇ A, M̄ = AᵀMA and C̄ = AᵀMȦ + AᵀCA = −M̄ (J̄̇ A) + Aᵀ(C A) (eq. 11).
     fn update_m_bar_c_bar(&mut self, m: &DMatrix<f64>, cmat: &DMatrix<f64>) {
-        gemm(&mut self.j_bar_dot_a, 0.0, &self.j_bar_dot, false, &self.a, false, 1.0);
-        gemm(&mut self.a_dot, 0.0, &self.a, false, &self.j_bar_dot_a, false, -1.0);
-        gemm(&mut self.m_a, 0.0, m, false, &self.a, false, 1.0);
-        gemm(&mut self.m_bar, 0.0, &self.a, true, &self.m_a, false, 1.0);
-        gemm(&mut self.c_bar, 0.0, &self.m_bar, false, &self.j_bar_dot_a, false, -1.0);
-        gemm(&mut self.c_a, 0.0, cmat, false, &self.a, false, 1.0);
-        gemm(&mut self.c_bar, 1.0, &self.a, true, &self.c_a, false, 1.0);
+        mul(&mut self.j_bar_dot_a, &self.j_bar_dot, &self.a);
+        neg_mul(&mut self.a_dot, &self.a, &self.j_bar_dot_a);
+        mul(&mut self.m_a, m, &self.a);
+        mul(&mut self.m_bar, tr(&self.a), &self.m_a);
+        neg_mul(&mut self.c_bar, &self.m_bar, &self.j_bar_dot_a);
+        mul(&mut self.c_a, cmat, &self.a);
+        mul_add(&mut self.c_bar, tr(&self.a), &self.c_a);
     }
 
     /// A = J̄⁻¹ and the σ_min, σ_max estimates, or [`NullspaceError::Singular`].

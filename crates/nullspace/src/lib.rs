@@ -10,7 +10,8 @@
 //! `cholesky::mass_matrix_inverse` and `coriolis_matrix`; this crate does not depend on it)
 //! and the task Jacobians → [`ExtendedJacobian::update`] (or [`TaskProjector::update`]) →
 //! views of the results. Preallocated, no allocation per call; dense kernels are faer's,
-//! behind [`dense`].
+//! behind [`dense`] (SVD, SPD and LU inverses) and [`kernels`] (the products `dst = a b`,
+//! `a bᵀ`, `aᵀ b` and their accumulating forms, public for the laws and the simulator).
 //!
 //! ## Notation
 //! | paper | meaning | Rust |
@@ -36,6 +37,7 @@ pub use nalgebra;
 pub mod dense;
 pub mod error;
 pub mod extended;
+pub mod kernels;
 pub mod projector;
 
 pub use error::{NullspaceError, Result};

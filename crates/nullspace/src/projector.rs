@@ -13,8 +13,9 @@
 
 use nalgebra::DMatrix;
 
-use crate::dense::{Dense, gemm};
+use crate::dense::Dense;
 use crate::error::{Result, check};
+use crate::kernels::{mul, neg_mul, tr};
 
 /// Λ, J^{M+} and both forms of the null-space projector of one task.
 #[derive(Debug)]
@@ -53,13 +54,13 @@ impl TaskProjector {
         check("J", j, self.m, self.n)?;
         check("M^-1", minv, self.n, self.n)?;
         // Λ = (J M⁻¹ Jᵀ)⁻¹
-        gemm(&mut self.jminv, 0.0, j, false, minv, false, 1.0);
-        gemm(&mut self.jminvjt, 0.0, &self.jminv, false, j, true, 1.0);
+        mul(&mut self.jminv, j, minv);
+        mul(&mut self.jminvjt, &self.jminv, tr(j));
         self.dense.spd_inverse("J M^-1 J^T", &self.jminvjt, &mut self.lambda)?;
         // J^{M+} = M⁻¹ Jᵀ Λ = (J M⁻¹)ᵀ Λ
-        gemm(&mut self.j_mplus, 0.0, &self.jminv, true, &self.lambda, false, 1.0);
+        mul(&mut self.j_mplus, tr(&self.jminv), &self.lambda);
         // N = I − J^{M+} J ; Nᵀ
-        gemm(&mut self.n_vel, 0.0, &self.j_mplus, false, j, false, -1.0);
+        neg_mul(&mut self.n_vel, &self.j_mplus, j);
         for i in 0..self.n {
             self.n_vel[(i, i)] += 1.0;
         }

@@ -1,5 +1,5 @@
 //! Property tests (proptest): the task projector near regular poses of the LWR IV+ and the
-//! Panda, and the dense kernels (gemm, SPD and LU inverses) against nalgebra.
+//! Panda, and the dense kernels (the products of `kernels`, SPD and LU inverses) against nalgebra.
 
 mod common;
 
@@ -8,7 +8,8 @@ use std::sync::LazyLock;
 use common::*;
 use nalgebra::{DMatrix, DVector};
 use nullspace::TaskProjector;
-use nullspace::dense::{Dense, gemm};
+use nullspace::dense::Dense;
+use nullspace::kernels::{self, Operand, gemm, tr};
 use proptest::prelude::*;
 use rbd::{FrameId, Model};
 
@@ -31,6 +32,11 @@ fn entries() -> impl Strategy<Value = Vec<f64>> {
 
 fn mat(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {
     DMatrix::from_column_slice(r, c, &v[..r * c])
+}
+
+/// `m` as a factor, transposed when `transposed`.
+fn factor(m: &DMatrix<f64>, transposed: bool) -> Operand<'_> {
+    if transposed { tr(m) } else { m.into() }
 }
 
 proptest! {
@@ -90,9 +96,36 @@ proptest! {
         let (oa, ob) = (if ta { a.transpose() } else { a.clone() }, if tb { b.transpose() } else { b.clone() });
         let expect = alpha * oa * ob + beta * &c0;
         let mut out = c0.clone();
-        gemm(&mut out, beta, &a, ta, &b, tb, alpha);
+        gemm(&mut out, alpha, factor(&a, ta), factor(&b, tb), beta);
         let e = rel(out.as_slice(), expect.as_slice());
         prop_assert!(e < 1e-12, "gemm {}x{}x{} ta={} tb={} β={}: {:e}", r, k, c, ta, tb, beta, e);
+    }
+
+    /// The named products are gemm with their coefficients, to the bit: mul (α = 1, β = 0),
+    /// mul_add (1, 1), mul_sub (−1, 1), neg_mul (−1, 0), for every transpose pair.
+    #[test]
+    fn named_products_are_gemm(
+        r in 1..=K, k in 1..=K, c in 1..=K,
+        ta in any::<bool>(), tb in any::<bool>(),
+        va in entries(), vb in entries(), vc in entries(),
+    ) {
+        let a = if ta { mat(k, r, &va) } else { mat(r, k, &va) };
+        let b = if tb { mat(c, k, &vb) } else { mat(k, c, &vb) };
+        let c0 = mat(r, c, &vc);
+        type Named = fn(&mut DMatrix<f64>, Operand<'_>, Operand<'_>);
+        let named: [(&str, Named, f64, f64); 4] = [
+            ("mul", |d, a, b| kernels::mul(d, a, b), 1.0, 0.0),
+            ("mul_add", |d, a, b| kernels::mul_add(d, a, b), 1.0, 1.0),
+            ("mul_sub", |d, a, b| kernels::mul_sub(d, a, b), -1.0, 1.0),
+            ("neg_mul", |d, a, b| kernels::neg_mul(d, a, b), -1.0, 0.0),
+        ];
+        for (name, f, alpha, beta) in named {
+            let (mut got, mut want) = (c0.clone(), c0.clone());
+            f(&mut got, factor(&a, ta), factor(&b, tb));
+            gemm(&mut want, alpha, factor(&a, ta), factor(&b, tb), beta);
+            let same = got.iter().zip(want.iter()).all(|(x, y)| x.to_bits() == y.to_bits());
+            prop_assert!(same, "{} {}x{}x{} ta={} tb={}", name, r, k, c, ta, tb);
+        }
     }
 
     /// spd_inverse of B Bᵀ + k I (well conditioned) equals nalgebra's inverse.
