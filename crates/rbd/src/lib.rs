@@ -43,6 +43,12 @@
 //!   C and g are unchanged.
 //! - Gravity enters RNEA and ABA as a base acceleration −g; `τ = M q̈ + C q̇ + g(q)`.
 //!
+//! ## Model and parsing
+//! [`model`] holds the immutable description ([`Model`], [`Body`], [`Joint`], [`Frame`], the load
+//! options and warnings) and knows no file format; [`urdf`] parses URDF text into a validated
+//! tree description and builds the model from it (as Pinocchio keeps `parsers/` apart from
+//! `multibody/`).
+//!
 //! ## Algorithms (one module each)
 //! | module | functions | source |
 //! |---|---|---|
@@ -57,6 +63,11 @@
 //! | [`terms`] | [`compute_all_terms`] (one pass each way: M, C q̇ + g, g, world axes, twists), then [`compute_coriolis`], [`get_frame_placement`], [`get_frame_jacobian`], [`get_frame_motion`], [`get_mass_matrix_inverse`] | Pinocchio's `computeAllTerms` |
 //!
 //! RBDA = R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008.
+//!
+//! ## Features
+//! - `conformance` (off by default): the module `rbd::conformance`, the JSON format of the
+//!   cross-check against Pinocchio (read oracle files, evaluate every quantity, compare); it adds
+//!   `serde_json`. `hfic-repro` turns it on.
 //!
 //! ## Errors
 //! Every entry point returns [`Result`]: wrong vector lengths, non-finite inputs, unknown frames,
@@ -75,8 +86,11 @@ pub struct ReadmeDoctests;
 pub use nalgebra;
 
 pub mod aba;
+mod build;
 mod check;
 pub mod cholesky;
+#[cfg(feature = "conformance")]
+pub mod conformance;
 pub mod coriolis;
 pub mod crba;
 pub mod energy;
@@ -89,6 +103,7 @@ pub mod rnea;
 pub mod spatial;
 pub mod terms;
 pub mod urdf;
+mod validate;
 pub mod workspace;
 
 pub use aba::{aba, mass_matrix_inverse};
