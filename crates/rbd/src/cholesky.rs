@@ -141,7 +141,7 @@ pub fn forward_dynamics<'w>(
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "tau", tau)?;
     // one forward pass (placements, axes, inertias, bias forces) serves RNEA and CRBA
-    crate::rnea::pass(model, ws, q, Some(qd), None, true, None);
+    crate::rnea::pass(model, ws, q, crate::rnea::PassInput::new(Some(qd), None));
     ws.nle.copy_from(&ws.tau);
     crate::crba::pass(model, ws);
     factor_in_place(model, ws, None)?;

@@ -14,23 +14,32 @@ use crate::spatial::{Force, Motion};
 use crate::validate;
 use crate::workspace::Workspace;
 
+/// What an RNEA pass is given besides q: the joint velocities and accelerations (`None`:
+/// zero) and the external wrenches on the bodies (body axes). Gravity always acts (a₀ = −g).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PassInput<'a> {
+    pub(crate) qd: Option<&'a DVector<f64>>,
+    pub(crate) qdd: Option<&'a DVector<f64>>,
+    pub(crate) f_ext: Option<&'a [Force]>,
+}
+
+impl<'a> PassInput<'a> {
+    /// q̇ and q̈ as given, no external wrenches.
+    pub(crate) fn new(qd: Option<&'a DVector<f64>>, qdd: Option<&'a DVector<f64>>) -> Self {
+        Self { qd, qdd, f_ext: None }
+    }
+}
+
 /// The RNEA forward pass in world coordinates (Pinocchio's world-frame RNEA; RBDA §5.3 with
 /// every quantity at the world origin, so velocities and accelerations add without
 /// transforms): per body the placement, world axis S and its rate Ṡ = v × S, twist
 /// v_i = v_λ + S q̇_i, acceleration a_i = a_λ + Ṡ q̇_i + S q̈_i (a₀ = −g with `gravity`), world
-/// inertia I_i and net force f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext. `qd`/`qdd` `None` mean
-/// zero. Clears the computed stages (it overwrites placements and velocities).
-pub(crate) fn forward(
-    model: &Model,
-    ws: &mut Workspace,
-    q: &DVector<f64>,
-    qd: Option<&DVector<f64>>,
-    qdd: Option<&DVector<f64>>,
-    gravity: bool,
-    f_ext: Option<&[Force]>,
-) {
+/// inertia I_i and net force f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext ([`PassInput`]). Clears
+/// the computed stages (it overwrites placements and velocities).
+pub(crate) fn forward(model: &Model, ws: &mut Workspace, q: &DVector<f64>, input: PassInput<'_>) {
+    let PassInput { qd, qdd, f_ext } = input;
     ws.stages = Default::default();
-    let a0 = if gravity { Motion::new(-model.gravity, nalgebra::Vector3::zeros()) } else { Motion::zero() };
+    let a0 = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
     for i in 0..model.bodies.len() {
         let qd_i = qd.map_or(0.0, |v| v[i]);
         let qdd_i = qdd.map_or(0.0, |a| a[i]);
@@ -63,16 +72,9 @@ pub(crate) fn backward_step(model: &Model, ws: &mut Workspace, i: usize) {
 
 /// The RNEA passes into `ws.tau` (inputs validated), with the armature torque `a ∘ q̈` of
 /// each joint added (Pinocchio's `rnea`; `a` constant, so it adds nothing to C q̇ or g).
-pub(crate) fn pass(
-    model: &Model,
-    ws: &mut Workspace,
-    q: &DVector<f64>,
-    qd: Option<&DVector<f64>>,
-    qdd: Option<&DVector<f64>>,
-    gravity: bool,
-    f_ext: Option<&[Force]>,
-) {
-    forward(model, ws, q, qd, qdd, gravity, f_ext);
+pub(crate) fn pass(model: &Model, ws: &mut Workspace, q: &DVector<f64>, input: PassInput<'_>) {
+    forward(model, ws, q, input);
+    let qdd = input.qdd;
     for i in (0..model.bodies.len()).rev() {
         backward_step(model, ws, i);
     }
@@ -98,7 +100,7 @@ pub fn rnea<'w>(
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     check::joint_vector(model, "qdd", qdd)?;
-    pass(model, ws, q, Some(qd), Some(qdd), true, None);
+    pass(model, ws, q, PassInput::new(Some(qd), Some(qdd)));
     check::output("RNEA torques", ws.tau.as_slice())?;
     Ok(&ws.tau)
 }
@@ -124,7 +126,7 @@ pub fn rnea_with_external_forces<'w>(
         return Err(RbdError::DimensionMismatch { what: "f_ext", expected: model.nv(), got: f_ext.len() });
     }
     validate::finite("f_ext", f_ext.iter().flat_map(|f| f.lin.iter().chain(f.ang.iter()).copied()))?;
-    pass(model, ws, q, Some(qd), Some(qdd), true, Some(f_ext));
+    pass(model, ws, q, PassInput { f_ext: Some(f_ext), ..PassInput::new(Some(qd), Some(qdd)) });
     check::output("RNEA torques", ws.tau.as_slice())?;
     Ok(&ws.tau)
 }
@@ -137,7 +139,7 @@ pub fn generalized_gravity<'w>(
 ) -> Result<&'w DVector<f64>> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
-    pass(model, ws, q, None, None, true, None);
+    pass(model, ws, q, PassInput::new(None, None));
     ws.g.copy_from(&ws.tau);
     check::output("generalized gravity", ws.g.as_slice())?;
     Ok(&ws.g)
@@ -154,7 +156,7 @@ pub fn nonlinear_effects<'w>(
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
-    pass(model, ws, q, Some(qd), None, true, None);
+    pass(model, ws, q, PassInput::new(Some(qd), None));
     ws.nle.copy_from(&ws.tau);
     check::output("nonlinear effects", ws.nle.as_slice())?;
     Ok(&ws.nle)

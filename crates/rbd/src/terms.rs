@@ -44,7 +44,7 @@ pub fn compute_all_terms(
     check::joint_vector(model, "q", q)?;
     check::joint_vector(model, "qd", qd)?;
     // forward: placements, S, Ṡ, v, a (q̈ = 0, a₀ = −g), I, f = I a + v ×* I v
-    rnea::forward(model, ws, q, Some(qd), None, true, None);
+    rnea::forward(model, ws, q, rnea::PassInput::new(Some(qd), None));
     // backward: C q̇ + g (RNEA) and the composite inertias, then M (CRBA) and g = Sᵀ I^c a₀ from them
     for i in (0..model.bodies.len()).rev() {
         rnea::backward_step(model, ws, i);
