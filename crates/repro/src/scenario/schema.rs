@@ -1,0 +1,360 @@
+//! The scenario format: one serde type per table of a scenario file, every key documented
+//! (and in `scenarios/README.md`). What a value may be is checked in `validate.rs`, in the same
+//! order as the types here.
+
+use std::path::PathBuf;
+
+use constraints::mesh::file::DEFAULT_WELD_TOLERANCE;
+use control::reference::{ForceProfile, SurfaceTrajectory};
+use control::{ActivationConfig, ForceGains, ImpedanceGains};
+use serde::{Deserialize, Serialize};
+
+/// A joint locked at a value (`Model::reduced`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LockedJoint {
+    /// Joint name.
+    pub name: String,
+    /// Position \[rad or m\].
+    pub value: f64,
+}
+
+/// The robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// URDF path, relative to the scenario file's folder (or absolute).
+    pub urdf: String,
+    /// Frame of the tool point.
+    pub tool_frame: String,
+    /// Offset of the contact point from `tool_frame`, in its axes \[m\] (a user frame is added).
+    #[serde(default)]
+    pub tool_offset: [f64; 3],
+    /// Joints locked (e.g. gripper fingers).
+    #[serde(default)]
+    pub locked: Vec<LockedJoint>,
+    /// Null-space joints of the subordinate task (p = n − 6 names; footnote 5).
+    pub null_joints: Vec<String>,
+    /// Load `<mimic>` joints as independent joints (as Pinocchio does).
+    #[serde(default)]
+    pub mimic_as_independent: bool,
+    /// Scale of every inertia in the controller's model (1 = exact; 1.1 = +10 % mass error).
+    #[serde(default = "one")]
+    pub controller_inertia_scale: f64,
+    /// Joint armature of the controller's model only (`rbd::Model::with_armature`: M + diag(a)
+    /// in every law's M, C stays the link model's); none when absent. `"reflected_motor"` is the
+    /// flexible-joint plant's motor inertia as the torque loop leaves it at the link,
+    /// a_i = B_i / (1 + K_T,i) (the "reduced motor inertia" of the DLR flexible-joint
+    /// controllers, paper refs. \[25\], \[26\]; B_i without the torque loop), from `[plant]`
+    /// `joints.b` and `torque_loop.k_t` when the case is built, so a map over
+    /// `torque_loop_gain` re-evaluates it at every K_T; it needs flexible joints. A list gives
+    /// a_i per joint \[kg·m²\] (≥ 0, in the model's joint order).
+    #[serde(default)]
+    pub controller_armature: Option<ControllerArmature>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The joint armature of the controller's model ([`ModelSpec::controller_armature`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ControllerArmature {
+    /// A named source; only `"reflected_motor"`: a_i = B_i / (1 + K_T,i) of the plant.
+    Named(String),
+    /// One value per joint \[kg·m²\].
+    Each(Vec<f64>),
+}
+
+/// The one name [`ControllerArmature::Named`] accepts.
+pub const REFLECTED_MOTOR: &str = "reflected_motor";
+
+/// Where a surface is placed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// Relative to the tool at the start configuration: the surface passes through the tool
+    /// point with its outward normal against the tool z axis and its first coordinate along the
+    /// tool x axis, so that the tool starts on the surface at (u, v) = (0, 0) with zero
+    /// orientation error; `origin`/`rpy` then move it in that frame (x = tool x, z = normal).
+    #[default]
+    ToolStart,
+    /// `origin`/`rpy` are the surface frame's world placement (plane: normal = local z;
+    /// cylinder and sphere: centre, cylinder axis = local y; mesh: the file's frame).
+    World,
+}
+
+/// The surface.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SurfaceSpec {
+    /// An infinite plane.
+    Plane {
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+    /// A cylinder (axis local +Y); with `tool_start` the tool starts on its top line, the axis
+    /// along the tool's −y axis, so that β grows along the tool's x axis.
+    Cylinder {
+        /// Radius \[m\].
+        radius: f64,
+        /// Half length along the axis \[m\].
+        half_height: f64,
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+    /// A sphere (polar axis local +Z); with `tool_start` the tool starts on its equator with
+    /// the azimuth (the first coordinate) along the tool x axis.
+    Sphere {
+        /// Radius \[m\].
+        radius: f64,
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+    /// A triangle mesh read from an OBJ or STL file ([`constraints::Mesh::from_file`]), with
+    /// its smooth normals and curvature estimate; coordinates (u, v) = the file frame's local
+    /// (x, y). With `tool_start` the tool starts on the part's point above the file frame's
+    /// origin (the first hit of a ray down local −z through local (0, 0)), the part's normal
+    /// there against the tool z axis and its u direction (local +X projected on the tangent
+    /// plane) along the tool x axis; `origin`/`rpy` then move the part in that frame.
+    Mesh {
+        /// OBJ or STL file, relative to the scenario file's folder (or absolute).
+        file: String,
+        /// Factor from the file's length unit to metres (1e-3 for a file in mm).
+        #[serde(default = "one")]
+        scale: f64,
+        /// Vertices closer than this are welded into one \[m, after scaling\].
+        #[serde(default = "default_weld_tolerance")]
+        weld_tolerance: f64,
+        /// Placement mode.
+        #[serde(default)]
+        placement: Placement,
+        /// Translation \[m\].
+        #[serde(default)]
+        origin: [f64; 3],
+        /// Roll-pitch-yaw \[rad\].
+        #[serde(default)]
+        rpy: [f64; 3],
+    },
+}
+
+fn default_weld_tolerance() -> f64 {
+    DEFAULT_WELD_TOLERANCE
+}
+
+/// Gains: a Table I preset or explicit values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum GainsSpec {
+    /// `"paper_simulation"` or `"paper_experiments"`.
+    Preset(String),
+    /// Explicit values.
+    Explicit(ImpedanceGains),
+}
+
+impl Default for GainsSpec {
+    fn default() -> Self {
+        GainsSpec::Preset("paper_experiments".into())
+    }
+}
+
+/// Which law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// The proposed law (eq. 14–19).
+    Hybrid,
+    /// The proposed law with q̇ = 0 in the last term of eq. 19.
+    HybridAblated,
+    /// The conventional law (eq. 5–6).
+    Conventional,
+    /// Cartesian impedance only (eq. 3–4), set point `impedance_offset` along the normal.
+    Impedance,
+}
+
+/// One law to run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LawSpec {
+    /// Label in plots and tables.
+    pub name: String,
+    /// Which law.
+    pub kind: LawKind,
+    /// Impedance gains.
+    #[serde(default)]
+    pub gains: GainsSpec,
+    /// Force feedback (eq. 6 for the conventional law, eq. 20 for the proposed one).
+    #[serde(default)]
+    pub force_feedback: ForceGains,
+    /// Blend in from free-space impedance when contact is detected.
+    #[serde(default)]
+    pub activation: Option<ActivationConfig>,
+    /// Impedance set point along the outward normal \[m\] (impedance law and approach phase).
+    #[serde(default)]
+    pub impedance_offset: f64,
+}
+
+/// The desired motion and force.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// Tangential path and timing in surface coordinates \[m\] (see `control::reference`).
+    pub trajectory: SurfaceTrajectory,
+    /// Desired contact force F_des(t).
+    pub force: ForceProfile,
+    /// Desired tool yaw about the normal \[rad\].
+    #[serde(default)]
+    pub yaw: f64,
+}
+
+/// How the metrics are taken.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSpec {
+    /// Start of the intended contact phase evaluated by the metrics \[s\].
+    #[serde(default)]
+    pub from: f64,
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self { from: 0.0 }
+    }
+}
+
+/// Speed factors of a sweep.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Path-speed factors (1 = the scenario's speed).
+    #[serde(default)]
+    pub speeds: Vec<f64>,
+}
+
+/// What a robustness map varies (beyond the paper: where each law holds contact).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapParameter {
+    /// The torque-loop gain K_T of every joint \[-\] (flexible joints).
+    TorqueLoopGain,
+    /// The controller model's inertia scale \[-\] (1 = exact; 0.9, 1.1 = ±10 % mass error).
+    ControllerMass,
+    /// The compliant pad's stiffness \[N/m\] (compliant contact).
+    PadStiffness,
+    /// The force-feedback gains (k_P, k_I) of every law that has them, times the value \[-\]
+    /// (0 = no force feedback): a ray through the (k_P, k_I) plane along the scenario's ratio.
+    ForceFeedbackScale,
+    /// The delay of the force measurement fed to the controller \[s\] (`plant.measurement_delay`).
+    MeasurementDelay,
+    /// The proportional force-feedback gain k_P \[-\] of every law that has force feedback.
+    ForceFeedbackKp,
+    /// The integral force-feedback gain k_I \[1/s\] of every law that has force feedback.
+    ForceFeedbackKi,
+}
+
+impl MapParameter {
+    /// Axis label with unit.
+    pub fn label(self) -> &'static str {
+        match self {
+            MapParameter::TorqueLoopGain => "torque-loop gain K_T [-]",
+            MapParameter::ControllerMass => "controller model mass × [-]",
+            MapParameter::PadStiffness => "pad stiffness [N/m]",
+            MapParameter::ForceFeedbackScale => "force-feedback gains × [-]",
+            MapParameter::MeasurementDelay => "force-measurement delay [s]",
+            MapParameter::ForceFeedbackKp => "force-feedback gain k_P [-]",
+            MapParameter::ForceFeedbackKi => "force-feedback gain k_I [1/s]",
+        }
+    }
+    /// Whether the values span decades (log axis).
+    pub fn logarithmic(self) -> bool {
+        matches!(self, MapParameter::TorqueLoopGain | MapParameter::PadStiffness)
+    }
+}
+
+/// A robustness map: every value of `parameter` × every path-speed factor of `speeds`, for the
+/// laws named in `laws` (all when empty).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSpec {
+    /// What is varied.
+    pub parameter: MapParameter,
+    /// Its values.
+    pub values: Vec<f64>,
+    /// Path-speed factors.
+    pub speeds: Vec<f64>,
+    /// Laws to run (names of `[[laws]]`); all when empty.
+    #[serde(default)]
+    pub laws: Vec<String>,
+    /// The plant of this map's runs, replacing the scenario's `[plant]` (e.g. a torque-loop
+    /// option); the scenario's when absent.
+    #[serde(default)]
+    pub plant: Option<lwr_sim::PlantConfig>,
+    /// The robot of this map's runs, replacing the scenario's `[model]` (e.g. a controller
+    /// model with `controller_armature`); the scenario's when absent. Built at every map
+    /// point, so a `"reflected_motor"` armature follows a map's K_T.
+    #[serde(default)]
+    pub model: Option<ModelSpec>,
+    /// A label that tells this map from another over the same parameter (titles, file names).
+    #[serde(default)]
+    pub label: String,
+}
+
+/// A complete case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (file names, figures).
+    pub name: String,
+    /// What the case reproduces.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time \[s\].
+    pub duration: f64,
+    /// The robot.
+    pub model: ModelSpec,
+    /// Start configuration q₀ \[rad\] (q̇₀ = 0), in the (reduced) model's joint order.
+    pub q0: Vec<f64>,
+    /// The surface.
+    pub surface: SurfaceSpec,
+    /// Desired motion and force.
+    pub reference: ReferenceSpec,
+    /// Laws to compare.
+    pub laws: Vec<LawSpec>,
+    /// The simulated plant.
+    #[serde(default)]
+    pub plant: lwr_sim::PlantConfig,
+    /// Metrics.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+    /// Speed sweep (`hfic reproduce`, `hfic run --sweep`, `hfic sweep speed`): path-speed factors to run.
+    #[serde(default)]
+    pub sweep: SweepSpec,
+    /// Robustness maps (`hfic reproduce`, `hfic run --sweep`).
+    #[serde(default)]
+    pub maps: Vec<MapSpec>,
+    /// Where the file was read from (set by [`Scenario::load`]).
+    #[serde(skip)]
+    pub source: PathBuf,
+}

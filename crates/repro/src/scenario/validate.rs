@@ -1,0 +1,524 @@
+//! The checks of a scenario's values, one function per type of `schema.rs` (in its order):
+//! every value finite and within its documented range ([`limits`]), every error naming its
+//! key. A new key is checked in the function of its type.
+
+use control::ImpedanceGains;
+use control::reference::{ForceProfile, Path as P, TimeScaling as T};
+use nalgebra::DVector;
+
+use super::{
+    ControllerArmature, GainsSpec, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec,
+    Scenario, ScenarioError, SurfaceSpec, SweepSpec, limits, num,
+};
+
+impl Scenario {
+    /// The whole case, as a loaded file must be; `path` names the file in messages.
+    pub(super) fn validate(&self, path: &str) -> Result<(), ScenarioError> {
+        let v = Check { path };
+        // quantities that size memory and time
+        v.positive("duration", self.duration)?;
+        v.at_most("duration", self.duration, limits::MAX_DURATION, "s of simulated time per run")?;
+        v.count("laws", self.laws.len(), limits::MAX_LAWS)?;
+        self.sweep.validate(&v)?;
+        v.plant("plant", &self.plant)?;
+        // the run's ticks, steps and log size (joints counted from q0; the model checks its length)
+        if let Err(e) = lwr_sim::run_ticks(&self.plant, self.q0.len(), self.duration) {
+            return match e {
+                lwr_sim::SimError::TooLarge { what, value, limit, why } => Err(ScenarioError::TooLarge {
+                    path: path.into(),
+                    key: "duration".into(),
+                    value,
+                    limit,
+                    why: format!("{what}: {why}"),
+                }),
+                lwr_sim::SimError::Config { message, .. } => v.invalid("duration", message),
+                e => v.invalid("duration", e.to_string()),
+            };
+        }
+        if self.laws.is_empty() {
+            return v.invalid("laws", "at least one law".into());
+        }
+        // the controller armature on this case's plant (before the maps, which vary it)
+        self.controller_armature(self.q0.len(), path)?;
+        for (m, map) in self.maps.iter().enumerate() {
+            self.validate_map(&v, m, map)?;
+        }
+        self.validate_total_steps(&v)?;
+        if let Some(i) = self.q0.iter().position(|v| !v.is_finite()) {
+            return v.invalid(&format!("q0[{i}]"), "not finite".into());
+        }
+        for (i, &q) in self.q0.iter().enumerate() {
+            v.abs_at_most(&format!("q0[{i}]"), q, limits::MAX_ANGLE, "rad")?;
+        }
+        self.model.validate(&v)?;
+        self.surface.validate(&v)?;
+        self.reference.validate(&v)?;
+        self.metrics.validate(&v, self.duration)?;
+        for (i, l) in self.laws.iter().enumerate() {
+            l.validate(&v, i, self.gains(l))?;
+        }
+        Ok(())
+    }
+
+    /// Map `m`: its sizes, its laws, its plant and robot, and the case at every one of its
+    /// values (errors under `maps[m]`).
+    fn validate_map(&self, v: &Check<'_>, m: usize, map: &MapSpec) -> Result<(), ScenarioError> {
+        let path = v.path;
+        v.count(&format!("maps[{m}].values"), map.values.len(), limits::MAX_SWEEP_POINTS)?;
+        v.count(&format!("maps[{m}].speeds"), map.speeds.len(), limits::MAX_SWEEP_POINTS)?;
+        if map.values.is_empty() || map.speeds.is_empty() {
+            return v.invalid(&format!("maps[{m}]"), "needs at least one value and one speed".into());
+        }
+        for (i, &f) in map.speeds.iter().enumerate() {
+            v.speed_factor(&format!("maps[{m}].speeds[{i}]"), f)?;
+        }
+        for l in &map.laws {
+            if !self.laws.iter().any(|x| &x.name == l) {
+                let names: Vec<&str> = self.laws.iter().map(|x| x.name.as_str()).collect();
+                return v.invalid(
+                    &format!("maps[{m}].laws"),
+                    format!("no law named `{l}` (laws: {})", names.join(", ")),
+                );
+            }
+        }
+        let mut base = self.clone();
+        if let Some(p) = &map.plant {
+            v.plant(&format!("maps[{m}].plant"), p)?;
+            base.plant = p.clone();
+        }
+        if let Some(mm) = &map.model {
+            base.model = mm.clone();
+            // the whole case with this robot (and plant), its errors under maps[m]
+            let mut one = base.clone();
+            one.maps.clear();
+            one.validate(path).map_err(|e| match e {
+                ScenarioError::Invalid { path, key, why } => {
+                    ScenarioError::Invalid { path, key: format!("maps[{m}].{key}"), why }
+                }
+                ScenarioError::TooLarge { path, key, value, limit, why } => {
+                    ScenarioError::TooLarge { path, key: format!("maps[{m}].{key}"), value, limit, why }
+                }
+                e => e,
+            })?;
+        }
+        if !map.laws.is_empty() {
+            base.laws.retain(|l| map.laws.contains(&l.name));
+        }
+        for &x in &map.values {
+            let point = base.with_parameter(map.parameter, x).map_err(|e| match e {
+                ScenarioError::Invalid { why, .. } => {
+                    ScenarioError::Invalid { path: path.into(), key: format!("maps[{m}].values"), why }
+                }
+                e => e,
+            })?;
+            // the controller armature at this point (e.g. B / (1 + K_T) at the map's K_T)
+            point.controller_armature(self.q0.len(), path).map_err(|e| match e {
+                ScenarioError::Invalid { key, why, .. } => ScenarioError::Invalid {
+                    path: path.into(),
+                    key: format!("maps[{m}].{key}"),
+                    why: format!("{why} (at value {})", num(x)),
+                },
+                e => e,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The whole scenario: every law at 1×, at every sweep speed and every map point.
+    fn validate_total_steps(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        let map_runs: usize = self
+            .maps
+            .iter()
+            .map(|m| {
+                m.values.len()
+                    * m.speeds.len()
+                    * if m.laws.is_empty() { self.laws.len() } else { m.laws.len() }
+            })
+            .sum();
+        let runs = (self.laws.len() * (1 + self.sweep.speeds.len()) + map_runs) as f64;
+        let total = runs * self.duration * f64::from(self.plant.integrator_hz());
+        if total > limits::MAX_TOTAL_STEPS {
+            return Err(ScenarioError::TooLarge {
+                path: v.path.into(),
+                key: "duration".into(),
+                value: total,
+                limit: limits::MAX_TOTAL_STEPS,
+                why: format!(
+                    "integrator steps of the whole scenario ({runs} runs: laws × (1 + sweep.speeds) + maps); \
+                     shorten the duration, the sweep or the maps"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The controller model's joint armature for `n` joints ([`ModelSpec::controller_armature`]):
+    /// `None` without one; `"reflected_motor"` is B / (1 + K_T) per joint from this case's
+    /// `[plant]` (B without the torque loop). Errors name `model.controller_armature` (rigid
+    /// joints, an unknown name, a wrong length, a negative, non-finite or too large value) or
+    /// the plant key whose list does not fit `n` joints.
+    pub fn controller_armature(&self, n: usize, path: &str) -> Result<Option<Vec<f64>>, ScenarioError> {
+        const KEY: &str = "model.controller_armature";
+        let bad = |key: &str, why: String| ScenarioError::Invalid { path: path.into(), key: key.into(), why };
+        let a = match &self.model.controller_armature {
+            None => return Ok(None),
+            Some(ControllerArmature::Named(name)) if name == REFLECTED_MOTOR => {
+                let lwr_sim::config::JointsConfig::Flexible(f) = &self.plant.joints else {
+                    return Err(bad(
+                        KEY,
+                        format!("\"{REFLECTED_MOTOR}\" needs flexible joints (plant.joints is rigid)"),
+                    ));
+                };
+                let sim = |e: lwr_sim::SimError| match e {
+                    lwr_sim::SimError::Config { key, message } => bad(&format!("plant.{key}"), message),
+                    e => bad("plant", e.to_string()),
+                };
+                let b = f.b.resolve(n, "joints.b").map_err(sim)?;
+                let k_t = if self.plant.torque_loop.enabled {
+                    self.plant.torque_loop.k_t.resolve(n, "torque_loop.k_t").map_err(sim)?
+                } else {
+                    DVector::zeros(n)
+                };
+                b.iter().zip(k_t.iter()).map(|(b, k)| b / (1.0 + k)).collect::<Vec<f64>>()
+            }
+            Some(ControllerArmature::Named(name)) => {
+                return Err(bad(
+                    KEY,
+                    format!("unknown armature \"{name}\" (\"{REFLECTED_MOTOR}\" or a list)"),
+                ));
+            }
+            Some(ControllerArmature::Each(v)) => {
+                if v.len() != n {
+                    return Err(bad(KEY, format!("{} values for a {n}-joint model", v.len())));
+                }
+                v.clone()
+            }
+        };
+        for (i, &x) in a.iter().enumerate() {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(bad(&format!("{KEY}[{i}]"), format!("{} kg·m² must be ≥ 0 and finite", num(x))));
+            }
+            Check { path }.at_most(&format!("{KEY}[{i}]"), x, limits::MAX_ARMATURE, "kg·m²")?;
+        }
+        Ok(Some(a))
+    }
+}
+
+impl ModelSpec {
+    /// `[model]`: the inertia scale, the tool offset, the locked joints (the armature needs the
+    /// plant: [`Scenario::controller_armature`]).
+    fn validate(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        let scale = self.controller_inertia_scale;
+        if !(scale.is_finite() && scale > 0.0) {
+            return v.invalid("model.controller_inertia_scale", format!("{} must be positive", num(scale)));
+        }
+        v.at_most(
+            "model.controller_inertia_scale",
+            scale,
+            limits::MAX_INERTIA_SCALE,
+            "a model error factor",
+        )?;
+        for (i, &x) in self.tool_offset.iter().enumerate() {
+            v.length(&format!("model.tool_offset[{i}]"), x)?;
+        }
+        for (i, l) in self.locked.iter().enumerate() {
+            v.abs_at_most(&format!("model.locked[{i}].value"), l.value, limits::MAX_ANGLE, "rad or m")?;
+        }
+        Ok(())
+    }
+}
+
+impl SurfaceSpec {
+    /// `[surface]`: sizes, the mesh file's options, the placement.
+    fn validate(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        let (origin, rpy) = match self {
+            SurfaceSpec::Plane { origin, rpy, .. } => (origin, rpy),
+            SurfaceSpec::Cylinder { radius, half_height, origin, rpy, .. } => {
+                v.positive_length("surface.radius", *radius)?;
+                v.positive_length("surface.half_height", *half_height)?;
+                (origin, rpy)
+            }
+            SurfaceSpec::Sphere { radius, origin, rpy, .. } => {
+                v.positive_length("surface.radius", *radius)?;
+                (origin, rpy)
+            }
+            SurfaceSpec::Mesh { file, scale, weld_tolerance, origin, rpy, .. } => {
+                if file.trim().is_empty() {
+                    return v.invalid("surface.file", "an OBJ or STL file is needed".into());
+                }
+                v.positive("surface.scale", *scale)?;
+                v.at_most("surface.scale", *scale, limits::MAX_MESH_SCALE, "from file units to m")?;
+                v.finite("surface.weld_tolerance", *weld_tolerance)?;
+                if *weld_tolerance < 0.0 {
+                    return v.invalid(
+                        "surface.weld_tolerance",
+                        format!(
+                            "{} m must not be negative (0 welds only equal vertices)",
+                            num(*weld_tolerance)
+                        ),
+                    );
+                }
+                v.length("surface.weld_tolerance", *weld_tolerance)?;
+                (origin, rpy)
+            }
+        };
+        for i in 0..3 {
+            v.length(&format!("surface.origin[{i}]"), origin[i])?;
+            v.abs_at_most(&format!("surface.rpy[{i}]"), rpy[i], limits::MAX_ANGLE, "rad")?;
+        }
+        Ok(())
+    }
+}
+
+impl LawSpec {
+    /// `[[laws]]` entry `i` with its impedance gains `g`: gains, force feedback, impedance
+    /// offset, activation.
+    fn validate(&self, v: &Check<'_>, i: usize, g: ImpedanceGains) -> Result<(), ScenarioError> {
+        if let GainsSpec::Preset(p) = &self.gains
+            && p != "paper_simulation"
+            && p != "paper_experiments"
+        {
+            return v.invalid(
+                &format!("laws[{i}].gains"),
+                format!("unknown preset '{p}' (paper_simulation, paper_experiments)"),
+            );
+        }
+        if let Err(e) = g.validate() {
+            return v.invalid(&format!("laws[{i}].gains"), e.to_string());
+        }
+        if let Err(e) = self.force_feedback.validate() {
+            return v.invalid(&format!("laws[{i}].force_feedback"), e.to_string());
+        }
+        let gk = |k: &str| format!("laws[{i}].gains.{k}");
+        for (k, x) in [("k_trans", g.k_trans), ("k_rot", g.k_rot), ("k_null", g.k_null), ("d_null", g.d_null)]
+        {
+            v.at_most(&gk(k), x, limits::MAX_GAIN, "SI units")?;
+        }
+        v.at_most(&gk("zeta"), g.zeta, limits::MAX_DAMPING_RATIO, "damping ratio")?;
+        let f = &self.force_feedback;
+        let fk = |k: &str| format!("laws[{i}].force_feedback.{k}");
+        for (k, x) in [("kp", f.kp), ("ki", f.ki), ("kd", f.kd)] {
+            v.at_most(&fk(k), x, limits::MAX_GAIN, "SI units")?;
+        }
+        if f.i_limit.is_finite() {
+            v.at_most(&fk("i_limit"), f.i_limit, limits::MAX_FORCE, "N")?;
+        }
+        v.length(&format!("laws[{i}].impedance_offset"), self.impedance_offset)?;
+        if let Some(a) = &self.activation {
+            let ak = |k: &str| format!("laws[{i}].activation.{k}");
+            v.force(&ak("f_on"), a.f_on)?;
+            v.force(&ak("f_off"), a.f_off)?;
+            v.length(&ak("phi_on"), a.phi_on)?;
+            v.length(&ak("phi_off"), a.phi_off)?;
+            v.positive(&ak("duration"), a.duration)?;
+            v.at_most(&ak("duration"), a.duration, limits::MAX_DURATION, "s")?;
+        }
+        Ok(())
+    }
+}
+
+impl ReferenceSpec {
+    /// `[reference]`: yaw, path, timing, force profile.
+    fn validate(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        v.abs_at_most("reference.yaw", self.yaw, limits::MAX_ANGLE, "rad")?;
+        let pk = |k: &str| format!("reference.trajectory.path.{k}");
+        let centre = |c: &[f64; 2], k: &str| -> Result<(), ScenarioError> {
+            v.length(&pk(&format!("{k}[0]")), c[0])?;
+            v.length(&pk(&format!("{k}[1]")), c[1])
+        };
+        match &self.trajectory.path {
+            P::Circle { center, radius, phase } | P::Arc { center, radius, phase } => {
+                centre(center, "center")?;
+                v.positive_length(&pk("radius"), *radius)?;
+                v.abs_at_most(&pk("phase"), *phase, limits::MAX_ANGLE, "rad")?;
+            }
+            P::Eight { center, a, b } => {
+                centre(center, "center")?;
+                v.length(&pk("a"), *a)?;
+                v.length(&pk("b"), *b)?;
+            }
+            P::Lissajous { center, a, b, ratio, phase } => {
+                centre(center, "center")?;
+                v.length(&pk("a"), *a)?;
+                v.length(&pk("b"), *b)?;
+                v.abs_at_most(&pk("ratio"), *ratio, limits::MAX_RATE, "")?;
+                v.abs_at_most(&pk("phase"), *phase, limits::MAX_ANGLE, "rad")?;
+            }
+            P::Line { from, to } => {
+                centre(from, "from")?;
+                centre(to, "to")?;
+            }
+        }
+        let tk = |k: &str| format!("reference.trajectory.timing.{k}");
+        match &self.trajectory.timing {
+            T::Quintic { t0, duration, s0, s1 } => {
+                v.time(&tk("t0"), *t0)?;
+                v.positive(&tk("duration"), *duration)?;
+                v.time(&tk("duration"), *duration)?;
+                v.abs_at_most(&tk("s0"), *s0, limits::MAX_PATH_PARAMETER, "")?;
+                v.abs_at_most(&tk("s1"), *s1, limits::MAX_PATH_PARAMETER, "")?;
+            }
+            T::Cruise { t0, ramp, rate } => {
+                v.time(&tk("t0"), *t0)?;
+                v.time(&tk("ramp"), *ramp)?;
+                v.abs_at_most(&tk("rate"), *rate, limits::MAX_RATE, "1/s")?;
+            }
+            T::Oscillate { t0, ramp, amplitude, period } => {
+                v.time(&tk("t0"), *t0)?;
+                v.time(&tk("ramp"), *ramp)?;
+                v.abs_at_most(&tk("amplitude"), *amplitude, limits::MAX_PATH_PARAMETER, "")?;
+                v.positive(&tk("period"), *period)?;
+                v.time(&tk("period"), *period)?;
+            }
+        }
+        let fk = |k: &str| format!("reference.force.{k}");
+        match &self.force {
+            ForceProfile::Constant { value } => v.force(&fk("value"), *value)?,
+            ForceProfile::Ramp { t0, duration, from, to } => {
+                v.time(&fk("t0"), *t0)?;
+                v.time(&fk("duration"), *duration)?;
+                v.force(&fk("from"), *from)?;
+                v.force(&fk("to"), *to)?;
+            }
+            ForceProfile::Steps { times, levels, transition } => {
+                v.count(&fk("times"), times.len(), limits::MAX_FORCE_STEPS)?;
+                for (i, t) in times.iter().enumerate() {
+                    v.abs_at_most(&fk(&format!("times[{i}]")), *t, limits::MAX_DURATION, "s")?;
+                }
+                for (i, f) in levels.iter().enumerate() {
+                    v.force(&fk(&format!("levels[{i}]")), *f)?;
+                }
+                v.time(&fk("transition"), *transition)?;
+            }
+            ForceProfile::Sine { mean, amplitude, period } => {
+                v.force(&fk("mean"), *mean)?;
+                v.force(&fk("amplitude"), *amplitude)?;
+                v.force(&fk("mean + amplitude"), mean.abs() + amplitude.abs())?;
+                v.positive(&fk("period"), *period)?;
+                v.time(&fk("period"), *period)?;
+            }
+        }
+        // the profile's own consistency (step times increasing, as many levels as times)
+        if let Err(e) = self.force.validate() {
+            return v.invalid("reference.force", e.to_string());
+        }
+        Ok(())
+    }
+}
+
+impl MetricsSpec {
+    /// `[metrics]`: the start of the evaluated phase, inside the run of `duration` s.
+    fn validate(&self, v: &Check<'_>, duration: f64) -> Result<(), ScenarioError> {
+        let from = self.from;
+        if !(from.is_finite() && from >= 0.0 && from < duration) {
+            return v.invalid(
+                "metrics.from",
+                format!("{} s must be in [0, duration = {} s)", num(from), num(duration)),
+            );
+        }
+        Ok(())
+    }
+}
+
+impl SweepSpec {
+    /// `[sweep]`: how many speed factors, each in range.
+    fn validate(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        v.count("sweep.speeds", self.speeds.len(), limits::MAX_SWEEP_POINTS)?;
+        for (i, &f) in self.speeds.iter().enumerate() {
+            v.speed_factor(&format!("sweep.speeds[{i}]"), f)?;
+        }
+        Ok(())
+    }
+}
+
+/// Range checks of scenario values; every error names the key.
+struct Check<'a> {
+    path: &'a str,
+}
+
+impl Check<'_> {
+    fn invalid(&self, key: &str, why: String) -> Result<(), ScenarioError> {
+        Err(ScenarioError::Invalid { path: self.path.into(), key: key.into(), why })
+    }
+
+    fn finite(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        if x.is_finite() { Ok(()) } else { self.invalid(key, format!("{x} is not finite")) }
+    }
+
+    fn positive(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        if x.is_finite() && x > 0.0 {
+            Ok(())
+        } else {
+            self.invalid(key, format!("{} must be positive and finite", num(x)))
+        }
+    }
+
+    fn at_most(&self, key: &str, x: f64, limit: f64, why: &str) -> Result<(), ScenarioError> {
+        self.finite(key, x)?;
+        if x > limit {
+            return Err(ScenarioError::TooLarge {
+                path: self.path.into(),
+                key: key.into(),
+                value: x,
+                limit,
+                why: why.into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn abs_at_most(&self, key: &str, x: f64, limit: f64, why: &str) -> Result<(), ScenarioError> {
+        self.finite(key, x)?;
+        self.at_most(key, x.abs(), limit, why)
+    }
+
+    fn count(&self, key: &str, n: usize, limit: usize) -> Result<(), ScenarioError> {
+        self.at_most(key, n as f64, limit as f64, "entries")
+    }
+
+    fn length(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.abs_at_most(key, x, limits::MAX_LENGTH, "m")
+    }
+
+    fn positive_length(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.positive(key, x)?;
+        self.length(key, x)
+    }
+
+    fn force(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.abs_at_most(key, x, limits::MAX_FORCE, "N")
+    }
+
+    /// A time or duration: finite, ≥ 0, at most [`limits::MAX_DURATION`].
+    fn time(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.finite(key, x)?;
+        if x < 0.0 {
+            return self.invalid(key, format!("{} s must not be negative", num(x)));
+        }
+        self.at_most(key, x, limits::MAX_DURATION, "s")
+    }
+
+    /// A path-speed factor of a sweep or a map: positive, finite, at most
+    /// [`limits::MAX_SPEED_FACTOR`].
+    fn speed_factor(&self, key: &str, f: f64) -> Result<(), ScenarioError> {
+        if !(f.is_finite() && f > 0.0) {
+            return self.invalid(key, format!("speed factor {} must be positive and finite", num(f)));
+        }
+        self.at_most(key, f, limits::MAX_SPEED_FACTOR, "times the scenario's path speed")
+    }
+
+    /// A plant configuration (`[plant]` or a map's), its errors under `key`.
+    fn plant(&self, key: &str, p: &lwr_sim::PlantConfig) -> Result<(), ScenarioError> {
+        match p.validate() {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                let key = e.key().map_or_else(|| key.to_string(), |k| format!("{key}.{k}"));
+                let why = match e {
+                    lwr_sim::SimError::Config { message, .. } => message,
+                    e => e.to_string(),
+                };
+                self.invalid(&key, why)
+            }
+        }
+    }
+}
