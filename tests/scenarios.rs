@@ -40,7 +40,7 @@ fn errors_name_the_key() {
                 "gains = \"paper_simulation\"\n\n[[laws]]\nname = \"proposed, q̇",
                 "gains = \"paper_simulashun\"\n\n[[laws]]\nname = \"proposed, q̇",
             ),
-            "laws[0].gains",
+            "gains preset: unknown variant `paper_simulashun`",
         ),
         (
             base().replace("joints = { kind = \"rigid\" }", "joints = { kind = \"rigid\", stiff = 1 }"),

@@ -109,4 +109,10 @@ fn unknown_names_are_answered_with_the_valid_ones() {
     // a law kind
     let e = load(&base().replacen("kind = \"hybrid\"", "kind = \"hybird\"", 1)).unwrap_err();
     assert!(e.contains("hybird") && e.contains("conventional"), "{e}");
+    // a gains preset
+    let e = load(&base().replacen("gains = \"paper_simulation\"", "gains = \"paper_sim\"", 1)).unwrap_err();
+    assert!(
+        e.contains("`paper_sim`") && e.contains("paper_simulation") && e.contains("paper_experiments"),
+        "{e}"
+    );
 }

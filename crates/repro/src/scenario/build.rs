@@ -11,7 +11,7 @@ use control::{
 use nalgebra::{DVector, Matrix3, Vector2};
 use rbd::{LoadOptions, Model, Se3};
 
-use super::{GainsSpec, LawKind, LawSpec, Placement, Scenario, ScenarioError, SurfaceSpec};
+use super::{LawKind, LawSpec, Placement, Scenario, ScenarioError, SurfaceSpec};
 
 /// Everything built from a scenario for one run.
 #[derive(Debug)]
@@ -34,11 +34,7 @@ pub struct Built {
 impl Scenario {
     /// The impedance gains of a law.
     pub fn gains(&self, l: &LawSpec) -> ImpedanceGains {
-        match &l.gains {
-            GainsSpec::Preset(p) if p == "paper_simulation" => ImpedanceGains::paper_simulation(),
-            GainsSpec::Preset(_) => ImpedanceGains::paper_experiments(),
-            GainsSpec::Explicit(g) => *g,
-        }
+        l.gains.gains()
     }
 
     /// Load the models, check q₀, place the surface.

@@ -19,8 +19,8 @@ mod validate;
 
 pub use build::{Built, scale_speed};
 pub use schema::{
-    ControllerArmature, GainsSpec, LawKind, LawSpec, LockedJoint, MapParameter, MapSpec, MetricsSpec,
-    ModelSpec, Placement, REFLECTED_MOTOR, ReferenceSpec, Scenario, SurfaceSpec, SweepSpec,
+    ControllerArmature, GainPreset, GainsSpec, LawKind, LawSpec, LockedJoint, MapParameter, MapSpec,
+    MetricsSpec, ModelSpec, Placement, REFLECTED_MOTOR, ReferenceSpec, Scenario, SurfaceSpec, SweepSpec,
 };
 
 /// Errors of loading or building a scenario.

@@ -164,19 +164,75 @@ fn default_weld_tolerance() -> f64 {
     DEFAULT_WELD_TOLERANCE
 }
 
-/// Gains: a Table I preset or explicit values.
+/// Gains: a Table I preset or explicit values. In a file a preset is its name (a string), explicit
+/// values a table; an unknown name is an error that lists the presets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, try_from = "GainsInFile")]
 pub enum GainsSpec {
-    /// `"paper_simulation"` or `"paper_experiments"`.
-    Preset(String),
+    /// A Table I preset.
+    Preset(GainPreset),
     /// Explicit values.
     Explicit(ImpedanceGains),
 }
 
 impl Default for GainsSpec {
     fn default() -> Self {
-        GainsSpec::Preset("paper_experiments".into())
+        GainsSpec::Preset(GainPreset::PaperExperiments)
+    }
+}
+
+impl GainsSpec {
+    /// The impedance gains these stand for.
+    pub fn gains(&self) -> ImpedanceGains {
+        match self {
+            GainsSpec::Preset(p) => p.gains(),
+            GainsSpec::Explicit(g) => *g,
+        }
+    }
+}
+
+/// The Table I presets of the impedance gains, named in a file as `"paper_simulation"` and
+/// `"paper_experiments"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GainPreset {
+    /// [`ImpedanceGains::paper_simulation`].
+    PaperSimulation,
+    /// [`ImpedanceGains::paper_experiments`].
+    PaperExperiments,
+}
+
+impl GainPreset {
+    /// The gains of the preset.
+    pub fn gains(self) -> ImpedanceGains {
+        match self {
+            GainPreset::PaperSimulation => ImpedanceGains::paper_simulation(),
+            GainPreset::PaperExperiments => ImpedanceGains::paper_experiments(),
+        }
+    }
+}
+
+/// [`GainsSpec`] as a file writes it: a name is looked up among the [`GainPreset`]s only after
+/// the string/table choice, so that an unknown name is answered with the valid ones (an
+/// untagged enum would only say that nothing matched).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum GainsInFile {
+    Preset(String),
+    Explicit(ImpedanceGains),
+}
+
+impl TryFrom<GainsInFile> for GainsSpec {
+    type Error = String;
+
+    fn try_from(g: GainsInFile) -> Result<Self, String> {
+        use serde::de::{IntoDeserializer, value::Error};
+        match g {
+            GainsInFile::Preset(name) => GainPreset::deserialize(name.as_str().into_deserializer())
+                .map(GainsSpec::Preset)
+                .map_err(|e: Error| format!("gains preset: {e}")),
+            GainsInFile::Explicit(g) => Ok(GainsSpec::Explicit(g)),
+        }
     }
 }
 

@@ -2,13 +2,12 @@
 //! every value finite and within its documented range ([`limits`]), every error naming its
 //! key. A new key is checked in the function of its type.
 
-use control::ImpedanceGains;
 use control::reference::{ForceProfile, Path as P, TimeScaling as T};
 use nalgebra::DVector;
 
 use super::{
-    ControllerArmature, GainsSpec, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec,
-    Scenario, ScenarioError, SurfaceSpec, SweepSpec, limits, num,
+    ControllerArmature, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec, Scenario,
+    ScenarioError, SurfaceSpec, SweepSpec, limits, num,
 };
 
 impl Scenario {
@@ -55,7 +54,7 @@ impl Scenario {
         self.reference.validate(&v)?;
         self.metrics.validate(&v, self.duration)?;
         for (i, l) in self.laws.iter().enumerate() {
-            l.validate(&v, i, self.gains(l))?;
+            l.validate(&v, i)?;
         }
         Ok(())
     }
@@ -271,18 +270,10 @@ impl SurfaceSpec {
 }
 
 impl LawSpec {
-    /// `[[laws]]` entry `i` with its impedance gains `g`: gains, force feedback, impedance
-    /// offset, activation.
-    fn validate(&self, v: &Check<'_>, i: usize, g: ImpedanceGains) -> Result<(), ScenarioError> {
-        if let GainsSpec::Preset(p) = &self.gains
-            && p != "paper_simulation"
-            && p != "paper_experiments"
-        {
-            return v.invalid(
-                &format!("laws[{i}].gains"),
-                format!("unknown preset '{p}' (paper_simulation, paper_experiments)"),
-            );
-        }
+    /// `[[laws]]` entry `i`: gains, force feedback, impedance offset, activation (a gains
+    /// preset's name is checked when the file is parsed: [`GainPreset`](super::GainPreset)).
+    fn validate(&self, v: &Check<'_>, i: usize) -> Result<(), ScenarioError> {
+        let g = self.gains.gains();
         if let Err(e) = g.validate() {
             return v.invalid(&format!("laws[{i}].gains"), e.to_string());
         }
