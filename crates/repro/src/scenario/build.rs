@@ -5,8 +5,8 @@ use constraints::mesh::file::MeshFileOptions;
 use constraints::{AnySurface, Cylinder, Mesh, Plane, Sphere, Surface};
 use control::reference::SurfaceTrajectory;
 use control::{
-    Activated, ContactTask, Controller, ConventionalController, HybridController, HybridOptions,
-    ImpedanceController, ImpedanceGains,
+    Activated, ActivationConfig, ContactLaw, ContactTask, Controller, ConventionalController,
+    HybridController, HybridOptions, ImpedanceController, ImpedanceGains, TaskController,
 };
 use nalgebra::{DVector, Matrix3, Vector2};
 use rbd::{LoadOptions, Model, Se3};
@@ -189,12 +189,13 @@ impl Scenario {
         let traj = scale_speed(&self.reference.trajectory, speed);
         let gains = self.gains(l);
         let force = self.reference.force.clone();
-        let imp = |t: ContactTask| {
-            ImpedanceController::new(t, gains, traj, l.impedance_offset)
+        let imp = || {
+            ImpedanceController::new(task()?, gains, traj, l.impedance_offset)
                 .map(|c| c.with_reported_force(force.clone()))
+                .map_err(err("impedance"))
         };
-        let ctrl: Box<dyn Controller> = match l.kind {
-            LawKind::Impedance => Box::new(imp(task()?).map_err(err("impedance"))?),
+        match l.kind {
+            LawKind::Impedance => Ok(Box::new(imp()?)),
             LawKind::Hybrid | LawKind::HybridAblated => {
                 let opts = HybridOptions {
                     force_feedback: l.force_feedback,
@@ -203,28 +204,29 @@ impl Scenario {
                 };
                 let h = HybridController::new(task()?, gains, traj, force.clone(), opts)
                     .map_err(err("hybrid law"))?;
-                match l.activation {
-                    Some(cfg) => Box::new(
-                        Activated::new(imp(task()?).map_err(err("impedance"))?, h, cfg)
-                            .map_err(err("activation"))?,
-                    ),
-                    None => Box::new(h),
-                }
+                activated(h, l.activation, imp, err("activation"))
             }
             LawKind::Conventional => {
                 let c = ConventionalController::new(task()?, gains, traj, force.clone(), l.force_feedback)
                     .map_err(err("conventional law"))?;
-                match l.activation {
-                    Some(cfg) => Box::new(
-                        Activated::new(imp(task()?).map_err(err("impedance"))?, c, cfg)
-                            .map_err(err("activation"))?,
-                    ),
-                    None => Box::new(c),
-                }
+                activated(c, l.activation, imp, err("activation"))
             }
-        };
-        Ok(ctrl)
+        }
     }
+}
+
+/// The law `law` alone, or with an `activation`: started in impedance (`imp` builds that
+/// controller) and blended into `law` at contact.
+fn activated<L: ContactLaw + 'static>(
+    law: TaskController<L>,
+    activation: Option<ActivationConfig>,
+    imp: impl FnOnce() -> Result<ImpedanceController, ScenarioError>,
+    err: impl FnOnce(control::ControlError) -> ScenarioError,
+) -> Result<Box<dyn Controller>, ScenarioError> {
+    Ok(match activation {
+        Some(cfg) => Box::new(Activated::new(imp()?, law, cfg).map_err(err)?),
+        None => Box::new(law),
+    })
 }
 
 /// The frame (t_u, t_v, n) of a mesh (in its own frame) at its point above the frame's origin.
