@@ -1,0 +1,205 @@
+//! Sweeps: a case at several path speeds (figures and table against the peak joint-velocity
+//! norm), and the robustness variants of a case (model mass, pad stiffness, sensor noise).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::ReproduceError;
+use super::output::slug;
+use super::run::run_case;
+use crate::metrics::{self, Metrics};
+use crate::plot::{Figure, Panel, Series, save_figure};
+use crate::scenario::{Scenario, ScenarioError};
+
+/// Speed factors given on a command line, checked as the scenario's `sweep.speeds` are
+/// (finite, positive, within the documented bounds).
+pub fn check_speeds(speeds: &[f64]) -> Result<(), ReproduceError> {
+    use crate::scenario::limits::{MAX_SPEED_FACTOR, MAX_SWEEP_POINTS};
+    let bad = |key: String, why: String| {
+        Err(ReproduceError::Scenario(ScenarioError::Invalid { path: "--speeds".into(), key, why }))
+    };
+    if speeds.len() > MAX_SWEEP_POINTS {
+        return bad("speeds".into(), format!("{} factors exceed the limit {MAX_SWEEP_POINTS}", speeds.len()));
+    }
+    for (i, &v) in speeds.iter().enumerate() {
+        if !(v.is_finite() && v > 0.0 && v <= MAX_SPEED_FACTOR) {
+            return bad(
+                format!("speeds[{i}]"),
+                format!(
+                    "{} must be positive, finite and at most {MAX_SPEED_FACTOR}",
+                    crate::scenario::num(v)
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// One point of a speed sweep.
+#[derive(Clone, Debug)]
+pub struct SweepPoint {
+    /// Path speed factor.
+    pub speed: f64,
+    /// The run's metrics (one per law).
+    pub metrics: Vec<Metrics>,
+}
+
+/// Run the case at each speed factor.
+pub fn speed_sweep(
+    s: &Scenario,
+    speeds: &[f64],
+    mut progress: impl FnMut(f64, &str),
+) -> Result<Vec<SweepPoint>, ReproduceError> {
+    check_speeds(speeds)?;
+    let mut out = Vec::new();
+    for &v in speeds {
+        let run = run_case(s, v, |law| progress(v, law))?;
+        out.push(SweepPoint { speed: v, metrics: run.runs.into_iter().map(|r| r.metrics).collect() });
+    }
+    Ok(out)
+}
+
+/// Figures and table of a speed sweep: force error (max, RMS; log axes) and contact-lost time
+/// against the peak joint-velocity norm, per law, runs that were not physical crossed out; and
+/// per law the speed at which it first loses contact, from the physical runs only.
+pub fn write_sweep(
+    s: &Scenario,
+    pts: &[SweepPoint],
+    dir: &Path,
+    title: &str,
+) -> Result<String, ReproduceError> {
+    let out_err = |p: &Path, m: String| ReproduceError::Output { path: p.display().to_string(), message: m };
+    std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e.to_string()))?;
+    let nl = s.laws.len();
+    let mut pmax = Panel { ylabel: "max |force error| [N]".into(), log_y: true, ..Default::default() };
+    let mut prms = Panel { ylabel: "force error RMS [N]".into(), log_y: true, ..Default::default() };
+    let mut plost = Panel { ylabel: "contact lost [s]".into(), ..Default::default() };
+    let mut md = format!(
+        "### {title}\n\nCase `{}`, path speed scaled; one row per law and speed; a run that was not physical is struck through (crossed in the figure) and is not a result.\n\n| law | speed × | peak ‖q̇‖ [rad/s] | peak tool speed [m/s] | force error max [N] | RMS [N] | contact lost [s] | torque sat. | physical |\n|---|---|---|---|---|---|---|---|---|\n",
+        s.name
+    );
+    for k in 0..nl {
+        let name = &s.laws[k].name;
+        let xs: Vec<f64> = pts.iter().map(|p| p.metrics[k].peak_qd_norm).collect();
+        let crossed: Vec<bool> = pts.iter().map(|p| !p.metrics[k].validity.physical).collect();
+        let series = |f: fn(&Metrics) -> f64| {
+            Series::new(name.clone(), xs.clone(), pts.iter().map(|p| f(&p.metrics[k])).collect(), k + 1)
+                .with_crossed(crossed.clone())
+        };
+        pmax.series.push(series(|m| m.force_max));
+        prms.series.push(series(|m| m.force_rms));
+        plost.series.push(series(|m| m.contact_lost));
+        for p in pts {
+            let m = &p.metrics[k];
+            let law = if m.validity.physical { name.clone() } else { format!("~~{name}~~") };
+            let _ = writeln!(
+                md,
+                "| {law} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+                p.speed,
+                m.peak_qd_norm,
+                m.peak_speed,
+                m.force_max,
+                m.force_rms,
+                m.contact_lost,
+                m.torque_saturations,
+                m.validity.cell()
+            );
+        }
+    }
+    md.push('\n');
+    for k in 0..nl {
+        let law = &s.laws[k].name;
+        let physical: Vec<&SweepPoint> = pts.iter().filter(|p| p.metrics[k].validity.physical).collect();
+        let first = physical.iter().find(|p| p.metrics[k].contact_lost > 0.0);
+        let _ = match (first, physical.last()) {
+            (_, None) => writeln!(md, "- **{law}**: no run of the sweep was physical."),
+            (Some(p), _) => {
+                let m = &p.metrics[k];
+                let [q, v, w] = m.liftoff_speeds.unwrap_or([f64::NAN; 3]);
+                let [mean, lo, hi] = m.qd_norm_at_liftoffs.unwrap_or([f64::NAN; 3]);
+                writeln!(
+                    md,
+                    "- **{law}** first loses contact at speed × {:.2}: {} lift-offs at ‖q̇‖ {mean:.2} rad/s (mean; {lo:.2}–{hi:.2}), after ‖q̇‖ had reached {q:.2} rad/s (tool {v:.3} m/s, rotation {w:.2} rad/s; peak ‖q̇‖ of the run {:.2} rad/s).",
+                    p.speed, m.liftoffs, m.peak_qd_norm,
+                )
+            }
+            (None, Some(_)) => writeln!(
+                md,
+                "- **{law}** keeps contact in every physical run of the sweep (up to peak ‖q̇‖ {:.2} rad/s).",
+                physical.iter().map(|p| p.metrics[k].peak_qd_norm).fold(0.0, f64::max)
+            ),
+        };
+        let invalid: Vec<String> = pts
+            .iter()
+            .filter(|p| !p.metrics[k].validity.physical)
+            .map(|p| format!("× {:.2}", p.speed))
+            .collect();
+        if !invalid.is_empty() {
+            let _ = writeln!(md, "  Not physical at speed {}.", invalid.join(", "));
+        }
+    }
+    let stem = dir.join(slug(title));
+    let any_crossed = pts.iter().any(|p| p.metrics.iter().any(|m| !m.validity.physical));
+    let fig = Figure {
+        title: format!("{title}{}", if any_crossed { " (×: not physical)" } else { "" }),
+        xlabel: "peak ‖q̇‖ [rad/s]".into(),
+        panels: vec![pmax, prms, plost],
+    };
+    save_figure(&fig, &stem, 900).map_err(|e| out_err(&stem, e.to_string()))?;
+    let _ = writeln!(
+        md,
+        "\n![{title}]({}.png)\n",
+        stem.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()
+    );
+    Ok(md)
+}
+
+/// The variants of the robustness sweep (beyond the paper): the case as written, the
+/// controller's model with every inertia × 0.9 and × 1.1, the pad stiffness at 1000 and
+/// 10 000 N/m (compliant contact only) and the F/T sensor noise at σ = 0.5 and 2 N (F/T sensor
+/// only).
+pub fn robustness_variants(s: &Scenario) -> Vec<(String, Scenario)> {
+    use lwr_sim::config::{ContactConfig, SensorConfig};
+    let mut v = vec![("nominal".to_owned(), s.clone())];
+    for scale in [0.9, 1.1] {
+        let mut x = s.clone();
+        x.model.controller_inertia_scale = scale;
+        v.push((format!("controller mass × {scale}"), x));
+    }
+    for k in [1000.0, 10000.0] {
+        let mut x = s.clone();
+        if let ContactConfig::Compliant(c) = &mut x.plant.contact {
+            c.stiffness = k;
+            v.push((format!("pad stiffness {k} N/m"), x));
+        }
+    }
+    for noise in [0.5, 2.0] {
+        let mut x = s.clone();
+        if let SensorConfig::ForceTorque(f) = &mut x.plant.sensor {
+            f.noise = noise;
+            v.push((format!("F/T noise σ = {noise} N"), x));
+        }
+    }
+    v
+}
+
+/// Run every [`robustness_variants`] of `s`; returns the markdown report (one metrics table per
+/// variant) and whether any law failed. `progress(label)` is called before each law run.
+pub fn robustness_sweep(
+    s: &Scenario,
+    mut progress: impl FnMut(&str),
+) -> Result<(String, bool), ReproduceError> {
+    let f_des = s.reference.force.eval(s.metrics.from).x;
+    let mut md = format!("# Robustness sweep of `{}`\n\n", s.name);
+    let mut failed = false;
+    for (label, v) in robustness_variants(s) {
+        let run = run_case(&v, 1.0, |law| progress(&format!("{label} / {law}")))?;
+        failed |= run.runs.iter().any(|r| r.error.is_some());
+        let rows: Vec<_> = run.runs.iter().map(|r| r.metrics.clone()).collect();
+        let _ = writeln!(md, "## {label}\n\n{}", metrics::table(&rows, f_des));
+        for r in run.runs.iter().filter(|r| r.error.is_some()) {
+            let _ = writeln!(md, "*{}*: run stopped: {}\n", r.law, r.error.as_deref().unwrap_or(""));
+        }
+    }
+    Ok((md, failed))
+}
