@@ -62,7 +62,7 @@ pub(crate) fn reproduce(a: &ReproduceArgs) -> Result<bool, String> {
     pb.finish_and_clear();
     out.commit().map_err(|e| e.to_string())?;
     if a.update_readme {
-        reproduce::update_readme(Path::new("."), &a.out, &run.report).map_err(|e| e.to_string())?;
+        reproduce::update_readme(Path::new("."), &a.out, &run).map_err(|e| e.to_string())?;
         println!("updated README.md and docs/results/");
     }
     println!("{}", run.report);

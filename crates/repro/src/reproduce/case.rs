@@ -7,9 +7,9 @@ use std::path::Path;
 use lwr_sim::Log;
 use rbd::FrameId;
 
-use super::ReproduceError;
 use super::output::{file_stem, law_csv_name};
 use super::run::CaseRun;
+use super::{FigureLink, ReproduceError, Section};
 use crate::metrics::{self, Metrics};
 use crate::plot::{Figure, Panel, Series, XyFigure, intervals, save_figure, save_xy};
 use crate::scenario::ScenarioError;
@@ -54,16 +54,20 @@ fn surface_uv(case: &CaseRun, pts: &[[f64; 3]]) -> (Vec<f64>, Vec<f64>) {
 /// Write the CSV logs and figures of a case into `dir`; returns the markdown section of the
 /// report (table and figure links relative to `dir`).
 pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> {
+    Ok(case_section(case, dir)?.markdown)
+}
+
+/// [`write_case`], with the figures the section links.
+pub(super) fn case_section(case: &CaseRun, dir: &Path) -> Result<Section, ReproduceError> {
     let s = &case.scenario;
-    let out_err = |p: &Path, m: String| ReproduceError::Output { path: p.display().to_string(), message: m };
-    std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e.to_string()))?;
+    std::fs::create_dir_all(dir).map_err(|e| ReproduceError::output(dir, e))?;
     let tool: FrameId = case
         .built
         .plant_model
         .frame_id(&case.built.tool)
         .map_err(|source| ScenarioError::Model { path: s.name.clone(), source })?;
     let f_des_ref = s.reference.force.eval(s.metrics.from.max(0.0)).x;
-    let mut md = String::new();
+    let mut md = Section::default();
     let _ = writeln!(md, "### {}\n\n{}\n", s.name, s.description);
     let rows: Vec<Metrics> = case.runs.iter().map(|r| r.metrics.clone()).collect();
     md.push_str(&metrics::table(&rows, f_des_ref));
@@ -107,7 +111,7 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
             (None, None) => continue,
         };
         let p = dir.join(law_csv_name(&name, k, &r.law, !suffix.is_empty()));
-        log.write_csv_file(&p).map_err(|e| out_err(&p, e.to_string()))?;
+        log.write_csv_file(&p).map_err(|e| ReproduceError::output(&p, e))?;
     }
     let logs: Vec<(usize, &str, &Log)> = case
         .runs
@@ -143,7 +147,9 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         &stem,
         1000,
     )
-    .map_err(|e| out_err(&stem, e.to_string()))?;
+    .map_err(|e| ReproduceError::output(&stem, e))?;
+    // force tracking: a key figure of every case
+    let force_link = FigureLink { readme: true, ..FigureLink::png(format!("{} force", s.name), &stem) };
     // motion: position error, speeds, joint-velocity norm, tool–surface deviation (Fig. 4, 7, 8)
     let mut pe = Panel { ylabel: "|p − p_des| [mm]".into(), ..Default::default() };
     for &(c, name, log) in &logs {
@@ -165,7 +171,8 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         &stem,
         1000,
     )
-    .map_err(|e| out_err(&stem, e.to_string()))?;
+    .map_err(|e| ReproduceError::output(&stem, e))?;
+    let motion_link = FigureLink::png(format!("{} motion", s.name), &stem);
     // Fig. 8 of the paper in one figure: force with the lift-off phases shaded, tool speed,
     // rotation, ‖q̇‖, normal deviation (the panels above, not recomputed)
     let fig8 = Figure {
@@ -174,9 +181,12 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         panels: std::iter::once(force).chain(speeds).collect(),
     };
     let stem = dir.join(format!("{name}_overview"));
-    save_figure(&fig8, &stem, 1000).map_err(|e| out_err(&stem, e.to_string()))?;
-    let _ = writeln!(md, "\n![{} overview]({name}_overview.png)", s.name);
-    md.push_str(&mechanism(case, dir, &name)?);
+    save_figure(&fig8, &stem, 1000).map_err(|e| ReproduceError::output(&stem, e))?;
+    md.push_str("\n");
+    // a key figure for the cases of Experiment 3, whose lift-offs are the paper's Fig. 8
+    let exp3 = name.starts_with("exp3");
+    md.link(FigureLink { readme: exp3, ..FigureLink::png(format!("{} overview", s.name), &stem) });
+    md.append(mechanism(case, dir, &name)?);
     // path in surface coordinates, desired vs actual (Fig. 4, 5, 9 bottom)
     let (du, dv) = surface_uv(case, &logs[0].2.p_des);
     let mut series = vec![Series::new("desired", du, dv, 0).dashed()];
@@ -195,13 +205,12 @@ pub fn write_case(case: &CaseRun, dir: &Path) -> Result<String, ReproduceError> 
         &stem,
         600,
     )
-    .map_err(|e| out_err(&stem, e.to_string()))?;
-    let _ = writeln!(
-        md,
-        "\n![{n} force]({f}_force.png)\n![{n} motion]({f}_motion.png)\n![{n} path]({f}_path.png)\n",
-        n = s.name,
-        f = name
-    );
+    .map_err(|e| ReproduceError::output(&stem, e))?;
+    md.push_str("\n");
+    md.link(force_link);
+    md.link(motion_link);
+    md.link(FigureLink::png(format!("{} path", s.name), &stem));
+    md.push_str("\n");
     Ok(md)
 }
 
@@ -240,13 +249,15 @@ const PRE_LIFTOFF: f64 = 0.02;
 /// measured free forces, which the log does not keep: not replayed. Writes
 /// `<case>_eq19_terms.png` and returns the report's paragraph (empty when no law lost contact
 /// or the case has no hybrid law).
-fn mechanism(case: &CaseRun, dir: &Path, name: &str) -> Result<String, ReproduceError> {
+fn mechanism(case: &CaseRun, dir: &Path, name: &str) -> Result<Section, ReproduceError> {
     use crate::scenario::LawKind;
     let s = &case.scenario;
-    let Some(hybrid) = s.laws.iter().find(|l| l.kind == LawKind::Hybrid) else { return Ok(String::new()) };
+    let Some(hybrid) = s.laws.iter().find(|l| l.kind == LawKind::Hybrid) else {
+        return Ok(Section::default());
+    };
     let spec =
         crate::scenario::LawSpec { force_feedback: Default::default(), activation: None, ..hybrid.clone() };
-    let mut md = String::new();
+    let mut md = Section::default();
     let mut panels = Vec::new();
     for (k, r) in case.runs.iter().enumerate() {
         let Some(log) =
@@ -343,9 +354,10 @@ fn mechanism(case: &CaseRun, dir: &Path, name: &str) -> Result<String, Reproduce
         xlabel: "t [s]".into(),
         panels,
     };
-    save_figure(&fig, &stem, 1000)
-        .map_err(|e| ReproduceError::Output { path: stem.display().to_string(), message: e.to_string() })?;
-    let _ = writeln!(md, "\n![{} eq. 19 terms]({name}_eq19_terms.png)", s.name);
+    save_figure(&fig, &stem, 1000).map_err(|e| ReproduceError::output(&stem, e))?;
+    md.push_str("\n");
+    // why a law lost contact: a key figure
+    md.link(FigureLink { readme: true, ..FigureLink::png(format!("{} eq. 19 terms", s.name), &stem) });
     Ok(md)
 }
 

@@ -4,9 +4,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::ReproduceError;
 use super::output::slug;
 use super::sweep::{SweepPoint, speed_sweep};
+use super::{FigureLink, ReproduceError, Section};
 use crate::plot::{Figure, Panel, Series, save_figure_x};
 use crate::scenario::{MapSpec, Scenario};
 
@@ -66,8 +66,17 @@ fn held_up_to(pts: &[SweepPoint], k: usize) -> Option<f64> {
 /// held (physical runs only), the first speed that lost contact and the speeds that were not
 /// physical; the figure draws the held ‖q̇‖ against the parameter, one line per law.
 pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Result<String, ReproduceError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| ReproduceError::Output { path: dir.display().to_string(), message: e.to_string() })?;
+    Ok(map_section(s, m, rows, dir)?.markdown)
+}
+
+/// [`write_map`], with the figure the section links.
+pub(super) fn map_section(
+    s: &Scenario,
+    m: &MapSpec,
+    rows: &[MapRow],
+    dir: &Path,
+) -> Result<Section, ReproduceError> {
+    std::fs::create_dir_all(dir).map_err(|e| ReproduceError::output(dir, e))?;
     let title = format!(
         "{} map over {}{}",
         s.name,
@@ -188,11 +197,7 @@ pub fn write_map(s: &Scenario, m: &MapSpec, rows: &[MapRow], dir: &Path) -> Resu
     let stem = dir.join(slug(&title));
     let fig = Figure { title: title.clone(), xlabel: m.parameter.label().into(), panels: vec![held, err] };
     save_figure_x(&fig, &stem, 900, m.parameter.logarithmic())
-        .map_err(|e| ReproduceError::Output { path: stem.display().to_string(), message: e.to_string() })?;
-    let _ = writeln!(
-        md,
-        "\n![{title}]({}.png)\n",
-        stem.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()
-    );
-    Ok(md)
+        .map_err(|e| ReproduceError::output(&stem, e))?;
+    // a key figure of every map
+    Ok(Section::ending_with(md, FigureLink { readme: true, ..FigureLink::png(title, &stem) }))
 }

@@ -6,6 +6,9 @@
 //! (replaced as a whole) and the names of its files, `sweep.rs` speed and robustness sweeps,
 //! `map.rs` robustness maps, `readme.rs` the README's results block.
 
+use std::fmt;
+use std::path::Path;
+
 use crate::scenario::ScenarioError;
 
 mod case;
@@ -60,4 +63,81 @@ pub enum ReproduceError {
         /// What failed.
         message: String,
     },
+}
+
+impl ReproduceError {
+    /// An output file or folder `path` could not be written.
+    fn output(path: &Path, e: impl fmt::Display) -> Self {
+        ReproduceError::Output { path: path.display().to_string(), message: e.to_string() }
+    }
+}
+
+/// A part of the report: its markdown (tables, notes, figure links relative to the output
+/// folder) and the figures it links, in order.
+#[derive(Clone, Debug, Default)]
+struct Section {
+    markdown: String,
+    figures: Vec<FigureLink>,
+}
+
+impl Section {
+    /// Append text.
+    fn push_str(&mut self, s: &str) {
+        self.markdown.push_str(s);
+    }
+
+    /// Append the line that links `f`, and keep `f`.
+    fn link(&mut self, f: FigureLink) {
+        self.markdown.push_str(&f.markdown());
+        self.markdown.push('\n');
+        self.figures.push(f);
+    }
+
+    /// `markdown`, then the link to `f` in a paragraph of its own.
+    fn ending_with(markdown: String, f: FigureLink) -> Self {
+        let mut s = Section { markdown, figures: Vec::new() };
+        s.push_str("\n");
+        s.link(f);
+        s.push_str("\n");
+        s
+    }
+
+    /// Append another section.
+    fn append(&mut self, other: Section) {
+        self.markdown.push_str(&other.markdown);
+        self.figures.extend(other.figures);
+    }
+}
+
+impl fmt::Write for Section {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        self.markdown.push_str(s);
+        Ok(())
+    }
+}
+
+/// A figure of the report: the PNG it links and whether the README shows it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FigureLink {
+    /// The link's text.
+    pub alt: String,
+    /// The PNG, in the output folder.
+    pub file: String,
+    /// Whether it is a key figure: [`update_readme`] copies it to `docs/results/` and links it
+    /// in the README's results block; the others stay in the report.
+    pub readme: bool,
+}
+
+impl FigureLink {
+    /// The link to the figure saved at `stem` (`<stem>.png`), in the report only (set
+    /// [`FigureLink::readme`] for a key figure).
+    fn png(alt: String, stem: &Path) -> Self {
+        let name = stem.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+        FigureLink { alt, file: format!("{name}.png"), readme: false }
+    }
+
+    /// `![alt](file)`: the link relative to the output folder.
+    pub fn markdown(&self) -> String {
+        format!("![{}]({})", self.alt, self.file)
+    }
 }

@@ -4,9 +4,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::ReproduceError;
 use super::output::slug;
 use super::run::run_case;
+use super::{FigureLink, ReproduceError, Section};
 use crate::metrics::{self, Metrics};
 use crate::plot::{Figure, Panel, Series, save_figure};
 use crate::scenario::{Scenario, ScenarioError};
@@ -68,8 +68,17 @@ pub fn write_sweep(
     dir: &Path,
     title: &str,
 ) -> Result<String, ReproduceError> {
-    let out_err = |p: &Path, m: String| ReproduceError::Output { path: p.display().to_string(), message: m };
-    std::fs::create_dir_all(dir).map_err(|e| out_err(dir, e.to_string()))?;
+    Ok(sweep_section(s, pts, dir, title)?.markdown)
+}
+
+/// [`write_sweep`], with the figure the section links.
+pub(super) fn sweep_section(
+    s: &Scenario,
+    pts: &[SweepPoint],
+    dir: &Path,
+    title: &str,
+) -> Result<Section, ReproduceError> {
+    std::fs::create_dir_all(dir).map_err(|e| ReproduceError::output(dir, e))?;
     let nl = s.laws.len();
     let mut pmax = Panel { ylabel: "max |force error| [N]".into(), log_y: true, ..Default::default() };
     let mut prms = Panel { ylabel: "force error RMS [N]".into(), log_y: true, ..Default::default() };
@@ -145,13 +154,9 @@ pub fn write_sweep(
         xlabel: "peak ‖q̇‖ [rad/s]".into(),
         panels: vec![pmax, prms, plost],
     };
-    save_figure(&fig, &stem, 900).map_err(|e| out_err(&stem, e.to_string()))?;
-    let _ = writeln!(
-        md,
-        "\n![{title}]({}.png)\n",
-        stem.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()
-    );
-    Ok(md)
+    save_figure(&fig, &stem, 900).map_err(|e| ReproduceError::output(&stem, e))?;
+    // a key figure of every case that has a sweep
+    Ok(Section::ending_with(md, FigureLink { readme: true, ..FigureLink::png(title.into(), &stem) }))
 }
 
 /// The variants of the robustness sweep (beyond the paper): the case as written, the
