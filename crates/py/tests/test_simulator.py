@@ -26,7 +26,7 @@ CASES = [
     # rigid plane and joints, the true force (Sim. #1): the consistent start with the law
     ("sim1_circle", {}, ["proposed", "conventional"]),
     # flexible joints, the pad on the cylinder, the momentum observer (Exp. 3), shortened
-    ("exp3_cylinder", {"duration": 1.0}, ["proposed", "conventional"]),
+    ("exp3_cylinder", {"duration": 1.5}, ["proposed", "conventional"]),
 ]
 
 

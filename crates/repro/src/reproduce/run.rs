@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use lwr_sim::{Log, Simulator};
+use lwr_sim::Log;
 
 use super::case::case_section;
 use super::map::{map_laws, map_section, run_map};
@@ -55,17 +55,9 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
     for l in &s.laws {
         progress(&l.name);
         let mut ctrl = s.make_controller(&built, l, speed)?;
-        let surface = s.make_surface(&built)?;
-        let sim_err = |source| ReproduceError::Sim {
-            case: s.name.clone(),
-            law: l.name.clone(),
-            source: Box::new(source),
-        };
-        let mut sim = Simulator::new(built.plant_model.clone(), &built.tool, surface, s.plant.clone())
-            .map_err(sim_err)?;
-        // at rest on the surface, the pad already carrying F_des(0) (a consistent start)
-        let f0 = s.reference.force.eval(0.0).x;
-        let start = sim.pressed_state(&built.q0, f0).map_err(sim_err)?;
+        // at rest on the surface, the pad already carrying F_des(0) (a consistent start); the
+        // same simulator a hand-stepped loop gets (`case_sim`, Python's `Scenario.simulator`)
+        let (mut sim, start) = crate::case_sim::case_simulator(s, &built, &l.name)?;
         match sim.run_from_partial(ctrl.as_mut(), &start, s.duration) {
             Ok(log) => {
                 let m = metrics::compute(&l.name, &log, &built.plant_model, tool, s.metrics.from);
