@@ -1,5 +1,8 @@
-//! [`AnySurface`]: one of this crate's surfaces by value, for holders that must both query a
-//! surface and read its parameters back (a scenario, the Python bindings).
+//! [`AnySurface`]: one of this crate's surfaces (the analytic ones by value, a mesh shared by
+//! `Arc`), for holders that must both query a surface and read its parameters back (a
+//! scenario, the Python bindings).
+
+use std::sync::Arc;
 
 use nalgebra::{Vector2, Vector3};
 use rbd::Se3;
@@ -18,8 +21,9 @@ pub enum AnySurface {
     Cylinder(Cylinder),
     /// A sphere.
     Sphere(Sphere),
-    /// A triangle mesh.
-    Mesh(Mesh),
+    /// A triangle mesh, shared (every controller and simulator of a scenario queries the same
+    /// one; cloning the surface does not copy it).
+    Mesh(Arc<Mesh>),
 }
 
 impl AnySurface {
@@ -29,7 +33,7 @@ impl AnySurface {
             AnySurface::Plane(s) => s,
             AnySurface::Cylinder(s) => s,
             AnySurface::Sphere(s) => s,
-            AnySurface::Mesh(s) => s,
+            AnySurface::Mesh(s) => s.as_ref(),
         }
     }
 

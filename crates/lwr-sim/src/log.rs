@@ -99,7 +99,7 @@ pub struct Row<'a> {
     pub diag: &'a Diagnostics,
     /// Φ (+∞ where no contact is possible).
     pub phi: f64,
-    /// Tool position and velocity (world).
+    /// Tool position (world).
     pub tool_p: Vector3<f64>,
     /// Tool velocity (world).
     pub tool_v: Vector3<f64>,

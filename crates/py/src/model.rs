@@ -52,11 +52,12 @@ impl Model {
     }
 
     /// A Python model around a built one (`tool_frame` checked).
-    pub(crate) fn wrap(model: rbd::Model, tool_frame: Option<String>) -> PyResult<Self> {
+    pub(crate) fn wrap(model: impl Into<Arc<rbd::Model>>, tool_frame: Option<String>) -> PyResult<Self> {
+        let model: Arc<rbd::Model> = model.into();
         let ws = Workspace::try_new(&model).map_err(load_err)?;
         let n = model.nv();
         let buffers = Buffers { ws, q: DVector::zeros(n), v: DVector::zeros(n), a: DVector::zeros(n) };
-        let mut this = Self { model: Arc::new(model), buffers: Mutex::new(buffers), tool: None };
+        let mut this = Self { model, buffers: Mutex::new(buffers), tool: None };
         if let Some(name) = tool_frame {
             let id = this.frame_id(&name)?;
             this.tool = Some((name, id));

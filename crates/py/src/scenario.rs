@@ -315,7 +315,7 @@ impl Scenario {
     /// `log()` returns the rows as `run` does. The same law stepped this way reproduces `run`
     /// bit for bit.
     fn simulator(&self) -> PyResult<crate::simulator::Simulator> {
-        let (sim, start) = repro::case_sim::case_simulator(&self.scenario, &self.built, "simulator")
+        let (sim, start) = repro::case_sim::case_simulator(&self.scenario, &self.built, "stepped by hand")
             .map_err(|e| SimulationError::new_err(e.to_string()))?;
         crate::simulator::Simulator::new(sim, start, self.scenario.duration)
     }

@@ -22,7 +22,6 @@ struct SimBuffers {
     start: PlantState,
     log: Log,
     tau: DVector<f64>,
-    diag_default: control::Diagnostics,
 }
 
 /// The simulated LWR IV+ of a scenario (`Scenario.simulator()`), stepped by hand.
@@ -44,17 +43,16 @@ fn sim_err(e: lwr_sim::SimError) -> PyErr {
 }
 
 impl Simulator {
-    /// A simulator and its start state, with room in the log for a run of `duration` seconds.
+    /// A simulator and its start state for runs of `duration` seconds (the log is allocated by
+    /// `start`).
     pub(crate) fn new(
         sim: lwr_sim::Simulator<Box<dyn Surface>>,
         start: PlantState,
         duration: f64,
     ) -> PyResult<Self> {
         let n = sim.model().nv();
-        let ticks = sim.ticks_for(duration).map_err(sim_err)?;
-        let mut log = Log::with_capacity(n, ticks);
-        log.joint_names = sim.model().joint_names().map(str::to_string).collect();
-        let b = SimBuffers { sim, start, log, tau: DVector::zeros(n), diag_default: Default::default() };
+        sim.ticks_for(duration).map_err(sim_err)?;
+        let b = SimBuffers { sim, start, log: Log::default(), tau: DVector::zeros(n) };
         Ok(Self { n, duration, buffers: Mutex::new(b) })
     }
 
@@ -72,10 +70,8 @@ impl Simulator {
         let b = &mut *self.lock(py);
         let mut c = controller.lock(py);
         b.sim.start(c.ctrl.as_mut(), &b.start).map_err(sim_err)?;
-        let n = self.n;
-        let names = std::mem::take(&mut b.log.joint_names);
-        b.log = Log::with_capacity(n, b.sim.ticks_for(self.duration).map_err(sim_err)?);
-        b.log.joint_names = names;
+        b.log = Log::with_capacity(self.n, b.sim.ticks_for(self.duration).map_err(sim_err)?);
+        b.log.joint_names = b.sim.model().joint_names().map(str::to_string).collect();
         b.log.controller = c.ctrl.name().to_string();
         Ok(())
     }
@@ -113,7 +109,7 @@ impl Simulator {
         let b = &mut *self.lock(py);
         let diag = match controller {
             Some(c) => c.lock(py).ctrl.diagnostics(),
-            None => b.diag_default,
+            None => control::Diagnostics::default(),
         };
         b.sim.record(&mut b.log, &diag).map_err(sim_err)
     }

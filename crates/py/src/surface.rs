@@ -89,7 +89,7 @@ impl Surface {
     #[pyo3(signature = (path, pose=None))]
     fn mesh(path: PathBuf, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let m = Mesh::from_file(&path, pose_or_identity(pose)?).map_err(constraint_err)?;
-        Ok(Self::new(AnySurface::Mesh(m)))
+        Ok(Self::new(AnySurface::Mesh(std::sync::Arc::new(m))))
     }
 
     /// A triangle mesh from `vertices` (N, 3) [m] and `triangles` (M, 3) (vertex indices,
@@ -128,7 +128,7 @@ impl Surface {
             }
         }
         let m = Mesh::new(v, tris, pose_or_identity(pose)?).map_err(constraint_err)?;
-        Ok(Self::new(AnySurface::Mesh(m)))
+        Ok(Self::new(AnySurface::Mesh(std::sync::Arc::new(m))))
     }
 
     /// "plane", "cylinder", "sphere" or "mesh".

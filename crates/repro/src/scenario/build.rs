@@ -1,6 +1,8 @@
 //! What a scenario builds for a run: the plant's and the controller's models, the placed
 //! surface, and the controller of each law.
 
+use std::sync::Arc;
+
 use constraints::mesh::file::MeshFileOptions;
 use constraints::{AnySurface, Cylinder, Mesh, Plane, Sphere, Surface};
 use control::reference::SurfaceTrajectory;
@@ -17,9 +19,9 @@ use super::{LawKind, LawSpec, Placement, Scenario, ScenarioError, SurfaceSpec};
 #[derive(Debug)]
 pub struct Built {
     /// The plant's model (exact).
-    pub plant_model: Model,
+    pub plant_model: Arc<Model>,
     /// The controller's model (possibly with scaled inertias and a joint armature).
-    pub controller_model: Model,
+    pub controller_model: Arc<Model>,
     /// Tool frame name in both models.
     pub tool: String,
     /// q₀.
@@ -28,7 +30,7 @@ pub struct Built {
     pub surface_pose: Se3,
     /// The mesh of a `kind = "mesh"` surface, read once and placed at `surface_pose`
     /// ([`Scenario::make_surface`] gives copies of it).
-    pub surface_mesh: Option<Mesh>,
+    pub surface_mesh: Option<Arc<Mesh>>,
 }
 
 impl Scenario {
@@ -121,10 +123,17 @@ impl Scenario {
             }
         };
         let surface_mesh = match surface_mesh {
-            Some(m) => Some(m.with_pose(surface_pose).map_err(|e| self.mesh_error(e.to_string()))?),
+            Some(m) => Some(Arc::new(m.with_pose(surface_pose).map_err(|e| self.mesh_error(e.to_string()))?)),
             None => None,
         };
-        Ok(Built { plant_model: model, controller_model, tool, q0, surface_pose, surface_mesh })
+        Ok(Built {
+            plant_model: Arc::new(model),
+            controller_model: Arc::new(controller_model),
+            tool,
+            q0,
+            surface_pose,
+            surface_mesh,
+        })
     }
 
     /// A `ScenarioError::Build` of the mesh surface.
@@ -182,7 +191,7 @@ impl Scenario {
             .collect::<Result<_, _>>()
             .map_err(|source| ScenarioError::Model { path: self.path(), source })?;
         let task = || -> Result<ContactTask, ScenarioError> {
-            Ok(ContactTask::new(m, &b.tool, self.make_surface(b)?, &null)
+            Ok(ContactTask::new(Arc::clone(m), &b.tool, self.make_surface(b)?, &null)
                 .map_err(err("task"))?
                 .with_yaw(self.reference.yaw))
         };
