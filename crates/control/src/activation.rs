@@ -20,6 +20,7 @@ use crate::impedance::{ImpedanceController, ImpedanceLaw};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::smoothstep;
 use crate::task::ContactTask;
+use crate::tuning::Tuning;
 
 /// When the force law takes over, and how fast.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -131,6 +132,18 @@ impl<L: ContactLaw> Controller for Activated<L> {
 
     fn diagnostics(&self) -> Diagnostics {
         self.diag
+    }
+
+    fn tuning(&self) -> Option<Tuning> {
+        Some(self.force.tuning())
+    }
+
+    /// Both laws take the new gains and force level (the approach impedance too).
+    fn set_tuning(&mut self, tuning: &Tuning) -> Result<()> {
+        tuning.validate()?;
+        self.force.set_tuning(tuning);
+        self.imp.set_tuning(tuning);
+        Ok(())
     }
 
     fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {

@@ -3,7 +3,8 @@
 
 use nalgebra::{DVector, Vector3};
 
-use crate::error::Result;
+use crate::error::{ControlError, Result};
+use crate::tuning::Tuning;
 
 /// What a controller receives at one tick.
 #[derive(Clone, Copy, Debug)]
@@ -183,4 +184,15 @@ pub trait Controller: Send {
     fn reset(&mut self) {}
     /// A short name for logs ("hybrid", "conventional", …).
     fn name(&self) -> &str;
+    /// The settings that may change while the controller runs, if it offers online tuning.
+    fn tuning(&self) -> Option<Tuning> {
+        None
+    }
+    /// Apply `tuning` from the next tick on, at once (validated first; on an error nothing
+    /// changes). The force integrator is rescaled so k_I ∫F̃ stays continuous; a change of
+    /// stiffness or F_des acts as a step: [`crate::robot`] ramps towards a target instead.
+    fn set_tuning(&mut self, tuning: &Tuning) -> Result<()> {
+        let _ = tuning;
+        Err(ControlError::Unsupported { what: "online tuning", controller: self.name().to_string() })
+    }
 }

@@ -45,6 +45,14 @@ pub enum ControlError {
         /// The term that was not finite first ("the pressing force F_Φ", "gravity", …).
         cause: &'static str,
     },
+    /// The controller does not offer this operation (e.g. online tuning of a custom law).
+    #[error("{controller}: {what} is not supported")]
+    Unsupported {
+        /// The operation.
+        what: &'static str,
+        /// The controller's name.
+        controller: String,
+    },
     /// An error of the dynamics layer.
     #[error(transparent)]
     Rbd(#[from] rbd::RbdError),

@@ -23,17 +23,19 @@ pub(crate) struct Start {
 }
 
 /// The start of a force law's tick on an updated task: τ has length n, the desired motion of
-/// `traj` at t on the surface, the free errors at q̇ and F_des(t) of `force`.
+/// `traj` at t on the surface, the free errors at q̇ and F_des(t) of `force` times
+/// `force_scale` (the online level, [`crate::Tuning::force_scale`]).
 pub(crate) fn start(
     task: &mut ContactTask,
     inp: &ControlInput<'_>,
     tau: &DVector<f64>,
     traj: &SurfaceTrajectory,
     force: &ForceProfile,
+    force_scale: f64,
 ) -> Result<Start> {
     let des = task.begin(inp.t, tau, traj)?;
     let fe = task.free_errors(&des, inp.qd);
-    Ok(Start { des, fe, f_des: force.eval(inp.t).x })
+    Ok(Start { des, fe, f_des: force.eval(inp.t).x * force_scale })
 }
 
 /// The force feedback on the measured pressing force F_Φ^ext − F_des (eq. 6's PID, eq. 20's

@@ -6,16 +6,17 @@
 //! modal design with Λ_ẋ = (J_ẋ M⁻¹ J_ẋᵀ)⁻¹, and N the dynamically consistent projector of
 //! \[J_Φ; J_ẋ\]. It neglects the velocity-dependent couplings that eq. 19 compensates.
 
-use nalgebra::{DVector, SMatrix, Vector5};
+use nalgebra::{DVector, SMatrix};
 
 use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::ModalDamping;
 use crate::error::Result;
 use crate::force_law;
-use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
+use crate::gains::{ForceGains, ForceLoop, ImpedanceGains, free_stiffness};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
 use crate::task::{ContactTask, add_jt_f};
+use crate::tuning::Tuning;
 
 /// The conventional law (eq. 5–6) on a [`ContactTask`].
 #[derive(Debug)]
@@ -23,6 +24,8 @@ pub struct ConventionalLaw {
     gains: ImpedanceGains,
     traj: SurfaceTrajectory,
     force: ForceProfile,
+    /// F_des = profile × this ([`Tuning::force_scale`]).
+    force_scale: f64,
     fgains: ForceGains,
     pid: ForceLoop,
     k_x: SMatrix<f64, 5, 5>,
@@ -50,12 +53,12 @@ impl TaskController<ConventionalLaw> {
         force.validate()?;
         let n = task.model.nv();
         let p = task.j2.nrows();
-        let (kt, kr) = (gains.k_trans, gains.k_rot);
         let law = ConventionalLaw {
-            k_x: SMatrix::from_diagonal(&Vector5::new(kt, kt, kr, kr, kr)),
+            k_x: free_stiffness(&gains),
             gains,
             traj,
             force,
+            force_scale: 1.0,
             fgains: force_gains,
             pid: ForceLoop::default(),
             damping: ModalDamping::default(),
@@ -76,6 +79,18 @@ impl ContactLaw for ConventionalLaw {
         self.pid.reset();
     }
 
+    fn tuning(&self) -> Tuning {
+        Tuning { impedance: self.gains, force_feedback: self.fgains, force_scale: self.force_scale }
+    }
+
+    fn set_tuning(&mut self, t: &Tuning) {
+        self.pid.retune(&self.fgains, &t.force_feedback);
+        self.fgains = t.force_feedback;
+        self.gains = t.impedance;
+        self.k_x = free_stiffness(&t.impedance);
+        self.force_scale = t.force_scale;
+    }
+
     fn diagnostics(&self) -> Diagnostics {
         self.diag
     }
@@ -86,7 +101,8 @@ impl ContactLaw for ConventionalLaw {
         inp: &ControlInput<'_>,
         tau: &mut DVector<f64>,
     ) -> Result<()> {
-        let force_law::Start { des, fe, f_des } = force_law::start(task, inp, tau, &self.traj, &self.force)?;
+        let force_law::Start { des, fe, f_des } =
+            force_law::start(task, inp, tau, &self.traj, &self.force, self.force_scale)?;
         task.ensure_projectors()?;
         let task = &*task;
         let cws = &task.cws;

@@ -69,6 +69,13 @@ impl Default for ImpedanceGains {
     }
 }
 
+/// K_ẋ = diag(k_t, k_t, k_r, k_r, k_r) of the five free coordinates (two tangential, three
+/// rotational).
+pub(crate) fn free_stiffness(g: &ImpedanceGains) -> nalgebra::SMatrix<f64, 5, 5> {
+    let (kt, kr) = (g.k_trans, g.k_rot);
+    nalgebra::SMatrix::from_diagonal(&nalgebra::Vector5::new(kt, kt, kr, kr, kr))
+}
+
 /// Force-feedback gains on the force error F̃ = F^ext − F_des: proportional, integral (with an
 /// anti-windup clamp on the integral term) and derivative (eq. 6 and eq. 20).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -144,6 +151,13 @@ impl ForceLoop {
             self.integral = self.integral.clamp(-lim, lim);
         }
         -g.kp * err - g.kd * derr - g.ki * self.integral
+    }
+
+    /// Keep the integral term k_I ∫F̃ continuous when the gains change from `old` to `new`
+    /// (bumpless retuning): the stored ∫F̃ is rescaled by k_I,old / k_I,new; with k_I,new = 0 it
+    /// is cleared.
+    pub fn retune(&mut self, old: &ForceGains, new: &ForceGains) {
+        self.integral = if new.ki > 0.0 { self.integral * old.ki / new.ki } else { 0.0 };
     }
 
     /// Forget the integral and the last error.

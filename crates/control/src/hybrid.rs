@@ -23,10 +23,11 @@ use crate::controller::{ControlInput, Diagnostics, ForceTerms};
 use crate::damping::ModalDamping;
 use crate::error::Result;
 use crate::force_law;
-use crate::gains::{ForceGains, ForceLoop, ImpedanceGains};
+use crate::gains::{ForceGains, ForceLoop, ImpedanceGains, free_stiffness};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
 use crate::task::{ContactTask, add_jt_f};
+use crate::tuning::Tuning;
 
 /// Options of the proposed law.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -49,6 +50,8 @@ pub struct HybridLaw {
     gains: ImpedanceGains,
     traj: SurfaceTrajectory,
     force: ForceProfile,
+    /// F_des = profile × this ([`Tuning::force_scale`]).
+    force_scale: f64,
     opts: HybridOptions,
     pi: ForceLoop,
     k_x: SMatrix<f64, 5, 5>,
@@ -87,12 +90,12 @@ impl TaskController<HybridLaw> {
         force.validate()?;
         let n = task.model.nv();
         let p = task.j2.nrows();
-        let (kt, kr) = (gains.k_trans, gains.k_rot);
         let law = HybridLaw {
-            k_x: SMatrix::from_diagonal(&Vector5::new(kt, kt, kr, kr, kr)),
+            k_x: free_stiffness(&gains),
             gains,
             traj,
             force,
+            force_scale: 1.0,
             opts,
             pi: ForceLoop::default(),
             damping: ModalDamping::default(),
@@ -166,6 +169,22 @@ impl ContactLaw for HybridLaw {
         self.pi.reset();
     }
 
+    fn tuning(&self) -> Tuning {
+        Tuning {
+            impedance: self.gains,
+            force_feedback: self.opts.force_feedback,
+            force_scale: self.force_scale,
+        }
+    }
+
+    fn set_tuning(&mut self, t: &Tuning) {
+        self.pi.retune(&self.opts.force_feedback, &t.force_feedback);
+        self.opts.force_feedback = t.force_feedback;
+        self.gains = t.impedance;
+        self.k_x = free_stiffness(&t.impedance);
+        self.force_scale = t.force_scale;
+    }
+
     fn diagnostics(&self) -> Diagnostics {
         self.diag
     }
@@ -177,7 +196,8 @@ impl ContactLaw for HybridLaw {
         tau: &mut DVector<f64>,
     ) -> Result<()> {
         let n = task.model.nv();
-        let force_law::Start { des, fe, f_des } = force_law::start(task, inp, tau, &self.traj, &self.force)?;
+        let force_law::Start { des, fe, f_des } =
+            force_law::start(task, inp, tau, &self.traj, &self.force, self.force_scale)?;
         task.ensure_extended()?;
         let (ext, cws) = (&task.ext, &task.cws);
 

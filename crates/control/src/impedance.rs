@@ -17,10 +17,17 @@ use nalgebra::{DVector, Matrix6, Vector3, Vector6};
 use crate::controller::{ControlInput, Diagnostics};
 use crate::damping::ModalDamping;
 use crate::error::{ControlError, Result};
-use crate::gains::ImpedanceGains;
+use crate::gains::{ForceGains, ImpedanceGains};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::{ForceProfile, SurfaceTrajectory};
 use crate::task::{ContactTask, add_jt_f};
+use crate::tuning::Tuning;
+
+/// K = diag(k_t I₃, k_r I₃) of the 6-D tool pose.
+fn pose_stiffness(g: &ImpedanceGains) -> Matrix6<f64> {
+    let (kt, kr) = (g.k_trans, g.k_rot);
+    Matrix6::from_diagonal(&Vector6::new(kt, kt, kt, kr, kr, kr))
+}
 
 /// The Cartesian impedance (eq. 3–4) on a [`ContactTask`].
 #[derive(Debug)]
@@ -29,6 +36,8 @@ pub struct ImpedanceLaw {
     traj: SurfaceTrajectory,
     offset: f64,
     force: Option<ForceProfile>,
+    /// The reported F_des = profile × this ([`Tuning::force_scale`]).
+    force_scale: f64,
     k: Matrix6<f64>,
     damping: ModalDamping<6>,
     diag: Diagnostics,
@@ -59,13 +68,13 @@ impl TaskController<ImpedanceLaw> {
         }
         let n = task.model.nv();
         let p = task.j2.nrows();
-        let (kt, kr) = (gains.k_trans, gains.k_rot);
         let law = ImpedanceLaw {
-            k: Matrix6::from_diagonal(&Vector6::new(kt, kt, kt, kr, kr, kr)),
+            k: pose_stiffness(&gains),
             gains,
             traj,
             offset,
             force: None,
+            force_scale: 1.0,
             damping: ModalDamping::default(),
             diag: Diagnostics::default(),
             t_null: DVector::zeros(n),
@@ -90,6 +99,16 @@ impl ContactLaw for ImpedanceLaw {
 
     fn diagnostics(&self) -> Diagnostics {
         self.diag
+    }
+
+    fn tuning(&self) -> Tuning {
+        Tuning { impedance: self.gains, force_feedback: ForceGains::none(), force_scale: self.force_scale }
+    }
+
+    fn set_tuning(&mut self, t: &Tuning) {
+        self.gains = t.impedance;
+        self.k = pose_stiffness(&t.impedance);
+        self.force_scale = t.force_scale;
     }
 
     fn compute(
@@ -145,7 +164,7 @@ impl ContactLaw for ImpedanceLaw {
         // the force the impedance presses with along −n
         let press = -cws.surface_point().normal.dot(&Vector3::new(f.x, f.y, f.z));
         self.diag = Diagnostics {
-            f_des: self.force.as_ref().map_or(0.0, |fp| fp.eval(inp.t).x),
+            f_des: self.force.as_ref().map_or(0.0, |fp| fp.eval(inp.t).x * self.force_scale),
             f_phi_ctrl: press,
             terms: Default::default(),
             p_des,

@@ -8,6 +8,7 @@ use nalgebra::DVector;
 use crate::controller::{ControlInput, Controller, Diagnostics};
 use crate::error::Result;
 use crate::task::ContactTask;
+use crate::tuning::Tuning;
 
 /// A control law on a [`ContactTask`] that [`ContactTask::update`] has evaluated at the input.
 pub trait ContactLaw: Send + std::fmt::Debug {
@@ -25,6 +26,10 @@ pub trait ContactLaw: Send + std::fmt::Debug {
     fn diagnostics(&self) -> Diagnostics;
     /// Clear internal state (integrators) before a new run.
     fn reset(&mut self) {}
+    /// The law's current online-changeable settings.
+    fn tuning(&self) -> Tuning;
+    /// Apply `tuning` (validated by the caller) from the next tick on.
+    fn set_tuning(&mut self, tuning: &Tuning);
 }
 
 /// A law with its own task: the [`Controller`] that the simulator and users' loops call.
@@ -68,6 +73,16 @@ impl<L: ContactLaw> Controller for TaskController<L> {
 
     fn diagnostics(&self) -> Diagnostics {
         self.law.diagnostics()
+    }
+
+    fn tuning(&self) -> Option<Tuning> {
+        Some(self.law.tuning())
+    }
+
+    fn set_tuning(&mut self, tuning: &Tuning) -> Result<()> {
+        tuning.validate()?;
+        self.law.set_tuning(tuning);
+        Ok(())
     }
 
     fn step(&mut self, input: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {

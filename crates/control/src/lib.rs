@@ -93,6 +93,7 @@ pub mod impedance;
 pub mod law;
 pub mod reference;
 pub mod task;
+pub mod tuning;
 
 pub use activation::{Activated, ActivationConfig};
 pub use controller::{ControlInput, Controller, Diagnostics, ForceTerms};
@@ -104,3 +105,4 @@ pub use hybrid::{HybridController, HybridLaw, HybridOptions};
 pub use impedance::{ImpedanceController, ImpedanceLaw};
 pub use law::{ContactLaw, TaskController};
 pub use task::ContactTask;
+pub use tuning::Tuning;
