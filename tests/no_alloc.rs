@@ -334,6 +334,76 @@ fn control_steps_do_not_allocate() {
     }
 }
 
+#[test]
+fn supervised_steps_do_not_allocate() {
+    use hfic::control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
+    use hfic::control::robot::{Phase, Supervisor, SupervisorConfig};
+    use hfic::control::{
+        ContactTask, ControlInput, Controller, HybridController, HybridOptions, ImpedanceController,
+        ImpedanceGains,
+    };
+    let m = std::sync::Arc::new(Model::from_urdf_file(root("models/lwr4plus.urdf")).unwrap());
+    let q0 = DVector::from_vec(vec![0.1, 0.7, 0.1, -1.3, 0.1, 1.0, 0.2]);
+    let mut rws = Workspace::new(&m);
+    let x = rbd::frame_placement(&m, &mut rws, &q0, m.frame_id("lwr_tool_tip").unwrap()).unwrap();
+    let n = -x.rotation.column(2).into_owned();
+    // the surface 1 cm beyond the tool: the approach starts in free space and tares
+    let surface =
+        || -> Box<dyn Surface> { Box::new(Plane::from_point_normal(x.translation - n * 0.01, n).unwrap()) };
+    let task = || ContactTask::new(m.clone(), "lwr_tool_tip", surface(), &[2]).unwrap();
+    let traj = SurfaceTrajectory {
+        path: Path::Circle { center: [0.0, 0.0], radius: 0.03, phase: 0.0 },
+        timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.3, rate: 4.0 },
+    };
+    let g = ImpedanceGains::paper_experiments();
+    let f = ForceProfile::constant(10.0);
+    let mut sup = Supervisor::with_force_law(
+        ImpedanceController::new(task(), g, traj, 0.0).unwrap(),
+        HybridController::new(task(), g, traj, f, HybridOptions::default()).unwrap(),
+        SupervisorConfig::default(),
+    )
+    .unwrap();
+    let qd = DVector::from_element(7, 0.05);
+    let mut q_bad = q0.clone();
+    q_bad[2] = f64::NAN;
+    let tau_ext = DVector::from_element(7, 0.1);
+    let mut tau = DVector::zeros(7);
+    let tick = |sup: &mut Supervisor, k: usize, tau: &mut DVector<f64>| {
+        let t = k as f64 * 1e-3;
+        let q = if k == 650 { &q_bad } else { &q0 };
+        // free space for the tare and the approach, then 10 N of contact (raw F/T, then the observer)
+        let f_env = if k < 200 { 0.0 } else { 10.0 };
+        // pressing: the surface pushes the tool back along its −z axis, and so the sensor
+        let raw = nalgebra::Vector6::new(0.0, 0.0, -f_env, 0.0, 0.0, 0.0);
+        let inp = ControlInput::new(t, q, &qd);
+        let inp =
+            if k < 500 { inp.with_ft_raw(raw) } else { inp.with_tau_ext(&tau_ext).with_f_phi_ext(10.0) };
+        if k == 450 {
+            let mut tu = sup.tuning().unwrap();
+            tu.force_scale = 1.2;
+            sup.request_tuning(&tu).unwrap();
+        }
+        sup.step(&inp, tau).unwrap();
+    };
+    tick(&mut sup, 0, &mut tau);
+    let mut seen = Vec::with_capacity(16);
+    let count = allocations(|| {
+        for k in 1..700 {
+            tick(&mut sup, k, &mut tau);
+            if seen.last() != Some(&sup.phase()) && seen.len() < seen.capacity() {
+                seen.push(sup.phase());
+            }
+        }
+    });
+    assert!(
+        seen.contains(&Phase::Blend) && seen.contains(&Phase::Fault),
+        "phases {seen:?}, events {:?}",
+        sup.events()
+    );
+    assert!(tau.iter().all(|v| v.is_finite()));
+    assert_eq!(count, 0, "{count} heap allocations in 700 supervised ticks");
+}
+
 /// A trivial controller for the sim-step test: gravity compensation from its own workspace.
 struct GravityCompensation {
     model: Model,

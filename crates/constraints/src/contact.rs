@@ -157,6 +157,11 @@ impl<S: Surface> ContactConstraint<S> {
         self
     }
 
+    /// The yaw of the desired tool x axis about the normal \[rad\] ([`ContactConstraint::with_yaw`]).
+    pub fn yaw(&self) -> f64 {
+        self.yaw
+    }
+
     /// The surface.
     pub fn surface(&self) -> &S {
         &self.surface

@@ -192,6 +192,7 @@ impl<L: ContactLaw> Controller for Activated<L> {
             phi,
             activation: s,
             sigma_min: if s > 0.0 { df.sigma_min } else { 0.0 },
+            robot: Default::default(),
         };
         Ok(())
     }

@@ -1,7 +1,7 @@
 //! The [`Controller`] trait: one call per control tick, used by `lwr-sim` and by users' own
 //! 1 kHz loops.
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DVector, Vector3, Vector6};
 
 use crate::error::{ControlError, Result};
 use crate::tuning::Tuning;
@@ -27,6 +27,11 @@ pub struct ControlInput<'a> {
     /// (e.g. a 3-axis F/T sensor), if measured. When `f_x_ext`/`f_v_ext` are not given, the
     /// proposed law maps it to them (F̄^ext = Aᵀ J_pᵀ f, from τ^ext = −J_pᵀ f and eq. 12).
     pub f_tool_ext: Option<Vector3<f64>>,
+    /// A raw 6-axis F/T reading \[force N; moment Nm\] in the sensor's frame (the wrench the
+    /// tool side exerts on the sensor), before payload compensation and taring, if measured.
+    /// Only [`crate::robot::Supervisor`] reads it (its F/T pipeline turns it into `f_tool_ext`
+    /// and `f_phi_ext`); the bare laws ignore it.
+    pub ft_raw: Option<Vector6<f64>>,
     /// Estimated external joint torque τ^ext (n) of eq. 1, e.g. the momentum observer's
     /// residual, if available. When neither `f_x_ext`/`f_v_ext` nor `f_tool_ext` is given, the
     /// proposed law maps it by F̄^ext = −Aᵀ τ^ext (eq. 12).
@@ -56,7 +61,15 @@ impl<'a> ControlInput<'a> {
             f_v_ext: None,
             f_tool_ext: None,
             tau_ext: None,
+            ft_raw: None,
         }
+    }
+
+    /// With a raw 6-axis F/T reading in the sensor frame (see [`ControlInput::ft_raw`]).
+    #[must_use]
+    pub fn with_ft_raw(mut self, wrench: Vector6<f64>) -> Self {
+        self.ft_raw = Some(wrench);
+        self
     }
 
     /// With the measured contact force along the constraint direction, F_Φ^ext \[N\]: the force
@@ -167,6 +180,18 @@ pub struct Diagnostics {
     pub activation: f64,
     /// σ_min of the extended Jacobian J̄ (0 when the law does not use it).
     pub sigma_min: f64,
+    /// The supervisor's phase and guard bits ([`crate::robot`]); `Phase::Unsupervised` and no
+    /// bits for a bare law.
+    pub robot: RobotStatus,
+}
+
+/// The state of a supervised task at a tick ([`crate::robot::Supervisor`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RobotStatus {
+    /// The task phase.
+    pub phase: crate::robot::Phase,
+    /// The guards that acted at this tick and the faults raised so far.
+    pub flags: crate::robot::GuardFlags,
 }
 
 /// A joint-torque controller. `step` writes τ (n) into a caller-provided buffer and never

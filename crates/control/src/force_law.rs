@@ -77,5 +77,6 @@ pub(crate) fn finish(
         phi: task.cws.phi()[0],
         activation: 1.0,
         sigma_min,
+        robot: Default::default(),
     })
 }

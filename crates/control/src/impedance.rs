@@ -34,7 +34,8 @@ fn pose_stiffness(g: &ImpedanceGains) -> Matrix6<f64> {
 pub struct ImpedanceLaw {
     gains: ImpedanceGains,
     traj: SurfaceTrajectory,
-    offset: f64,
+    /// Set point along the outward normal \[m\] (the supervisor moves it in its phases).
+    pub(crate) offset: f64,
     force: Option<ForceProfile>,
     /// The reported F_des = profile × this ([`Tuning::force_scale`]).
     force_scale: f64,
@@ -124,7 +125,7 @@ impl ContactLaw for ImpedanceLaw {
         let sp = &task.sp_des;
         // desired pose: surface point moved along the normal, tool against the normal
         let p_des = des.p + sp.normal * self.offset;
-        let r_des = desired_tool_rotation(&sp.normal, &sp.tangent_u, &sp.tangent_v, 0.0);
+        let r_des = desired_tool_rotation(&sp.normal, &sp.tangent_u, &sp.tangent_v, task.contact.yaw());
         let x = cws.tool_pose();
         let e_o = constraints::orientation_error(&x.rotation, &r_des);
         let e = Vector6::new(
@@ -171,6 +172,7 @@ impl ContactLaw for ImpedanceLaw {
             phi: cws.phi()[0],
             activation: 0.0,
             sigma_min: 0.0,
+            robot: Default::default(),
         };
         Ok(())
     }

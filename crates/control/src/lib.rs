@@ -92,11 +92,12 @@ pub mod hybrid;
 pub mod impedance;
 pub mod law;
 pub mod reference;
+pub mod robot;
 pub mod task;
 pub mod tuning;
 
 pub use activation::{Activated, ActivationConfig};
-pub use controller::{ControlInput, Controller, Diagnostics, ForceTerms};
+pub use controller::{ControlInput, Controller, Diagnostics, ForceTerms, RobotStatus};
 pub use damping::ModalDamping;
 pub use error::{ControlError, Result};
 pub use force_pi::{ConventionalController, ConventionalLaw};

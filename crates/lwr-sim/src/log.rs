@@ -228,6 +228,8 @@ macro_rules! log_columns {
             torque_saturated: Flag ["0/1"] "Some joint's τ_d was clamped at this tick" = |r| r.torque_saturated;
             velocity_exceeded: Flag ["0/1"] "Some joint exceeded its velocity limit at this tick" = |r| r.velocity_exceeded;
             f_phi_terms: Terms ["N"] "The named terms of eq. 19 besides F_des (`control::ForceTerms`, pressing positive): the control coupling, the external-force term, the velocity term and the force feedback (zero for a law without them)" = |r| [r.diag.terms.coupling, r.diag.terms.external, r.diag.terms.velocity, r.diag.terms.pi];
+            phase: Scalar ["1"] "Task phase of a supervised law (`control::robot::Phase` code: 0 unsupervised, 1 approach, 2 blend, 3 track, 4 lift-off, 5 retreat, 6 done, 7 fault)" = |r| r.diag.robot.phase as u8 as f64;
+            guard_flags: Scalar ["1"] "Guard bits of a supervised law (`control::robot::GuardFlags`): the guards that acted at this tick and the faults raised so far" = |r| r.diag.robot.flags.0 as f64;
         }
     };
 }
