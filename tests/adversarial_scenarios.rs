@@ -390,3 +390,17 @@ fn tmp(what: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+#[test]
+fn supervisor_values_are_checked_by_key() {
+    let with = |table: &str| format!("{}\n{table}\n", sim1());
+    load(&with("[supervisor]")).unwrap();
+    invalid(&with("[supervisor.guards]\ntorque_rate = -1.0"), "supervisor.guards.torque_rate");
+    invalid(&with("[supervisor.guards]\ntorque_fraction = 1.5"), "supervisor.guards.torque_fraction");
+    invalid(&with("[supervisor.ft]\ntare_samples = 0"), "supervisor.ft.tare_samples");
+    invalid(&with("[supervisor.phases]\nf_contact = 0.1"), "supervisor.phases.f_contact");
+    invalid(&with("[supervisor.phases]\ntrack_duration = nan"), "supervisor.phases.track_duration");
+    // an unknown key is a parse error that names it
+    let e = load(&with("[supervisor.guards]\ntorque_rat = 1.0")).unwrap_err().to_string();
+    assert!(e.contains("torque_rat"), "{e}");
+}

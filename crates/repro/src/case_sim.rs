@@ -11,7 +11,8 @@ use crate::scenario::{Built, Scenario};
 
 /// The simulator of scenario `s` (built as `built`) for the law named `law` (for errors), and
 /// its start state: at rest at q0 on the surface, the pad already carrying F_des(0) (a
-/// consistent start; [`Simulator::pressed_state`]).
+/// consistent start; [`Simulator::pressed_state`]); with a `[supervisor]`, at rest at q0
+/// ([`Simulator::equilibrium_state`]), wherever the surface is, for the approach.
 pub fn case_simulator(
     s: &Scenario,
     built: &Built,
@@ -22,7 +23,11 @@ pub fn case_simulator(
     let surface = s.make_surface(built)?;
     let mut sim =
         Simulator::new(built.plant_model.clone(), &built.tool, surface, s.plant.clone()).map_err(sim_err)?;
-    let f0 = s.reference.force.eval(0.0).x;
-    let start = sim.pressed_state(&built.q0, f0).map_err(sim_err)?;
+    // a supervised law approaches from free space: it starts at rest where q0 puts the tool
+    let start = if s.supervisor.is_some() {
+        sim.equilibrium_state(&built.q0).map_err(sim_err)?
+    } else {
+        sim.pressed_state(&built.q0, s.reference.force.eval(0.0).x).map_err(sim_err)?
+    };
     Ok((sim, start))
 }

@@ -168,8 +168,12 @@ pub fn rot_speeds(log: &Log, model: &Model, tool: FrameId) -> Vec<f64> {
         .collect()
 }
 
-/// Metrics of `log` over the window t ≥ `from`.
+/// Metrics of `log` over the window t ≥ `from`; for a supervised law (a log with task
+/// phases) only its tracking phase is the window (the approach, the blend and the retreat are
+/// not meant to carry F_des).
 pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) -> Metrics {
+    const TRACK: f64 = control::robot::Phase::Track as u8 as f64;
+    let supervised = log.phase.iter().any(|p| *p != 0.0);
     let qn = qd_norms(log);
     let rot = rot_speeds(log, model, tool);
     let dt = if log.t.len() > 1 { log.t[1] - log.t[0] } else { 0.0 };
@@ -185,7 +189,7 @@ pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) ->
         m.peak_qd_norm = m.peak_qd_norm.max(qn[i]);
         m.torque_saturations += usize::from(log.torque_saturated[i]);
         m.velocity_violations += usize::from(log.velocity_exceeded[i]);
-        if log.t[i] < from {
+        if log.t[i] < from || (supervised && log.phase[i] != TRACK) {
             continue;
         }
         let e = log.f_true[i] - log.f_des[i];

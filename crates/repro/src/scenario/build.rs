@@ -6,6 +6,7 @@ use std::sync::Arc;
 use constraints::mesh::file::MeshFileOptions;
 use constraints::{AnySurface, Cylinder, Mesh, Plane, Sphere, Surface};
 use control::reference::SurfaceTrajectory;
+use control::robot::{Supervisor, SupervisorConfig};
 use control::{
     Activated, ActivationConfig, ContactLaw, ContactTask, Controller, ConventionalController,
     HybridController, HybridOptions, ImpedanceController, ImpedanceGains, TaskController,
@@ -203,6 +204,10 @@ impl Scenario {
                 .map(|c| c.with_reported_force(force.clone()))
                 .map_err(err("impedance"))
         };
+        if let Some(cfg) = &self.supervisor {
+            let fail = |what: &str, e: control::ControlError| err(what)(e);
+            return supervised(l, cfg, task, gains, traj, force.clone(), imp, &fail);
+        }
         match l.kind {
             LawKind::Impedance => Ok(Box::new(imp()?)),
             LawKind::Hybrid | LawKind::HybridAblated => {
@@ -222,6 +227,40 @@ impl Scenario {
             }
         }
     }
+}
+
+/// The law `l` supervised ([`control::robot::Supervisor`]): the impedance `imp` for the
+/// free-space phases, the force law on its own task.
+fn supervised(
+    l: &LawSpec,
+    cfg: &SupervisorConfig,
+    task: impl Fn() -> Result<ContactTask, ScenarioError>,
+    gains: control::ImpedanceGains,
+    traj: SurfaceTrajectory,
+    force: control::reference::ForceProfile,
+    imp: impl FnOnce() -> Result<ImpedanceController, ScenarioError>,
+    fail: &dyn Fn(&str, control::ControlError) -> ScenarioError,
+) -> Result<Box<dyn Controller>, ScenarioError> {
+    let err = |what: &'static str| move |e| fail(what, e);
+    let cfg = cfg.clone();
+    let s = match l.kind {
+        LawKind::Impedance => Supervisor::impedance(imp()?, cfg),
+        LawKind::Hybrid | LawKind::HybridAblated => {
+            let opts = HybridOptions {
+                force_feedback: l.force_feedback,
+                ablate_velocity_term: l.kind == LawKind::HybridAblated,
+                ignore_free_forces: false,
+            };
+            let h = HybridController::new(task()?, gains, traj, force, opts).map_err(err("hybrid law"))?;
+            Supervisor::with_force_law(imp()?, h, cfg)
+        }
+        LawKind::Conventional => {
+            let c = ConventionalController::new(task()?, gains, traj, force, l.force_feedback)
+                .map_err(err("conventional law"))?;
+            Supervisor::with_force_law(imp()?, c, cfg)
+        }
+    };
+    Ok(Box::new(s.map_err(err("supervisor"))?))
 }
 
 /// The law `law` alone, or with an `activation`: started in impedance (`imp` builds that

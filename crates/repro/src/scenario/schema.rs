@@ -410,6 +410,12 @@ pub struct Scenario {
     /// Robustness maps (`hfic reproduce`, `hfic run --sweep`).
     #[serde(default)]
     pub maps: Vec<MapSpec>,
+    /// Run every law supervised, as on a robot (`control::robot::Supervisor`: the F/T
+    /// pipeline, the guards, the task phases from the approach to the retreat). Every value has
+    /// a documented default: an empty `[supervisor]` table turns it on. The supervisor's blend
+    /// replaces a law's `activation`.
+    #[serde(default)]
+    pub supervisor: Option<control::robot::SupervisorConfig>,
     /// Where the file was read from (set by [`Scenario::load`]).
     #[serde(skip)]
     pub source: PathBuf,

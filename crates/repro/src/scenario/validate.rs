@@ -56,6 +56,15 @@ impl Scenario {
         for (i, l) in self.laws.iter().enumerate() {
             l.validate(&v, i)?;
         }
+        if let Some(sup) = &self.supervisor {
+            match sup.validate() {
+                Err(control::ControlError::InvalidParameter { what, why }) => {
+                    return v.invalid(&format!("supervisor.{what}"), why);
+                }
+                Err(e) => return v.invalid("supervisor", e.to_string()),
+                Ok(()) => {}
+            }
+        }
         Ok(())
     }
 
