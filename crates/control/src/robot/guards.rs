@@ -47,13 +47,24 @@ pub struct Guards {
     limits: JointLimits,
     last: DVector<f64>,
     has_last: bool,
+    prev_qd: DVector<f64>,
+    prev_dt: f64,
+    has_prev: bool,
 }
 
 impl Guards {
     /// Guards for a robot with `limits`.
     pub fn new(cfg: &GuardConfig, limits: JointLimits) -> Self {
         let n = limits.effort.len();
-        Self { cfg: cfg.clone(), limits, last: DVector::zeros(n), has_last: false }
+        Self {
+            cfg: cfg.clone(),
+            limits,
+            last: DVector::zeros(n),
+            has_last: false,
+            prev_qd: DVector::zeros(n),
+            prev_dt: 0.0,
+            has_prev: false,
+        }
     }
 
     /// The limits enforced.
@@ -65,6 +76,7 @@ impl Guards {
     /// [`Guards::set_last`] with the torque the robot applies then to limit it too).
     pub fn reset(&mut self) {
         self.has_last = false;
+        self.has_prev = false;
     }
 
     /// Start the rate limit from `tau` (e.g. the torque the robot applies when the
@@ -88,28 +100,57 @@ impl Guards {
         }
     }
 
-    /// Braking before the position limits and above the velocity threshold, added to `tau`.
-    pub fn brake(&self, q: &DVector<f64>, qd: &DVector<f64>, tau: &mut DVector<f64>, flags: &mut GuardFlags) {
+    /// Braking before the position limits and above the velocity threshold. Inside the
+    /// zone of a limit (`position_margin` plus `brake_horizon` × the speed towards it) the command may push no further towards it than gravity does
+    /// (τ_i ≤ g_i towards the limit), and a spring-damper wall acts: k (zone − distance) + d q̇
+    /// away from the limit while moving towards it. Above `velocity_fraction` of a joint's
+    /// velocity limit — now, or `brake_horizon` ahead at the acceleration since the last call —
+    /// the command may not accelerate it further, and the excess is damped. `dt` is the time
+    /// since the last call (0: do not update the acceleration estimate).
+    pub fn brake(
+        &mut self,
+        g: &DVector<f64>,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        dt: f64,
+        tau: &mut DVector<f64>,
+        flags: &mut GuardFlags,
+    ) {
         let c = &self.cfg;
         let l = &self.limits;
         for i in 0..tau.len() {
             let (to_lo, to_hi) = (q[i] - l.lower[i], l.upper[i] - q[i]);
-            if to_hi < c.position_margin {
-                tau[i] -=
-                    c.position_stiffness * (c.position_margin - to_hi) + c.brake_damping * qd[i].max(0.0);
+            // the zone grows with the speed towards the limit: braking starts `brake_horizon`
+            // seconds of travel earlier
+            let zone_hi = c.position_margin + c.brake_horizon * qd[i].max(0.0);
+            let zone_lo = c.position_margin + c.brake_horizon * (-qd[i]).max(0.0);
+            if to_hi < zone_hi {
+                tau[i] = tau[i].min(g[i])
+                    - c.position_stiffness * (zone_hi - to_hi)
+                    - c.brake_damping * qd[i].max(0.0);
                 flags.insert(GuardFlags::POSITION_LIMIT);
             }
-            if to_lo < c.position_margin {
-                tau[i] +=
-                    c.position_stiffness * (c.position_margin - to_lo) - c.brake_damping * qd[i].min(0.0);
+            if to_lo < zone_lo {
+                tau[i] = tau[i].max(g[i]) + c.position_stiffness * (zone_lo - to_lo)
+                    - c.brake_damping * qd[i].min(0.0);
                 flags.insert(GuardFlags::POSITION_LIMIT);
             }
-            let v_on = c.velocity_fraction * l.velocity[i];
-            let excess = qd[i].abs() - v_on;
+            // the speed `brake_horizon` ahead at the present acceleration (the brake takes
+            // that long to build up under the torque-rate limit)
+            let accel = if self.has_prev { (qd[i] - self.prev_qd[i]) / self.prev_dt.max(1e-6) } else { 0.0 };
+            let ahead = qd[i] + c.brake_horizon * accel;
+            let excess = qd[i].abs().max(if ahead * qd[i] > 0.0 { ahead.abs() } else { 0.0 })
+                - c.velocity_fraction * l.velocity[i];
             if excess > 0.0 {
+                tau[i] = if qd[i] > 0.0 { tau[i].min(g[i]) } else { tau[i].max(g[i]) };
                 tau[i] -= c.brake_damping * excess * qd[i].signum();
                 flags.insert(GuardFlags::VELOCITY_LIMIT);
             }
+        }
+        if dt > 0.0 {
+            self.prev_qd.copy_from(qd);
+            self.prev_dt = dt;
+            self.has_prev = true;
         }
     }
 
@@ -137,5 +178,43 @@ impl Guards {
             }
         }
         self.set_last(tau);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One joint of inertia 0.5 kg m² pushed towards its upper limit by a constant command,
+    /// integrated at 1 kHz through the guards: it stops inside the limit and its speed stays
+    /// under the velocity limit.
+    #[test]
+    fn a_joint_pushed_into_its_limit_is_braked_before_it() {
+        let limits = JointLimits {
+            lower: DVector::from_element(1, -1.0),
+            upper: DVector::from_element(1, 1.0),
+            velocity: DVector::from_element(1, 2.0),
+            effort: DVector::from_element(1, 100.0),
+        };
+        for push in [2.0, 10.0, 30.0] {
+            let mut g = Guards::new(&GuardConfig::default(), limits.clone());
+            let (mut q, mut qd, inertia, dt) = (DVector::from_element(1, 0.0), DVector::zeros(1), 0.5, 1e-3);
+            let zero = DVector::zeros(1);
+            let (mut q_max, mut v_max, mut flags) = (f64::MIN, 0.0_f64, GuardFlags::default());
+            g.set_last(&zero);
+            for _ in 0..5000 {
+                let mut tau = DVector::from_element(1, push);
+                g.brake(&zero, &q, &qd, dt, &mut tau, &mut flags);
+                g.limit(dt, &mut tau, &mut flags);
+                qd[0] += tau[0] / inertia * dt;
+                q[0] += qd[0] * dt;
+                q_max = q_max.max(q[0]);
+                v_max = v_max.max(qd[0].abs());
+            }
+            assert!(q_max < 1.0, "push {push} Nm: the joint reached {q_max} rad (limit 1)");
+            assert!(v_max < 2.0, "push {push} Nm: {v_max} rad/s (limit 2)");
+            assert!(flags.contains(GuardFlags::POSITION_LIMIT) && flags.contains(GuardFlags::VELOCITY_LIMIT));
+            assert!(q[0] > 0.85, "push {push} Nm: held at {} rad, far from the limit", q[0]);
+        }
     }
 }

@@ -430,7 +430,7 @@ impl Controller for Supervisor {
             self.raise(inp.t, Fault::LawError);
             return self.safe(inp, dt_rate, tau, flags);
         }
-        self.guards.brake(inp.q, inp.qd, tau, &mut flags);
+        self.guards.brake(&self.g_last, inp.q, inp.qd, dt, tau, &mut flags);
         self.guards.limit(dt_rate, tau, &mut flags);
         self.finish(inp.t, flags);
         Ok(())
@@ -625,7 +625,7 @@ impl Supervisor {
         }
         self.guards.safe_command(&self.g_last, inp.qd, tau);
         if state_ok {
-            self.guards.brake(inp.q, inp.qd, tau, &mut flags);
+            self.guards.brake(&self.g_last, inp.q, inp.qd, dt, tau, &mut flags);
         }
         self.guards.limit(dt, tau, &mut flags);
         self.diag = Diagnostics { activation: 0.0, ..Diagnostics::default() };
