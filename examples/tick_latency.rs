@@ -11,9 +11,9 @@
 use std::path::Path;
 use std::time::Instant;
 
-use hfic::nalgebra::DVector;
 use hfic::case_sim::case_simulator;
 use hfic::lwr_sim::Log;
+use hfic::nalgebra::DVector;
 use hfic::scenario::Scenario;
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {

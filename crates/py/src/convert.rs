@@ -71,9 +71,10 @@ pub(crate) fn control_err(e: control::ControlError) -> PyErr {
     match e {
         E::Rbd(r) => call_err(r),
         E::Constraint(c) => constraint_err(c),
-        E::NonFinite { .. } | E::DimensionMismatch { .. } | E::InvalidParameter { .. } => {
-            InputError::new_err(msg)
-        }
+        E::NonFinite { .. }
+        | E::DimensionMismatch { .. }
+        | E::InvalidParameter { .. }
+        | E::Unsupported { .. } => InputError::new_err(msg),
         _ => NumericalError::new_err(msg),
     }
 }

@@ -508,7 +508,10 @@ impl Controller {
     /// What the last tick computed: a dict with `f_des` [N], `f_phi_ctrl` [N] (the
     /// constraint-direction command, pressing positive), `terms` (eq. 19 term by term:
     /// `f_des`, `coupling`, `external`, `velocity`, `pi`), `p_des` (3,) [m], `phi` [m],
-    /// `activation` (0 free-space impedance … 1 hybrid) and `sigma_min` (of J̄).
+    /// `activation` (0 free-space impedance … 1 hybrid), `sigma_min` (of J̄), and for a
+    /// supervised law (a scenario with `[supervisor]`) its task `phase` ("approach", "blend",
+    /// "track", "lift_off", "retreat", "done", "fault"; "unsupervised" otherwise) and
+    /// `guard_flags` (`control::robot::GuardFlags` bits).
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = self.lock(py).ctrl.diagnostics();
         let out = PyDict::new(py);
@@ -520,7 +523,28 @@ impl Controller {
         out.set_item("phi", d.phi)?;
         out.set_item("activation", d.activation)?;
         out.set_item("sigma_min", d.sigma_min)?;
+        out.set_item("phase", d.robot.phase.as_str())?;
+        out.set_item("guard_flags", d.robot.flags.0)?;
         Ok(out)
+    }
+
+    /// The settings that may change while the law runs (`control::Tuning`): a dict with
+    /// `impedance` (`k_trans`, `k_rot`, `zeta`, `k_null`, `d_null`), `force_feedback` (`kp`,
+    /// `ki`, `kd`, `i_limit`) and `force_scale`; None for a law without online tuning.
+    fn tuning<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(t) = self.lock(py).ctrl.tuning() else { return Ok(None) };
+        let v = serde_json::to_value(t).map_err(|e| SimulationError::new_err(e.to_string()))?;
+        json_to_py(py, &v).map(Some)
+    }
+
+    /// Apply a tuning (the dict of `tuning()`, every key required) from the next tick on: at
+    /// once for a bare law (k_I ∫F̃ kept continuous), ramped in for a supervised one. Unknown
+    /// keys and invalid values raise `InputError` and change nothing.
+    fn set_tuning(&self, py: Python<'_>, tuning: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = py_to_json("tuning", tuning)?;
+        let t: control::Tuning =
+            serde_json::from_value(v).map_err(|e| InputError::new_err(format!("tuning: {e}")))?;
+        self.lock(py).ctrl.set_tuning(&t).map_err(control_err)
     }
 
     /// Clear the internal state (integrators, activation) before a new run.

@@ -199,7 +199,12 @@ class Controller:
         on the robot (e.g. a momentum observer), used when f_tool is not given."""
     def diagnostics(self) -> Dict[str, Any]:
         """The last tick: f_des, f_phi_ctrl (pressing positive), terms (f_des, coupling,
-        external, velocity, pi: eq. 19 term by term), p_des (3,), phi, activation, sigma_min."""
+        external, velocity, pi: eq. 19 term by term), p_des (3,), phi, activation, sigma_min,
+        phase (a supervised law's task phase, "unsupervised" otherwise), guard_flags."""
+    def tuning(self) -> Optional[Dict[str, Any]]:
+        """The online-changeable settings: impedance, force_feedback, force_scale."""
+    def set_tuning(self, tuning: Dict[str, Any]) -> None:
+        """Apply a tuning (all keys of tuning()); ramped in for a supervised law."""
     def reset(self) -> None:
         """Clear integrators and activation before a new run."""
     @property
