@@ -21,6 +21,8 @@ pub mod config;
 pub mod events;
 pub mod ft;
 pub mod guards;
+mod phases;
+mod ramp;
 mod supervisor;
 
 pub use config::{FtConfig, GuardConfig, LostContact, PhaseConfig, RampConfig, SupervisorConfig};

@@ -17,68 +17,60 @@ use nalgebra::DVector;
 
 use crate::controller::{ControlInput, Controller, Diagnostics, RobotStatus};
 use crate::error::{ControlError, Result};
-use crate::gains::{ForceGains, ImpedanceGains};
 use crate::impedance::{ImpedanceController, ImpedanceLaw};
 use crate::law::{ContactLaw, TaskController};
 use crate::reference::smoothstep;
-use crate::robot::config::{LostContact, SupervisorConfig};
+use crate::robot::config::SupervisorConfig;
 use crate::robot::events::{Event, EventKind, EventLog, Fault, GuardFlags, Phase};
 use crate::robot::ft::{FtFrame, FtPipeline, FtSource};
 use crate::robot::guards::{Guards, JointLimits};
+use crate::robot::ramp::Ramp;
 use crate::task::ContactTask;
 use crate::tuning::Tuning;
 
 /// Events kept between two drains ([`Supervisor::clear_events`]).
 const EVENT_CAPACITY: usize = 256;
 
-/// A tuning being ramped in.
-#[derive(Clone, Copy, Debug)]
-struct Ramp {
-    from: Tuning,
-    to: Tuning,
-    t0: f64,
-}
-
 /// A law with the phases, the force pipeline and the guards a robot needs (module docs).
 #[derive(Debug)]
 pub struct Supervisor {
-    task: ContactTask,
-    imp: ImpedanceLaw,
-    force: Option<Box<dyn ContactLaw>>,
-    cfg: SupervisorConfig,
-    ft: FtPipeline,
-    guards: Guards,
-    phase: Phase,
-    fault: Option<Fault>,
-    latched: GuardFlags,
-    last_flags: GuardFlags,
-    last_t: Option<f64>,
+    pub(super) task: ContactTask,
+    pub(super) imp: ImpedanceLaw,
+    pub(super) force: Option<Box<dyn ContactLaw>>,
+    pub(super) cfg: SupervisorConfig,
+    pub(super) ft: FtPipeline,
+    pub(super) guards: Guards,
+    pub(super) phase: Phase,
+    pub(super) fault: Option<Fault>,
+    pub(super) latched: GuardFlags,
+    pub(super) last_flags: GuardFlags,
+    pub(super) last_t: Option<f64>,
     /// The shortest tick seen \[s\]: the torque rate is limited per tick of this length, so a
     /// late tick (missed ticks) does not allow a larger step.
-    period: f64,
+    pub(super) period: f64,
     /// Path time \[s\].
-    clock: f64,
-    speed: f64,
-    speed_target: f64,
+    pub(super) clock: f64,
+    pub(super) speed: f64,
+    pub(super) speed_target: f64,
     /// The impedance's set point along the outward normal \[m\].
-    offset: f64,
+    pub(super) offset: f64,
     /// The impedance's own set point (its law's), where an impedance-only task presses.
-    track_offset: f64,
+    pub(super) track_offset: f64,
     /// Activation a ∈ [0, 1] of the force law.
-    blend: f64,
-    low_since: Option<f64>,
-    reapproaches: u32,
-    ramp: Option<Ramp>,
-    stop: bool,
-    started: bool,
-    g_last: DVector<f64>,
-    w: DVector<f64>,
-    tau_ext: DVector<f64>,
-    tau_imp: DVector<f64>,
-    tau_force: DVector<f64>,
-    diag: Diagnostics,
-    events: EventLog,
-    name: String,
+    pub(super) blend: f64,
+    pub(super) low_since: Option<f64>,
+    pub(super) reapproaches: u32,
+    pub(super) ramp: Option<Ramp>,
+    pub(super) stop: bool,
+    pub(super) started: bool,
+    pub(super) g_last: DVector<f64>,
+    pub(super) w: DVector<f64>,
+    pub(super) tau_ext: DVector<f64>,
+    pub(super) tau_imp: DVector<f64>,
+    pub(super) tau_force: DVector<f64>,
+    pub(super) diag: Diagnostics,
+    pub(super) events: EventLog,
+    pub(super) name: String,
 }
 
 impl Supervisor {
@@ -203,27 +195,6 @@ impl Supervisor {
         }
     }
 
-    /// Ramp towards `target` over `tuning.duration` from the next tick on (bumpless).
-    pub fn request_tuning(&mut self, target: &Tuning) -> Result<()> {
-        target.validate()?;
-        let from = self.current_tuning();
-        self.ramp = Some(Ramp { from, to: *target, t0: f64::NAN });
-        self.events.push(self.last_t.unwrap_or(0.0), EventKind::RetuneStarted);
-        Ok(())
-    }
-
-    /// Change the path speed factor (1: as written) at most `tuning.speed_rate` per second.
-    pub fn request_speed(&mut self, factor: f64) -> Result<()> {
-        if !(factor.is_finite() && (0.0..=10.0).contains(&factor)) {
-            return Err(ControlError::InvalidParameter {
-                what: "path speed factor",
-                why: format!("{factor} must be in [0, 10]"),
-            });
-        }
-        self.speed_target = factor;
-        Ok(())
-    }
-
     /// End the task: lift off and retreat (from the approach: retreat at once).
     pub fn stop(&mut self) {
         self.stop = true;
@@ -243,11 +214,11 @@ impl Supervisor {
         }
     }
 
-    fn current_tuning(&self) -> Tuning {
+    pub(super) fn current_tuning(&self) -> Tuning {
         self.force.as_ref().map_or_else(|| self.imp.tuning(), |f| f.tuning())
     }
 
-    fn set_phase(&mut self, t: f64, to: Phase) {
+    pub(super) fn set_phase(&mut self, t: f64, to: Phase) {
         if to != self.phase {
             self.events.push(t, EventKind::Phase { from: self.phase, to });
             self.phase = to;
@@ -255,7 +226,7 @@ impl Supervisor {
         }
     }
 
-    fn raise(&mut self, t: f64, fault: Fault) {
+    pub(super) fn raise(&mut self, t: f64, fault: Fault) {
         if self.fault.is_none() {
             self.events.push(t, EventKind::Fault { fault });
             self.fault = Some(fault);
@@ -466,114 +437,6 @@ impl Supervisor {
         }
     }
 
-    /// The phase machine and the clocks for one tick of length `dt`.
-    fn advance(&mut self, t: f64, dt: f64, phi: f64, measured: Option<f64>) {
-        let p = self.cfg.phases.clone();
-        let touching = match measured {
-            Some(f) => f > p.f_contact,
-            None => self.ft.source() == FtSource::None && phi <= 5e-4,
-        };
-        let low = match measured {
-            Some(f) => f < p.f_lost,
-            None => self.ft.source() != FtSource::None || phi > 3e-3,
-        };
-        match self.phase {
-            Phase::Approach if self.stop => self.set_phase(t, Phase::Retreat),
-            Phase::Approach if touching => {
-                self.blend = 0.0;
-                if let Some(f) = self.force.as_mut() {
-                    f.reset();
-                }
-                self.set_phase(t, Phase::Blend);
-            }
-            Phase::Approach if !self.ft.taring() => {
-                self.offset -= p.approach_speed * dt;
-                if self.offset < -p.approach_depth {
-                    self.raise(t, Fault::NoContact);
-                }
-            }
-            Phase::Blend | Phase::Track => {
-                if self.force.is_none() {
-                    // the impedance alone: its set point moves to its own pressing offset
-                    let step = p.approach_speed * dt;
-                    self.offset += (self.track_offset - self.offset).clamp(-step, step);
-                }
-                if self.phase == Phase::Blend {
-                    self.blend = (self.blend + dt / p.blend_duration).min(1.0);
-                    if self.blend >= 1.0 {
-                        self.set_phase(t, Phase::Track);
-                    }
-                } else {
-                    self.advance_clock(dt);
-                }
-                if low {
-                    let since = *self.low_since.get_or_insert(t);
-                    if t - since > p.lost_after {
-                        self.contact_lost(t, phi);
-                    }
-                } else {
-                    self.low_since = None;
-                }
-                let done = p.track_duration.is_some_and(|d| self.clock >= d);
-                if self.phase == Phase::Track && (self.stop || done) {
-                    self.offset = if self.force.is_some() { 0.0 } else { phi.max(0.0) };
-                    self.set_phase(t, Phase::LiftOff);
-                }
-            }
-            Phase::LiftOff => {
-                self.blend = (self.blend - dt / p.blend_duration).max(0.0);
-                if self.blend <= 0.0 {
-                    self.offset = phi.max(0.0);
-                    self.set_phase(t, Phase::Retreat);
-                }
-            }
-            Phase::Retreat => {
-                self.blend = 0.0;
-                self.offset = (self.offset + p.retreat_speed * dt).min(p.retreat_height);
-                if self.offset >= p.retreat_height {
-                    self.set_phase(t, Phase::Done);
-                }
-            }
-            _ => {}
-        }
-    }
-
-    fn advance_clock(&mut self, dt: f64) {
-        let step = self.cfg.tuning.speed_rate * dt;
-        self.speed += (self.speed_target - self.speed).clamp(-step, step);
-        self.clock += self.speed * dt;
-    }
-
-    fn contact_lost(&mut self, t: f64, phi: f64) {
-        if self.cfg.phases.on_lost == LostContact::Reapproach
-            && self.reapproaches < self.cfg.phases.max_reapproaches
-        {
-            self.reapproaches += 1;
-            self.offset = phi.max(0.0);
-            self.blend = 0.0;
-            self.set_phase(t, Phase::Approach);
-        } else {
-            self.raise(t, Fault::ContactLost);
-        }
-    }
-
-    fn ramp_tuning(&mut self, t: f64) {
-        let Some(r) = self.ramp.as_mut() else { return };
-        if r.t0.is_nan() {
-            r.t0 = t;
-        }
-        let s = ((t - r.t0) / self.cfg.tuning.duration).clamp(0.0, 1.0);
-        let now = lerp_tuning(&r.from, &r.to, s);
-        self.imp.set_tuning(&now);
-        if let Some(f) = self.force.as_mut() {
-            f.set_tuning(&now);
-        }
-        if s >= 1.0 {
-            self.ramp = None;
-            self.events.push(t, EventKind::RetuneDone);
-        }
-    }
-
     /// The phase's command before the guards.
     fn command(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
         self.imp.offset = self.offset;
@@ -642,27 +505,5 @@ impl Supervisor {
         }
         self.last_flags = flags;
         self.diag.robot = RobotStatus { phase: self.phase, flags: GuardFlags(flags.0 | self.latched.0) };
-    }
-}
-
-fn lerp_tuning(a: &Tuning, b: &Tuning, s: f64) -> Tuning {
-    let l = |x: f64, y: f64| x + (y - x) * s;
-    let (ia, ib) = (&a.impedance, &b.impedance);
-    let (fa, fb) = (&a.force_feedback, &b.force_feedback);
-    Tuning {
-        impedance: ImpedanceGains {
-            k_trans: l(ia.k_trans, ib.k_trans),
-            k_rot: l(ia.k_rot, ib.k_rot),
-            zeta: l(ia.zeta, ib.zeta),
-            k_null: l(ia.k_null, ib.k_null),
-            d_null: l(ia.d_null, ib.d_null),
-        },
-        force_feedback: ForceGains {
-            kp: l(fa.kp, fb.kp),
-            ki: l(fa.ki, fb.ki),
-            kd: l(fa.kd, fb.kd),
-            i_limit: l(fa.i_limit, fb.i_limit),
-        },
-        force_scale: l(a.force_scale, b.force_scale),
     }
 }
