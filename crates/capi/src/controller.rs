@@ -10,8 +10,8 @@ use nalgebra::{DVector, Vector3};
 
 use crate::error::{Failure, HficStatus, guard, guard_value};
 use crate::ffi::{
-    Handle, check_disjoint, check_len, drop_handle, handle, into_handle, ref_arg, session, slice_arg,
-    slice_out, str_arg, write_out,
+    Handle, check_disjoint, check_len, check_ptr, drop_handle, handle, into_handle, ref_arg, session,
+    slice_arg, slice_out, str_arg, write_out,
 };
 use crate::scenario::{HficScenario, c_string};
 use crate::types::{HficDiagnostics, HficTuning};
@@ -99,9 +99,7 @@ pub unsafe extern "C" fn hfic_controller_create(
         let s = unsafe { handle(scenario, "scenario") }?;
         // SAFETY: forwarded contract of this function.
         let law = unsafe { str_arg(law, "law") }?;
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
+        check_ptr(out, "out")?; // before building: a refused `out` would leak the handle
         let c = HficController::new(s, law, speed)?;
         // SAFETY: forwarded contract of this function.
         unsafe { write_out(out, into_handle(c), "out") }
@@ -124,9 +122,7 @@ pub unsafe extern "C" fn hfic_controller_from_file(
         let path = unsafe { str_arg(path, "path") }?;
         // SAFETY: forwarded contract of this function.
         let law = unsafe { str_arg(law, "law") }?;
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
+        check_ptr(out, "out")?; // before building: a refused `out` would leak the handle
         let s = HficScenario::new(repro::scenario::Scenario::load(Path::new(path))?)?;
         let c = HficController::new(&s, law, 1.0)?;
         // SAFETY: forwarded contract of this function.

@@ -59,7 +59,8 @@ unsafe fn handle_mut<'a, T: Handle>(ptr: *mut T, what: &str) -> Result<&'a mut T
     Ok(unsafe { &mut *ptr })
 }
 
-fn check_ptr<T>(ptr: *const T, what: &str) -> Result<(), Failure> {
+/// Refuse a null or misaligned pointer, naming it.
+pub(crate) fn check_ptr<T>(ptr: *const T, what: &str) -> Result<(), Failure> {
     if ptr.is_null() {
         return Err(Failure::null(what));
     }

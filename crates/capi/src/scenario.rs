@@ -8,7 +8,7 @@ use std::path::Path;
 use repro::scenario::{Built, LawSpec, Scenario};
 
 use crate::error::{Failure, HficStatus, guard, guard_value};
-use crate::ffi::{Handle, drop_handle, handle, into_handle, str_arg, write_out};
+use crate::ffi::{Handle, check_ptr, drop_handle, handle, into_handle, str_arg, write_out};
 
 /// A scenario, built (opaque). From `hfic_scenario_load` or `hfic_scenario_from_toml`; free it
 /// with `hfic_scenario_destroy`. Controllers and simulators made from it do not borrow it.
@@ -61,9 +61,7 @@ pub unsafe extern "C" fn hfic_scenario_load(path: *const c_char, out: *mut *mut 
     guard(|| {
         // SAFETY: forwarded contract of this function.
         let path = unsafe { str_arg(path, "path") }?;
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
+        check_ptr(out, "out")?; // before building: a refused `out` would leak the handle
         let s = HficScenario::new(Scenario::load(Path::new(path))?)?;
         // SAFETY: forwarded contract of this function.
         unsafe { write_out(out, into_handle(s), "out") }
@@ -92,9 +90,7 @@ pub unsafe extern "C" fn hfic_scenario_from_toml(
             // SAFETY: forwarded contract of this function.
             unsafe { str_arg(path, "path") }?
         };
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
+        check_ptr(out, "out")?; // before building: a refused `out` would leak the handle
         let s = HficScenario::new(Scenario::parse(text, Path::new(path))?)?;
         // SAFETY: forwarded contract of this function.
         unsafe { write_out(out, into_handle(s), "out") }

@@ -13,8 +13,8 @@ use nalgebra::DVector;
 use crate::controller::HficController;
 use crate::error::{Failure, HficStatus, guard, guard_value};
 use crate::ffi::{
-    Handle, check_disjoint, check_len, drop_handle, handle, into_handle, session, slice_arg, slice_out,
-    str_arg, write_out,
+    Handle, check_disjoint, check_len, check_ptr, drop_handle, handle, into_handle, session, slice_arg,
+    slice_out, str_arg, write_out,
 };
 use crate::scenario::HficScenario;
 use crate::types::{HficDiagnostics, HficSensed};
@@ -74,9 +74,7 @@ pub unsafe extern "C" fn hfic_simulator_create(
         let s = unsafe { handle(scenario, "scenario") }?;
         // SAFETY: forwarded contract of this function.
         let mut c = unsafe { session(controller, "controller") }?;
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
+        check_ptr(out, "out")?; // before building: a refused `out` would leak the handle
         let (sim, start) = repro::case_sim::case_simulator(&s.scenario, &s.built, c.law_name())?;
         let n = sim.model().nv();
         let ticks = sim.ticks_for(s.scenario.duration)?;
@@ -157,9 +155,7 @@ pub unsafe extern "C" fn hfic_simulator_sense(
             // SAFETY: as above.
             Some(unsafe { slice_out(tau_ext, n, "tau_ext") }?)
         };
-        if out.is_null() {
-            return Err(Failure::null("out"));
-        }
+        check_ptr(out, "out")?;
         h.sim.sense()?;
         let input = h.sim.input();
         q.copy_from_slice(input.q.as_slice());
