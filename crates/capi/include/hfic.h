@@ -143,6 +143,16 @@ typedef struct HficDiagnostics {
    * σ_min of the extended Jacobian J̄ (0 when the law does not use it).
    */
   double sigma_min;
+  /**
+   * A supervised law's task phase (`control::robot::Phase` code: 0 unsupervised,
+   * 1 approach, 2 blend, 3 track, 4 lift-off, 5 retreat, 6 done, 7 fault).
+   */
+  uint32_t phase;
+  /**
+   * A supervised law's guard bits (`control::robot::GuardFlags`): the guards that acted at
+   * this tick and the faults raised so far; 0 for a bare law.
+   */
+  uint32_t guard_flags;
 } HficDiagnostics;
 
 /**

@@ -2,7 +2,8 @@
 //! measurement. The conversions destructure the Rust types field by field, so a field added on
 //! the Rust side fails to compile here until the C struct has it too.
 
-use control::{Diagnostics, ForceGains, ForceTerms, ImpedanceGains, Tuning};
+use control::robot::{GuardFlags, Phase};
+use control::{Diagnostics, ForceGains, ForceTerms, ImpedanceGains, RobotStatus, Tuning};
 use nalgebra::Vector3;
 
 /// F_Φ^ctrl term by term (eq. 19 + eq. 20), pressing positive [N] (`control::ForceTerms`).
@@ -39,11 +40,17 @@ pub struct HficDiagnostics {
     pub activation: f64,
     /// σ_min of the extended Jacobian J̄ (0 when the law does not use it).
     pub sigma_min: f64,
+    /// A supervised law's task phase (`control::robot::Phase` code: 0 unsupervised,
+    /// 1 approach, 2 blend, 3 track, 4 lift-off, 5 retreat, 6 done, 7 fault).
+    pub phase: u32,
+    /// A supervised law's guard bits (`control::robot::GuardFlags`): the guards that acted at
+    /// this tick and the faults raised so far; 0 for a bare law.
+    pub guard_flags: u32,
 }
 
 impl From<Diagnostics> for HficDiagnostics {
     fn from(d: Diagnostics) -> Self {
-        let Diagnostics { f_des, f_phi_ctrl, terms, p_des, phi, activation, sigma_min } = d;
+        let Diagnostics { f_des, f_phi_ctrl, terms, p_des, phi, activation, sigma_min, robot } = d;
         let ForceTerms { f_des: t_des, coupling, external, velocity, pi } = terms;
         Self {
             f_des,
@@ -53,13 +60,27 @@ impl From<Diagnostics> for HficDiagnostics {
             phi,
             activation,
             sigma_min,
+            phase: u32::from(robot.phase as u8),
+            guard_flags: robot.flags.0,
         }
     }
 }
 
 impl From<&HficDiagnostics> for Diagnostics {
     fn from(d: &HficDiagnostics) -> Self {
-        let HficDiagnostics { f_des, f_phi_ctrl, terms, p_des, phi, activation, sigma_min } = *d;
+        let HficDiagnostics {
+            f_des,
+            f_phi_ctrl,
+            terms,
+            p_des,
+            phi,
+            activation,
+            sigma_min,
+            phase,
+            guard_flags,
+        } = *d;
+        // an unknown phase code is logged as unsupervised
+        let phase = u8::try_from(phase).ok().and_then(Phase::from_code).unwrap_or_default();
         let HficForceTerms { f_des: t_des, coupling, external, velocity, pi } = terms;
         Diagnostics {
             f_des,
@@ -69,6 +90,7 @@ impl From<&HficDiagnostics> for Diagnostics {
             phi,
             activation,
             sigma_min,
+            robot: RobotStatus { phase, flags: GuardFlags(guard_flags) },
         }
     }
 }

@@ -29,6 +29,21 @@ pub enum Phase {
 }
 
 impl Phase {
+    /// The phase of a numeric code (`as u8`), if it is one.
+    pub fn from_code(code: u8) -> Option<Phase> {
+        const ALL: [Phase; 8] = [
+            Phase::Unsupervised,
+            Phase::Approach,
+            Phase::Blend,
+            Phase::Track,
+            Phase::LiftOff,
+            Phase::Retreat,
+            Phase::Done,
+            Phase::Fault,
+        ];
+        ALL.get(usize::from(code)).copied()
+    }
+
     /// The phase's name as in the logs and events (`"approach"`, …).
     pub fn as_str(self) -> &'static str {
         match self {
