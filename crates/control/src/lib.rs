@@ -91,6 +91,7 @@ pub mod gains;
 pub mod hybrid;
 pub mod impedance;
 pub mod law;
+pub mod observer;
 pub mod reference;
 pub mod task;
 
@@ -103,4 +104,5 @@ pub use gains::{ForceGains, ImpedanceGains};
 pub use hybrid::{HybridController, HybridLaw, HybridOptions};
 pub use impedance::{ImpedanceController, ImpedanceLaw};
 pub use law::{ContactLaw, TaskController};
+pub use observer::{MomentumObserver, ObserverMapping};
 pub use task::ContactTask;

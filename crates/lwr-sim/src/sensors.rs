@@ -196,7 +196,22 @@ impl ForceSensor {
             SensorConfig::True {} => Self::True,
             SensorConfig::None {} => Self::None,
             SensorConfig::ForceTorque(f) => Self::ForceTorque(ForceTorqueModel::new(f, dt)?),
-            SensorConfig::Observer(o) => Self::Observer(MomentumObserver::new(n, o.gain, dt)?, o.mapping),
+            SensorConfig::Observer(o) => {
+                // the same checks as the observer's own, reported by the configuration key
+                if !(o.gain.is_finite() && o.gain > 0.0) {
+                    return Err(SimError::config(
+                        "sensor.gain",
+                        format!("value {} must be positive and finite", o.gain),
+                    ));
+                }
+                if !(dt.is_finite() && dt > 0.0) {
+                    return Err(SimError::config(
+                        "rates.control_hz",
+                        format!("sample period {dt} s must be positive"),
+                    ));
+                }
+                Self::Observer(MomentumObserver::new(n, o.gain, dt).map_err(observer_error)?, o.mapping)
+            }
         })
     }
 
@@ -228,7 +243,7 @@ impl ForceSensor {
         match self {
             Self::ForceTorque(f) => f.reset(),
             Self::Observer(o, _) => {
-                o.reset_from_pass(model, ws, qd)?;
+                o.reset_from_pass(model, ws, qd).map_err(observer_error)?;
                 if let Some(tau_ext) = steady {
                     o.assume_steady(tau_ext);
                 }
@@ -253,7 +268,8 @@ impl ForceSensor {
             }
             Self::Observer(obs, mapping) => {
                 if !pass.first {
-                    obs.update_from_pass(pass.model, pass.rbd, pass.qd, pass.tau_integral)?;
+                    obs.update_from_pass(pass.model, pass.rbd, pass.qd, pass.tau_integral)
+                        .map_err(observer_error)?;
                 }
                 let f = if pass.valid {
                     observer::constraint_force_from_pass(
@@ -263,12 +279,22 @@ impl ForceSensor {
                         pass.j_phi,
                         obs.residual(),
                         pass.scratch,
-                    )?
+                    )
+                    .map_err(observer_error)?
                 } else {
                     0.0
                 };
                 (Some(f), None)
             }
         })
+    }
+}
+
+/// The observer (in `control`) fails only in the dynamics layer once it is built; that error
+/// is reported as the simulator's own, as before the observer moved.
+fn observer_error(e: control::ControlError) -> SimError {
+    match e {
+        control::ControlError::Rbd(e) => SimError::Rbd(e),
+        other => SimError::Control { t: f64::NAN, source: other },
     }
 }

@@ -412,15 +412,9 @@ impl Default for ForceTorqueSensor {
     }
 }
 
-/// How the observer's external joint torque r is mapped to F_Φ.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ObserverMapping {
-    /// F̂_Φ = Λ_Φ J_Φ M⁻¹ r (dynamically consistent, the structure of eq. 14).
-    DynamicallyConsistent,
-    /// F̂_Φ = (J_Φᵀ)⁺ r = J_Φ r / (J_Φ J_Φᵀ) (least squares).
-    PseudoInverse,
-}
+/// How the observer's external joint torque r is mapped to F_Φ (defined with the observer in
+/// [`control::observer`]).
+pub use control::observer::ObserverMapping;
 
 /// Generalized-momentum observer (sheet §6, P12).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
