@@ -454,3 +454,33 @@ pub(crate) fn tick(a: &TickArgs) -> Result<bool, String> {
     }
     Ok(true)
 }
+
+/// `hfic robot run`: the checks, the move to q0 and the run; the report on standard output.
+#[cfg(feature = "robot")]
+pub(crate) fn robot_run(a: &crate::RobotRunArgs) -> Result<bool, String> {
+    let scenario = Scenario::load(&a.scenario).map_err(|e| e.to_string())?;
+    let law = hfic_franka::run::select_law(&scenario, a.law.as_deref()).map_err(|e| e.to_string())?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("results/robot/{}_{}", scenario.name, law.name)));
+    let stall =
+        a.stall_at.map(|at| hfic_franka::Stall { at, block: std::time::Duration::from_millis(a.stall_ms) });
+    let opts = hfic_franka::RunOptions { law: Some(law.name.clone()), out: out.clone(), stall };
+    let r = hfic_franka::run(&scenario, &opts).map_err(|e| format!("{e} (outputs in {})", out.display()))?;
+    println!(
+        "{} / {}: {} ticks, {:.3} s of robot time, lost cycles {}, tick p50/p99/max {:.1}/{:.1}/{:.1} µs, \
+         lowest success rate {:.3}; outputs in {}",
+        r.scenario,
+        r.law,
+        r.ticks,
+        r.duration,
+        r.lost_cycles,
+        r.tick_p50 * 1e6,
+        r.tick_p99 * 1e6,
+        r.tick_max * 1e6,
+        r.min_success_rate,
+        out.display()
+    );
+    Ok(true)
+}

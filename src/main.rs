@@ -45,6 +45,40 @@ enum Command {
     Tick(TickArgs),
     /// Write the built-in scenarios and the LWR IV+ model into a folder, to edit and run.
     Init(InitArgs),
+    /// Run a scenario on a robot (its `[robot]` table: a Franka FR3 or franka-sim).
+    #[cfg(feature = "robot")]
+    #[command(subcommand)]
+    Robot(RobotCommand),
+}
+
+/// `hfic robot …`.
+#[cfg(feature = "robot")]
+#[derive(Subcommand, Debug)]
+enum RobotCommand {
+    /// Check the scenario against the robot (its model, the start pose), move to q0 and run one
+    /// law in the 1 kHz torque callback; writes robot_log.csv, summary.json and the robot's
+    /// URDF. Refuses to start when a check fails.
+    Run(RobotRunArgs),
+}
+
+#[cfg(feature = "robot")]
+#[derive(Args, Debug)]
+struct RobotRunArgs {
+    /// Scenario file with a `[robot]` table.
+    #[arg(value_name = "SCENARIO")]
+    scenario: PathBuf,
+    /// The law (its name in the scenario; default: the first).
+    #[arg(long)]
+    law: Option<String>,
+    /// Output folder (default: results/robot/<case>_<law>).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Test harness: block the torque callback at this run time [s] …
+    #[arg(long, value_name = "S", hide = true)]
+    stall_at: Option<f64>,
+    /// … for this long [ms].
+    #[arg(long, value_name = "MS", hide = true, default_value_t = 50)]
+    stall_ms: u64,
 }
 
 #[derive(Args, Debug)]
@@ -229,6 +263,8 @@ fn main() -> ExitCode {
         Command::Conformance(a) => ("conformance", cmd::conformance(a)),
         Command::Tick(a) => ("tick", cmd::tick(a)),
         Command::Init(a) => ("init", builtin::init(&a.dir).map(|()| true)),
+        #[cfg(feature = "robot")]
+        Command::Robot(RobotCommand::Run(a)) => ("robot run", cmd::robot_run(a)),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

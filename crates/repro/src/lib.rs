@@ -10,6 +10,8 @@
 //! - [`reproduce`]: run a case, write its CSV logs, figures, `report.md` section and JSON
 //!   summary; speed sweeps.
 //! - [`metrics`]: force error, contact loss, speeds, validity of a run.
+//! - [`robot`]: the controller a scenario runs on a robot ([`robot::robot_controller`], used by
+//!   the `hfic-franka` crate and `hfic robot run`).
 //! - [`plot`]: stacked time-series panels and x–y figures (PNG and SVG).
 //! - [`conformance`]: evaluate rbd at the states of a Pinocchio oracle file, compare: `rbd::conformance`,
 //!   re-exported (this crate turns on rbd's `conformance` feature).
@@ -21,6 +23,7 @@ pub mod case_sim;
 pub mod metrics;
 pub mod plot;
 pub mod reproduce;
+pub mod robot;
 pub mod scenario;
 
 // The Pinocchio conformance format needs nothing but rbd, so it lives there (behind rbd's

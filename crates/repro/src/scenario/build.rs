@@ -68,6 +68,9 @@ impl Scenario {
             });
         }
         let q0 = DVector::from_column_slice(&self.q0);
+        if let Some(a) = &self.model.armature {
+            model = model.with_armature(a).map_err(me)?;
+        }
         let mut controller_model =
             model.with_inertia_scale(self.model.controller_inertia_scale).map_err(me)?;
         // the armature from this case's plant as it is now (a map point's K_T included)

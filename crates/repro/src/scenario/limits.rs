@@ -34,3 +34,20 @@ pub const MAX_INERTIA_SCALE: f64 = 10.0;
 pub const MAX_ARMATURE: f64 = 1e3;
 /// Largest `surface.scale` of a mesh file (file units to m).
 pub const MAX_MESH_SCALE: f64 = 1e3;
+/// Largest `robot.torque_rate_limit` \[Nm/s\]: the FR3's torque-rate limit
+/// (`franka::MAX_TORQUE_RATE`); a faster command aborts the motion
+/// (`controller_torque_discontinuity`).
+pub const MAX_ROBOT_TORQUE_RATE: f64 = 1000.0;
+/// Largest `robot.move_speed` \[rad/s\]: below the FR3's slowest joint-velocity limit (2.62 rad/s).
+pub const MAX_ROBOT_MOVE_SPEED: f64 = 1.0;
+/// Largest `robot.observer_gain` \[1/s\]: a residual faster than a few control periods only
+/// passes noise (1 kHz control).
+pub const MAX_ROBOT_OBSERVER_GAIN: f64 = 500.0;
+/// Largest `robot.limit_margin` \[rad\].
+pub const MAX_ROBOT_LIMIT_MARGIN: f64 = 0.5;
+/// Largest `robot.max_approach` \[m\].
+pub const MAX_ROBOT_APPROACH: f64 = 0.2;
+/// Largest `robot.max_gap` \[s\].
+pub const MAX_ROBOT_GAP: f64 = 1.0;
+/// Longest address `robot.address` (a host name is at most 253 characters).
+pub const MAX_ROBOT_ADDRESS: usize = 253;

@@ -20,7 +20,8 @@ mod validate;
 pub use build::{Built, scale_speed};
 pub use schema::{
     ControllerArmature, GainPreset, GainsSpec, LawKind, LawSpec, LockedJoint, MapParameter, MapSpec,
-    MetricsSpec, ModelSpec, Placement, REFLECTED_MOTOR, ReferenceSpec, Scenario, SurfaceSpec, SweepSpec,
+    MetricsSpec, ModelSpec, Placement, REFLECTED_MOTOR, ReferenceSpec, RobotKind, RobotSpec, Scenario,
+    SurfaceSpec, SweepSpec, TauJContent,
 };
 
 /// Errors of loading or building a scenario.

@@ -51,6 +51,12 @@ pub struct ModelSpec {
     /// a_i per joint \[kg·m²\] (≥ 0, in the model's joint order).
     #[serde(default)]
     pub controller_armature: Option<ControllerArmature>,
+    /// Joint armature of the robot itself \[kg·m²\], one per joint: the drives' reflected rotor
+    /// inertia that a link-only URDF leaves out (the FR3's franka_description), in the plant's
+    /// and the controller's model alike (M + diag(a)); `controller_armature` cannot be given
+    /// with it. Default none.
+    #[serde(default)]
+    pub armature: Option<Vec<f64>>,
 }
 
 fn one() -> f64 {
@@ -377,6 +383,82 @@ pub struct MapSpec {
     pub label: String,
 }
 
+/// The kind of robot a scenario runs on (`[robot] kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobotKind {
+    /// A Franka Research 3 through the FCI (franka-rs): the real arm or `franka-sim`.
+    Franka,
+}
+
+/// What the robot's measured joint torque τ_J contains (`[robot] tau_j`): the momentum observer
+/// needs the whole link-side torque.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TauJContent {
+    /// τ_J is the link-side torque sensors' signal, gravity load included (the FR3).
+    #[default]
+    WithGravity,
+    /// τ_J holds the commanded torque without gravity (`franka-sim` 1.1.7 reports the command
+    /// and compensates gravity inside the simulation): the observer adds g(q).
+    WithoutGravity,
+}
+
+/// The robot target of a scenario (`hfic robot run`); the simulator ignores it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// The robot kind.
+    pub kind: RobotKind,
+    /// The FCI address (host name or IP) of the control box (or of `franka-sim`).
+    pub address: String,
+    /// What τ_J contains. Default `with_gravity` (the FR3).
+    #[serde(default)]
+    pub tau_j: TauJContent,
+    /// Gain K_O of the momentum observer that estimates the contact force \[1/s\]. Default 100
+    /// (as lwr-sim's observer).
+    #[serde(default = "default_observer_gain")]
+    pub observer_gain: f64,
+    /// Largest change of the commanded torque per second \[Nm/s\], applied to every joint
+    /// before sending. Default 1000, the FR3's limit (`franka::MAX_TORQUE_RATE`); at most that.
+    #[serde(default = "default_torque_rate")]
+    pub torque_rate_limit: f64,
+    /// Joint speed of the move to q0 before the run (joint position control) \[rad/s\].
+    /// Default 0.3.
+    #[serde(default = "default_move_speed")]
+    pub move_speed: f64,
+    /// Distance from the joint limits q0 must keep \[rad\]. Default 0.05.
+    #[serde(default = "default_limit_margin")]
+    pub limit_margin: f64,
+    /// Largest distance of the tool at q0 from the surface, outside it \[m\]: the approach the
+    /// law makes. Default 0.05.
+    #[serde(default = "default_max_approach")]
+    pub max_approach: f64,
+    /// Largest gap of robot time between two states before the run stops as stalled \[s\].
+    /// Default 0.02 (20 lost cycles).
+    #[serde(default = "default_max_gap")]
+    pub max_gap: f64,
+}
+
+fn default_observer_gain() -> f64 {
+    100.0
+}
+fn default_torque_rate() -> f64 {
+    1000.0
+}
+fn default_move_speed() -> f64 {
+    0.3
+}
+fn default_limit_margin() -> f64 {
+    0.05
+}
+fn default_max_approach() -> f64 {
+    0.05
+}
+fn default_max_gap() -> f64 {
+    0.02
+}
+
 /// A complete case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -410,6 +492,9 @@ pub struct Scenario {
     /// Robustness maps (`hfic reproduce`, `hfic run --sweep`).
     #[serde(default)]
     pub maps: Vec<MapSpec>,
+    /// The robot to run on (`hfic robot run`); none: simulation only.
+    #[serde(default)]
+    pub robot: Option<RobotSpec>,
     /// Where the file was read from (set by [`Scenario::load`]).
     #[serde(skip)]
     pub source: PathBuf,

@@ -6,8 +6,8 @@ use control::reference::{ForceProfile, Path as P, TimeScaling as T};
 use nalgebra::DVector;
 
 use super::{
-    ControllerArmature, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec, Scenario,
-    ScenarioError, SurfaceSpec, SweepSpec, limits, num,
+    ControllerArmature, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec, RobotSpec,
+    Scenario, ScenarioError, SurfaceSpec, SweepSpec, limits, num,
 };
 
 impl Scenario {
@@ -39,6 +39,7 @@ impl Scenario {
         }
         // the controller armature on this case's plant (before the maps, which vary it)
         self.controller_armature(self.q0.len(), path)?;
+        self.robot_armature(&v)?;
         for (m, map) in self.maps.iter().enumerate() {
             self.validate_map(&v, m, map)?;
         }
@@ -55,6 +56,9 @@ impl Scenario {
         self.metrics.validate(&v, self.duration)?;
         for (i, l) in self.laws.iter().enumerate() {
             l.validate(&v, i)?;
+        }
+        if let Some(r) = &self.robot {
+            r.validate(&v)?;
         }
         Ok(())
     }
@@ -418,6 +422,68 @@ impl SweepSpec {
         for (i, &f) in self.speeds.iter().enumerate() {
             v.speed_factor(&format!("sweep.speeds[{i}]"), f)?;
         }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// `model.armature`: one finite value ≥ 0 per joint, not with `controller_armature`.
+    fn robot_armature(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        const KEY: &str = "model.armature";
+        let Some(a) = &self.model.armature else { return Ok(()) };
+        if self.model.controller_armature.is_some() {
+            return v.invalid(
+                KEY,
+                "give either `armature` (the robot's) or `controller_armature`, not both".into(),
+            );
+        }
+        if a.len() != self.q0.len() {
+            return v.invalid(KEY, format!("{} values for a {}-joint model", a.len(), self.q0.len()));
+        }
+        for (i, &x) in a.iter().enumerate() {
+            if !(x.is_finite() && x >= 0.0) {
+                return v.invalid(&format!("{KEY}[{i}]"), format!("{} kg·m² must be ≥ 0 and finite", num(x)));
+            }
+            v.at_most(&format!("{KEY}[{i}]"), x, limits::MAX_ARMATURE, "kg·m²")?;
+        }
+        Ok(())
+    }
+}
+
+impl RobotSpec {
+    fn validate(&self, v: &Check<'_>) -> Result<(), ScenarioError> {
+        let a = self.address.trim();
+        if a.is_empty() || a.len() != self.address.len() {
+            return v
+                .invalid("robot.address", format!("`{}` is not a host name or IP address", self.address));
+        }
+        v.count("robot.address", a.len(), limits::MAX_ROBOT_ADDRESS)?;
+        if a.chars().any(|c| !(c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | ':' | '_'))) {
+            return v.invalid("robot.address", format!("`{a}` is not a host name or IP address"));
+        }
+        v.positive("robot.observer_gain", self.observer_gain)?;
+        v.at_most("robot.observer_gain", self.observer_gain, limits::MAX_ROBOT_OBSERVER_GAIN, "1/s")?;
+        v.positive("robot.torque_rate_limit", self.torque_rate_limit)?;
+        v.at_most(
+            "robot.torque_rate_limit",
+            self.torque_rate_limit,
+            limits::MAX_ROBOT_TORQUE_RATE,
+            "Nm/s, the FR3's torque-rate limit",
+        )?;
+        v.positive("robot.move_speed", self.move_speed)?;
+        v.at_most("robot.move_speed", self.move_speed, limits::MAX_ROBOT_MOVE_SPEED, "rad/s")?;
+        v.finite("robot.limit_margin", self.limit_margin)?;
+        if self.limit_margin < 0.0 {
+            return v.invalid(
+                "robot.limit_margin",
+                format!("{} rad must not be negative", num(self.limit_margin)),
+            );
+        }
+        v.at_most("robot.limit_margin", self.limit_margin, limits::MAX_ROBOT_LIMIT_MARGIN, "rad")?;
+        v.positive("robot.max_approach", self.max_approach)?;
+        v.at_most("robot.max_approach", self.max_approach, limits::MAX_ROBOT_APPROACH, "m")?;
+        v.positive("robot.max_gap", self.max_gap)?;
+        v.at_most("robot.max_gap", self.max_gap, limits::MAX_ROBOT_GAP, "s")?;
         Ok(())
     }
 }
