@@ -53,7 +53,7 @@
                       <joint name="fr3_joint7" axis="0 0 1" range="-3.0159 3.0159" actuatorfrcrange="-12 12" armature="0.074" frictionloss="0.248" />
                       <geom name="fr3_link7_collision" class="collision" mesh="link7_coll" />
                       <geom name="tool_rod" type="capsule" size="0.006" fromto="0 0 0.107 0 0 0.197" mass="0" contype="0" conaffinity="0" group="1" rgba="0.3 0.3 0.3 1" />
-                      <geom name="tool_tip" type="sphere" size="0.005" pos="0 0 0.202" mass="0" friction="0.3 0.005 0.0001" condim="3" group="1" rgba="0.8 0.2 0.2 1" />
+                      <geom name="tool_tip" type="sphere" size="0.005" pos="0 0 0.202" mass="0" condim="1" group="1" rgba="0.8 0.2 0.2 1" />
                     </body>
                   </body>
                 </body>

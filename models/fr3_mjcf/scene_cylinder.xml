@@ -5,7 +5,7 @@
   <include file="fr3.xml"/>
   <worldbody>
     <body name="surface" pos="0.46348 0 0.246" euler="1.5707963267948966 0 0">
-      <geom name="surface" type="cylinder" size="0.15 0.3" friction="0.3 0.005 0.0001" rgba="0.6 0.5 0.4 1"/>
+      <geom name="surface" condim="1" type="cylinder" size="0.15 0.3" rgba="0.6 0.5 0.4 1"/>
     </body>
   </worldbody>
 </mujoco>

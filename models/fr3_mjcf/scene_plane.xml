@@ -5,7 +5,7 @@
   <worldbody>
     <!-- top at z = 0.30 + 0.096 = 0.396 m; 0.6 × 0.8 m around the path (x 0.36–0.56 m) -->
     <body name="surface" pos="0.46 0 0.30">
-      <geom name="surface" type="box" size="0.3 0.4 0.096" friction="0.3 0.005 0.0001" rgba="0.6 0.5 0.4 1"/>
+      <geom name="surface" condim="1" type="box" size="0.3 0.4 0.096" rgba="0.6 0.5 0.4 1"/>
     </body>
   </worldbody>
 </mujoco>

@@ -12,7 +12,11 @@ import xml.etree.ElementTree as ET
 
 TOOL_LENGTH = 0.1    # flange to contact point [m]: the scenarios' tool_offset
 TIP_RADIUS = 0.005   # sphere tip [m]
-MU = 0.3             # tool-surface Coulomb friction: lwr-sim's pad default (wool on acrylic)
+# the tool-surface contact is frictionless (condim 1): with MuJoCo's hard Coulomb friction
+# (μ = 0.3, pyramidal or elliptic cones alike) the sphere stick-slips at the start of the path and
+# then hops on the table, both laws, ~400 lift-offs in 4.5 s (measured, docs/robot.md); the
+# scenarios' lwr-sim pad is frictionless too, so both simulators run the same task
+CONDIM = "1"
 
 src = ET.parse(sys.argv[1]).getroot()
 out = ET.Element("mujoco", model="fr3_tool")
@@ -44,7 +48,7 @@ def copy_body(b, parent):
                       mass="0", contype="0", conaffinity="0", group="1", rgba="0.3 0.3 0.3 1")
         ET.SubElement(nb, "geom", name="tool_tip", type="sphere", size=f"{TIP_RADIUS}",
                       pos=f"0 0 {flange + TOOL_LENGTH - TIP_RADIUS}", mass="0",
-                      friction=f"{MU} 0.005 0.0001", condim="3", group="1", rgba="0.8 0.2 0.2 1")
+                      condim=CONDIM, group="1", rgba="0.8 0.2 0.2 1")
     return nb
 
 

@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use control::{ControlInput, Controller};
 use franka::{
-    ControllerMode, JointPositions, MAX_CUTOFF_FREQUENCY, MAX_TORQUE_RATE, RealtimeConfig, Robot, RobotState,
-    Torques,
+    ControllerMode, FrankaError, JointPositions, MAX_CUTOFF_FREQUENCY, MAX_TORQUE_RATE, RealtimeConfig,
+    Robot, RobotState, Torques,
 };
 use hfic_repro::scenario::{LawSpec, RobotSpec, Scenario};
 use nalgebra::DVector;
@@ -68,7 +68,8 @@ pub struct RunReport {
     pub lost_cycles: u64,
     /// Largest gap of robot time between two callbacks \[s\].
     pub max_gap: f64,
-    /// Lowest `control_command_success_rate` the robot reported.
+    /// Lowest `control_command_success_rate` the robot reported (from the 100th callback on:
+    /// the robot counts the last 100 cycles).
     pub min_success_rate: f64,
     /// Callback work time, median \[s\].
     pub tick_p50: f64,
@@ -82,6 +83,8 @@ pub struct RunReport {
     pub rate_limited: usize,
     /// Φ at q0 \[m\] (the approach).
     pub phi_start: f64,
+    /// Moves to q0 repeated after a reflex (at most one).
+    pub move_retries: u32,
     /// Why the run stopped early, if it did.
     pub error: Option<String>,
 }
@@ -131,6 +134,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
         spec.max_approach,
     )?;
 
+    let mut move_retries = 0;
     let state = robot.read_once().map_err(fr)?;
     if state.current_errors.any() {
         return Err(RobotError::RobotInError { errors: state.current_errors.to_string() });
@@ -138,7 +142,14 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
     robot
         .set_collision_behavior_simple(COLLISION_TORQUE, COLLISION_TORQUE, COLLISION_FORCE, COLLISION_FORCE)
         .map_err(fr)?;
-    move_to(&robot, &rb.plant_model, &rb.q0, spec.move_speed).map_err(fr)?;
+    if let Err(e) = move_to(&robot, &rb.q0, spec.move_speed) {
+        // a reflex during the move (a lost cycle under load makes the robot's extrapolated
+        // reference jump): recover and move once more, from where the arm stopped
+        let FrankaError::Control(_) = e else { return Err(fr(e)) };
+        robot.automatic_error_recovery().map_err(fr)?;
+        move_to(&robot, &rb.q0, spec.move_speed).map_err(fr)?;
+        move_retries = 1;
+    }
     let state = robot.read_once().map_err(fr)?;
     let (mut worst, mut joint) = (0.0f64, 0usize);
     for i in 0..N {
@@ -172,6 +183,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
     report.law = law.name.clone();
     report.fci_version = format!("{:?}", robot.fci_version());
     report.phi_start = phi_start;
+    report.move_retries = move_retries;
     let failure = match (cb.failure.take(), result) {
         (Some(e), _) => Some(e),
         (None, Err(e)) => Some(RobotError::Aborted { t: cb.last_t, source: e }),
@@ -196,7 +208,7 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Move to `q0` in joint position control (the robot's joint impedance): a quintic blend whose
 /// peak joint speed is `speed` \[rad/s\], through the limits of `model`.
-fn move_to(robot: &Robot, _model: &rbd::Model, q0: &DVector<f64>, speed: f64) -> franka::FrankaResult<()> {
+fn move_to(robot: &Robot, q0: &DVector<f64>, speed: f64) -> franka::FrankaResult<()> {
     let mut start: Option<[f64; 7]> = None;
     let mut time = 0.0;
     let mut duration = 0.0;
@@ -308,7 +320,10 @@ impl Callback {
                 return self.stop(RobotError::Stalled { t, gap: period, limit: self.max_gap });
             }
         }
-        self.min_success = self.min_success.min(state.control_command_success_rate);
+        // the robot's success rate counts the last 100 cycles: meaningful from the 100th on
+        if self.rows.len() >= 100 {
+            self.min_success = self.min_success.min(state.control_command_success_rate);
+        }
         if let Some(s) = self.stall
             && !self.stalled
             && t >= s.at

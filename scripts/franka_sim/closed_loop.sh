@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# The closed-loop test against franka-sim (CI step of .ci/run; docs/robot.md):
+#   scripts/franka_sim/closed_loop.sh VENV HFIC OUT
+# VENV: a venv with franka-sim==1.1.7; HFIC: the hfic binary; OUT: output folder.
+# For each scenario (plane, cylinder) and law (proposed, conventional): a fresh franka-sim on
+# 127.0.0.1 with the scenario's scene (one client per server), `hfic robot run`, the server
+# stopped by its PID; then a run with a stalled callback, which must be stopped and reported;
+# then the table (scripts/franka_sim/evaluate.py) against lwr-sim on the same scenarios.
+# Every server binds loopback only, every wait is bounded, and the trap stops the server by its
+# PID on any exit: nothing outlives the script.
+set -euo pipefail
+venv="$1"; hfic="$2"; out="$3"
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+port=1337
+rm -rf "$out"; mkdir -p "$out/runs"
+server_pid=""
+
+stop_server() {
+    if [ -n "$server_pid" ] && kill -0 "$server_pid" 2>/dev/null; then
+        kill -TERM "$server_pid" 2>/dev/null || true
+        for _ in $(seq 1 100); do kill -0 "$server_pid" 2>/dev/null || break; sleep 0.1; done
+        kill -KILL "$server_pid" 2>/dev/null || true
+        wait "$server_pid" 2>/dev/null || true
+    fi
+    server_pid=""
+}
+trap stop_server EXIT INT TERM
+
+# start_server SCENE PROBE LOG [LAUNCHER OPTION]: franka-sim on 127.0.0.1:$port, ready within 60 s
+start_server() {
+    "$venv/bin/python" "$here/launch.py" --scene "$1" --probe "$2" --port "$port" --time-limit 300 \
+        ${4:-} > "$3" 2>&1 &
+    server_pid=$!
+    if ! timeout 90 "$venv/bin/franka-sim-check" --host 127.0.0.1 --port "$port" --timeout 60 > /dev/null; then
+        echo "franka-sim did not become ready; its log:" >&2
+        cat "$3" >&2
+        return 1
+    fi
+}
+
+echo "-- lwr-sim on the same scenarios (the FR3 URDF as plant)"
+"$hfic" run "$root/scenarios/robot/fr3_plane.toml" "$root/scenarios/robot/fr3_cylinder.toml" \
+    --quiet --out "$out/lwr" > "$out/lwr.log" 2>&1 || true   # a non-physical law is a result here
+test -s "$out/lwr/fr3_plane/summary.json" && test -s "$out/lwr/fr3_cylinder/summary.json"
+
+# surface, law, launcher option (the last: the proposed law on the plane without MuJoCo's joint
+# friction, which franka-sim's τ_J (= the command) passes to the observer)
+for case in "plane proposed" "plane conventional" "cylinder proposed" "cylinder conventional" \
+            "plane proposed --no-joint-friction"; do
+    read -r surface law option <<< "$case"
+    tag=""; [ -n "$option" ] && tag="_nofriction"
+    {
+        run="$out/runs/fr3_${surface}_${law}${tag}"
+        mkdir -p "$run"
+        echo "-- franka-sim: fr3_$surface / $law ${option}"
+        start_server "$root/models/fr3_mjcf/scene_$surface.xml" "$run/contact.csv" "$run/server.log" "$option"
+        # 6 s of robot time at 0.6-0.86x real time, the move to q0, the start: well under 120 s
+        status=0
+        timeout 120 "$hfic" robot run "$root/scenarios/robot/fr3_$surface.toml" --law "$law" \
+            --out "$run" > "$run/client.log" 2>&1 || status=$?
+        stop_server
+        cat "$run/client.log"
+        echo "fr3_$surface $law ${option:-}" > "$run/scenario_law.txt"
+        echo "1.5" > "$run/from.txt"   # [metrics] from of both scenarios
+        # a run that did not start leaves no log: evaluate.py --check fails on it at the end
+        if [ "$status" -ne 0 ]; then echo "   (hfic robot run exited $status)"; fi
+    }
+done
+
+echo "-- a stalled controller is detected: the callback blocks 100 ms at t = 2 s"
+stall="$out/stall"
+mkdir -p "$stall"
+start_server "$root/models/fr3_mjcf/scene_plane.xml" "$stall/contact.csv" "$stall/server.log"
+status=0
+timeout 120 "$hfic" robot run "$root/scenarios/robot/fr3_plane.toml" --law proposed --out "$stall" \
+    --stall-at 2.0 --stall-ms 100 > "$stall/client.log" 2>&1 || status=$?
+stop_server
+cat "$stall/client.log"
+if [ "$status" -eq 0 ]; then
+    echo "FAIL: the stalled run completed as if nothing happened" >&2
+    exit 1
+fi
+grep -Eq "stalled|communication_constraints_violation|robot stopped the motion" "$stall/client.log"
+python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['error']; assert e, 'no error recorded'; print('stall detected:', e)" "$stall/summary.json"
+
+echo "-- refuses to start: no robot at the address (nothing listens on 127.0.0.1:$port now)"
+status=0
+timeout 60 "$hfic" robot run "$root/scenarios/robot/fr3_plane.toml" --out "$out/refused" > "$out/refused.log" 2>&1 || status=$?
+cat "$out/refused.log"
+test "$status" -ne 0 && grep -q "robot at 127.0.0.1" "$out/refused.log"
+
+echo "-- the table: franka-sim (MuJoCo contact force as truth) beside lwr-sim"
+"$venv/bin/python" "$here/evaluate.py" --runs "$out/runs" --lwr "$out/lwr" --out "$out/table.md" --check
