@@ -13,7 +13,8 @@ lwr-sim, over t ≥ `metrics.from` of the scenario (given per run in `from.txt`)
 - contact lost: the time with F_true = 0 (no tool-surface contact), and the lift-offs;
 - the observer's error: RMS of F̂_Φ (fed to the law) − F_true;
 - lost cycles, the callback's work time p50/p99/max (summary.json).
-`--check` exits non-zero when a run did not complete or its log is not finite; the targets
+`--check` exits non-zero when a run did not start, a log is not finite, or a run of the proposed
+law did not complete (the robot stopping the conventional law is a result); the targets
 (0 lost cycles; proposed on the plane at most 2× lwr-sim's force error) are reported as
 benchmarks, not asserted.
 """
@@ -123,8 +124,10 @@ def main():
         lwr = json.load(open(os.path.join(args.lwr, scenario, "summary.json")))
         lm = next(l["metrics"] for c in lwr["cases"] for l in c["laws"] if l["law"] == law)
         done = s["error"] is None and r["finite"]
-        if not done:
-            failures.append(f"{scenario}/{law}: {s['error'] or 'non-finite log'}")
+        # the proposed law must run to the end; the robot stopping the conventional law (a reflex
+        # at the speed it cannot hold contact) is a result, reported in the table
+        if not r["finite"] or (not done and law == "proposed"):
+            failures.append(f"{scenario}/{label}: {s['error'] or 'non-finite log'}")
         results[(scenario, law, " ".join(option))] = (r, lm)
         lines.append(
             f"| {scenario} | {label} | {r['force_rms']:.3f} / {r['force_max']:.3f} | "

@@ -29,6 +29,11 @@
 //!    finite, or the robot time jumped by more than `robot.max_gap` between two callbacks (a
 //!    stalled controller; [`run::Stall`] injects one for tests).
 
+// The README's example compiles as a doctest of this crate (no_run: it needs a robot).
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod checks;
 pub mod error;
 pub mod estimator;
