@@ -88,7 +88,7 @@ pub fn check_models(scenario_urdf: &str, scenario_model: &Model, robot: &Model) 
             return Err(mismatch(at("body inertia (m, h, I)"), format!("{ia:?}"), format!("{ib:?}")));
         }
     }
-    let limits: [(&str, fn(&Model) -> &DVector<f64>); 4] = [
+    let limits: [(&str, LimitsOf); 4] = [
         ("lower position limit [rad]", Model::lower_position_limits),
         ("upper position limit [rad]", Model::upper_position_limits),
         ("velocity limit [rad/s]", Model::velocity_limits),
@@ -109,6 +109,9 @@ pub fn check_models(scenario_urdf: &str, scenario_model: &Model, robot: &Model) 
     }
     Ok(())
 }
+
+/// A model's limit vector (lower, upper, velocity, effort).
+type LimitsOf = fn(&Model) -> &DVector<f64>;
 
 fn placement(x: &Se3) -> Vec<f64> {
     x.rotation.iter().chain(x.translation.iter()).copied().collect()
