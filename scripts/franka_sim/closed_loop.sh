@@ -42,7 +42,8 @@ start_server() {
 echo "-- lwr-sim on the same scenarios (the FR3 URDF as plant)"
 "$hfic" run "$root/scenarios/robot/fr3_plane.toml" "$root/scenarios/robot/fr3_cylinder.toml" \
     --quiet --out "$out/lwr" > "$out/lwr.log" 2>&1 || true   # a non-physical law is a result here
-test -s "$out/lwr/fr3_plane/summary.json" && test -s "$out/lwr/fr3_cylinder/summary.json"
+test -s "$out/lwr/fr3_plane/summary.json"
+test -s "$out/lwr/fr3_cylinder/summary.json"
 
 # surface, law, launcher option (the last: the proposed law on the plane without MuJoCo's joint
 # friction, which franka-sim's τ_J (= the command) passes to the observer)
@@ -81,14 +82,32 @@ if [ "$status" -eq 0 ]; then
     echo "FAIL: the stalled run completed as if nothing happened" >&2
     exit 1
 fi
-grep -Eq "stalled|communication_constraints_violation|robot stopped the motion" "$stall/client.log"
+if ! grep -Eq "stalled|communication_constraints_violation|robot stopped the motion" "$stall/client.log"; then
+    echo "FAIL: the stalled run did not report a stall" >&2; exit 1
+fi
 python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['error']; assert e, 'no error recorded'; print('stall detected:', e)" "$stall/summary.json"
+
+echo "-- refuses to start: the robot serves a different model (joint 4's upper limit changed)"
+sed 's/upper="-0.1458"/upper="-0.2"/' "$root/models/fr3.urdf" > "$out/other_robot.urdf"
+mkdir -p "$out/mismatch"
+start_server "$root/models/fr3_mjcf/scene_plane.xml" "$out/mismatch/contact.csv" "$out/mismatch/server.log" \
+    "--urdf $out/other_robot.urdf"
+status=0
+timeout 60 "$hfic" robot run "$root/scenarios/robot/fr3_plane.toml" --out "$out/mismatch" > "$out/mismatch.log" 2>&1 || status=$?
+stop_server
+cat "$out/mismatch.log"
+if [ "$status" -eq 0 ] || ! grep -q "is not the robot's: joint 3 (\`joint4\`): upper position limit" "$out/mismatch.log"; then
+    echo "FAIL: a robot with another model was not refused" >&2; exit 1
+fi
+test ! -e "$out/mismatch/robot_log.csv"   # refused before any motion
 
 echo "-- refuses to start: no robot at the address (nothing listens on 127.0.0.1:$port now)"
 status=0
 timeout 60 "$hfic" robot run "$root/scenarios/robot/fr3_plane.toml" --out "$out/refused" > "$out/refused.log" 2>&1 || status=$?
 cat "$out/refused.log"
-test "$status" -ne 0 && grep -q "robot at 127.0.0.1" "$out/refused.log"
+if [ "$status" -eq 0 ] || ! grep -q "robot at 127.0.0.1" "$out/refused.log"; then
+    echo "FAIL: a start without a robot was not refused" >&2; exit 1
+fi
 
 echo "-- the table: franka-sim (MuJoCo contact force as truth) beside lwr-sim"
 "$venv/bin/python" "$here/evaluate.py" --runs "$out/runs" --lwr "$out/lwr" --out "$out/table.md" --check

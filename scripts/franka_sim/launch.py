@@ -14,6 +14,7 @@ with a committed scene, and log the true contact force from inside the simulatio
   simulation time and the `message_id` of the robot state being published (robot time =
   message_id ms, which is what the client's log carries as `robot_time`). Written as CSV:
   `sim_time [s],message_id [1],f_normal [N],contacts [1]`.
+- `--urdf` serves another URDF through `GetRobotModel` (the test of the model check).
 - `--no-joint-friction` zeroes the joints' Coulomb friction (the ablation of docs/robot.md).
 - SIGTERM or SIGINT stops the server (bounded joins) and flushes the probe; so does
   `--time-limit` seconds of wall time, so the process never outlives its test.
@@ -33,6 +34,7 @@ def main() -> int:
     ap.add_argument("--probe", required=True, help="contact-force CSV to write")
     ap.add_argument("--port", type=int, default=1337)
     ap.add_argument("--time-limit", type=float, default=300.0, help="stop after this many s of wall time")
+    ap.add_argument("--urdf", help="URDF to serve through GetRobotModel (default: franka-sim's FR3)")
     ap.add_argument("--no-joint-friction", action="store_true",
                     help="zero the MJCF's joint Coulomb friction (frictionloss) after the build: "
                          "franka-sim reports the command as tau_J, so that friction reaches the "
@@ -54,6 +56,7 @@ def main() -> int:
         enable_gripper=False,
         enforce_motion_limits=True,
         enforce_comm_constraints=not args.no_comm_constraints,
+        urdf_path=args.urdf,
     )
     sim = server.physics_sim
     out = open(args.probe, "w", buffering=1 << 20)
