@@ -87,6 +87,19 @@ if ! grep -Eq "stalled|communication_constraints_violation|robot stopped the mot
 fi
 python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['error']; assert e, 'no error recorded'; print('stall detected:', e)" "$stall/summary.json"
 
+echo "-- the client's own stall check: a server that does not abort on lost cycles"
+stall2="$out/stall_own_check"
+mkdir -p "$stall2"
+start_server "$root/models/fr3_mjcf/scene_plane.xml" "$stall2/contact.csv" "$stall2/server.log" "--no-comm-constraints"
+status=0
+timeout 120 "$hfic" robot run "$root/scenarios/robot/fr3_plane.toml" --law proposed --out "$stall2" \
+    --stall-at 2.0 --stall-ms 100 > "$stall2/client.log" 2>&1 || status=$?
+stop_server
+cat "$stall2/client.log"
+if [ "$status" -eq 0 ] || ! grep -q "the controller stalled at t = " "$stall2/client.log"; then
+    echo "FAIL: the client's stall check did not stop the run" >&2; exit 1
+fi
+
 echo "-- refuses to start: the robot serves a different model (joint 4's upper limit changed)"
 sed 's/upper="-0.1458"/upper="-0.2"/' "$root/models/fr3.urdf" > "$out/other_robot.urdf"
 mkdir -p "$out/mismatch"

@@ -84,7 +84,7 @@ pub enum RobotError {
     },
     /// The tool at q0 is inside the surface or farther from it than the law should approach.
     #[error(
-        "start pose: the tool at q0 is {distance} m from the surface (Φ); it must start outside \
+        "start pose: the tool at q0 is {distance:.4} m from the surface (Φ); it must start outside \
          the surface and at most {max} m from it (`robot.max_approach`): move q0 or the surface"
     )]
     StartOutOfReach {
@@ -94,7 +94,7 @@ pub enum RobotError {
         max: f64,
     },
     /// The robot did not reach q0 with the move before the run.
-    #[error("the move to q0 ended {error} rad from it (joint `{joint}`): the robot did not follow")]
+    #[error("the move to q0 ended {error:.4} rad from it (joint `{joint}`): the robot did not follow")]
     StartNotReached {
         /// Joint name.
         joint: String,
@@ -108,7 +108,7 @@ pub enum RobotError {
         errors: String,
     },
     /// The controller failed in the torque callback (the motion was stopped).
-    #[error("controller `{law}` failed at t = {t} s: {source}")]
+    #[error("controller `{law}` failed at t = {t:.3} s: {source}")]
     Controller {
         /// The law.
         law: String,
@@ -119,7 +119,7 @@ pub enum RobotError {
         source: control::ControlError,
     },
     /// The command would have been non-finite (the motion was stopped, nothing sent).
-    #[error("the torque command of joint {joint} is not finite at t = {t} s (the motion was stopped)")]
+    #[error("the torque command of joint {joint} is not finite at t = {t:.3} s (the motion was stopped)")]
     NonFiniteCommand {
         /// Joint index.
         joint: usize,
@@ -129,7 +129,7 @@ pub enum RobotError {
     /// The controller stalled: the robot's time moved on by more than `robot.max_gap` between
     /// two callbacks (the callback blocked or overran).
     #[error(
-        "the controller stalled at t = {t} s: {gap} s of robot time passed between two \
+        "the controller stalled at t = {t:.3} s: {gap:.3} s of robot time passed between two \
          callbacks (limit {limit} s, `robot.max_gap`); the motion was stopped"
     )]
     Stalled {
@@ -141,7 +141,7 @@ pub enum RobotError {
         limit: f64,
     },
     /// The motion ended with a robot error (reflex, limit violation, lost connection).
-    #[error("the robot stopped the motion at t = {t} s: {source}")]
+    #[error("the robot stopped the motion at t = {t:.3} s: {source}")]
     Aborted {
         /// Run time of the last callback \[s\].
         t: f64,
