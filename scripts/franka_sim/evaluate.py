@@ -6,7 +6,8 @@ force its launcher logged (the truth), side by side with lwr-sim on the same sce
 `--runs DIR` holds one folder per run, `<scenario>_<law>/`, with the client's `robot_log.csv`
 and `summary.json` (hfic robot run) and the launcher's `contact.csv`; `--lwr DIR` holds
 `hfic run`'s `<scenario>/summary.json`. Metrics as `hfic_repro::metrics` computes them on
-lwr-sim, over t ≥ `metrics.from` of the scenario (given per run in `from.txt`):
+lwr-sim, over t ≥ `metrics.from` of the scenario (given per run in `from.txt`), for a supervised
+run from its first tracking tick at path time ≥ `metrics.from` to its lift-off:
 - force error: RMS and max of F_true − F_des, F_true the MuJoCo normal force of the tool-surface
   contacts of the physics steps that published the state of each callback (joined on the
   robot's message id = robot time in ms);
@@ -25,6 +26,10 @@ import json
 import math
 import os
 import sys
+
+
+# control::robot::Phase::Track in the logs' `phase` column
+TRACK, LIFT_OFF = 3, 4
 
 
 def read_csv(path):
@@ -57,8 +62,20 @@ def evaluate(run_dir, t_from):
     was_in, missing = True, 0
     j = 0
     finite = all(math.isfinite(x) for row in rows for x in row)
+    # a supervised run (every robot run): its tracking phase from path time `from` on, as
+    # hfic_repro::metrics windows a supervised lwr-sim run
+    ph_i, pt_i = cols.get("phase [1]"), cols.get("path_time [s]")
+    supervised = ph_i is not None and any(row[ph_i] > 0 for row in rows)
+    tracked = ended = False
     for row in rows:
-        if row[t_i] < t_from:
+        if supervised:
+            # from the first tracking tick at path time ≥ from to the lift-off (a re-approach
+            # or a fault in between is part of the task)
+            tracked |= row[ph_i] == TRACK
+            ended |= row[ph_i] == LIFT_OFF
+            if not tracked or ended or row[pt_i] < t_from:
+                continue
+        elif row[t_i] < t_from:
             continue
         mid = round(row[rt_i] * 1000.0)
         if mid in truth:

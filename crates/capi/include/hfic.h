@@ -153,6 +153,11 @@ typedef struct HficDiagnostics {
    * this tick and the faults raised so far; 0 for a bare law.
    */
   uint32_t guard_flags;
+  /**
+   * A supervised law's path time [s] (frozen during the approach and the blend); 0 for a
+   * bare law.
+   */
+  double path_time;
 } HficDiagnostics;
 
 /**

@@ -46,6 +46,9 @@ pub struct HficDiagnostics {
     /// A supervised law's guard bits (`control::robot::GuardFlags`): the guards that acted at
     /// this tick and the faults raised so far; 0 for a bare law.
     pub guard_flags: u32,
+    /// A supervised law's path time [s] (frozen during the approach and the blend); 0 for a
+    /// bare law.
+    pub path_time: f64,
 }
 
 impl From<Diagnostics> for HficDiagnostics {
@@ -62,6 +65,7 @@ impl From<Diagnostics> for HficDiagnostics {
             sigma_min,
             phase: u32::from(robot.phase as u8),
             guard_flags: robot.flags.0,
+            path_time: robot.path_time,
         }
     }
 }
@@ -78,6 +82,7 @@ impl From<&HficDiagnostics> for Diagnostics {
             sigma_min,
             phase,
             guard_flags,
+            path_time,
         } = *d;
         // an unknown phase code is logged as unsupervised
         let phase = u8::try_from(phase).ok().and_then(Phase::from_code).unwrap_or_default();
@@ -90,7 +95,7 @@ impl From<&HficDiagnostics> for Diagnostics {
             phi,
             activation,
             sigma_min,
-            robot: RobotStatus { phase, flags: GuardFlags(guard_flags) },
+            robot: RobotStatus { phase, flags: GuardFlags(guard_flags), path_time },
         }
     }
 }

@@ -192,6 +192,9 @@ pub struct RobotStatus {
     pub phase: crate::robot::Phase,
     /// The guards that acted at this tick and the faults raised so far.
     pub flags: crate::robot::GuardFlags,
+    /// The path's time \[s\] (the supervisor's clock: frozen during the approach and the
+    /// blend, running while tracking); 0 for a bare law.
+    pub path_time: f64,
 }
 
 /// A joint-torque controller. `step` writes τ (n) into a caller-provided buffer and never

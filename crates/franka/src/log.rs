@@ -54,6 +54,12 @@ pub struct RobotRow {
     pub tick: f64,
     /// The robot's `control_command_success_rate` \[1\].
     pub success_rate: f64,
+    /// The supervisor's task phase (`control::robot::Phase` code, as lwr-sim's `phase`).
+    pub phase: u8,
+    /// The supervisor's guard bits (`control::robot::GuardFlags`, as lwr-sim's `guard_flags`).
+    pub guard_flags: u32,
+    /// The supervisor's path time \[s\] (as lwr-sim's `path_time`).
+    pub path_time: f64,
 }
 
 /// The shortest float text that reads back to the same f64 (as lwr-sim writes its CSV).
@@ -91,6 +97,7 @@ pub fn headers() -> Vec<String> {
         h.push(format!("{t} [N]"));
     }
     h.extend(["rate_limited [0/1]".into(), "tick [s]".into(), "success_rate [1]".into()]);
+    h.extend(["phase [1]".into(), "guard_flags [1]".into(), "path_time [s]".into()]);
     h
 }
 
@@ -117,6 +124,9 @@ pub fn write_csv(path: &Path, rows: &[RobotRow]) -> Result<()> {
         cells.push(u8::from(r.rate_limited).to_string());
         cells.push(float(r.tick));
         cells.push(float(r.success_rate));
+        cells.push(r.phase.to_string());
+        cells.push(r.guard_flags.to_string());
+        cells.push(float(r.path_time));
         writeln!(w, "{}", cells.join(",")).map_err(io)?;
     }
     w.flush().map_err(io)

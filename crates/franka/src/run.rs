@@ -376,6 +376,9 @@ impl Callback {
             f_phi_terms: [d.terms.coupling, d.terms.external, d.terms.velocity, d.terms.pi],
             rate_limited: limited,
             success_rate: state.control_command_success_rate,
+            phase: d.robot.phase as u8,
+            guard_flags: d.robot.flags.0,
+            path_time: d.robot.path_time,
             ..RobotRow::default()
         };
         for i in 0..N {

@@ -230,6 +230,7 @@ macro_rules! log_columns {
             f_phi_terms: Terms ["N"] "The named terms of eq. 19 besides F_des (`control::ForceTerms`, pressing positive): the control coupling, the external-force term, the velocity term and the force feedback (zero for a law without them)" = |r| [r.diag.terms.coupling, r.diag.terms.external, r.diag.terms.velocity, r.diag.terms.pi];
             phase: Scalar ["1"] "Task phase of a supervised law (`control::robot::Phase` code: 0 unsupervised, 1 approach, 2 blend, 3 track, 4 lift-off, 5 retreat, 6 done, 7 fault)" = |r| r.diag.robot.phase as u8 as f64;
             guard_flags: Scalar ["1"] "Guard bits of a supervised law (`control::robot::GuardFlags`): the guards that acted at this tick and the faults raised so far" = |r| r.diag.robot.flags.0 as f64;
+            path_time: Scalar ["s"] "Path time of a supervised law (its clock: frozen during the approach and the blend, running while tracking); 0 for a bare law" = |r| r.diag.robot.path_time;
         }
     };
 }

@@ -525,6 +525,7 @@ impl Controller {
         out.set_item("sigma_min", d.sigma_min)?;
         out.set_item("phase", d.robot.phase.as_str())?;
         out.set_item("guard_flags", d.robot.flags.0)?;
+        out.set_item("path_time", d.robot.path_time)?;
         Ok(out)
     }
 

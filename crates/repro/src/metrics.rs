@@ -169,11 +169,14 @@ pub fn rot_speeds(log: &Log, model: &Model, tool: FrameId) -> Vec<f64> {
 }
 
 /// Metrics of `log` over the window t ≥ `from`; for a supervised law (a log with task
-/// phases) only its tracking phase is the window (the approach, the blend and the retreat are
-/// not meant to carry F_des).
+/// phases) the window runs from its first tracking tick at path time ≥ `from` to its lift-off:
+/// the first approach, the blend and the planned lift-off and retreat are not meant to carry
+/// F_des, a re-approach or a fault during the task is part of it.
 pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) -> Metrics {
     const TRACK: f64 = control::robot::Phase::Track as u8 as f64;
+    const LIFT_OFF: f64 = control::robot::Phase::LiftOff as u8 as f64;
     let supervised = log.phase.iter().any(|p| *p != 0.0);
+    let (mut tracked, mut ended) = (false, false);
     let qn = qd_norms(log);
     let rot = rot_speeds(log, model, tool);
     let dt = if log.t.len() > 1 { log.t[1] - log.t[0] } else { 0.0 };
@@ -189,7 +192,12 @@ pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) ->
         m.peak_qd_norm = m.peak_qd_norm.max(qn[i]);
         m.torque_saturations += usize::from(log.torque_saturated[i]);
         m.velocity_violations += usize::from(log.velocity_exceeded[i]);
-        if log.t[i] < from || (supervised && log.phase[i] != TRACK) {
+        // a supervised law: from its first tracking tick at path time ≥ `from` to its lift-off
+        // (a re-approach or a fault in between is part of the task)
+        tracked |= log.phase[i] == TRACK;
+        ended |= log.phase[i] == LIFT_OFF;
+        let outside = if supervised { !tracked || ended || log.path_time[i] < from } else { log.t[i] < from };
+        if outside {
             continue;
         }
         let e = log.f_true[i] - log.f_des[i];

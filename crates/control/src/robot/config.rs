@@ -32,9 +32,8 @@ pub struct GuardConfig {
     pub torque_rate: f64,
     /// Width of the braking zone inside each position limit \[rad or m\]. Default 0.1 rad.
     pub position_margin: f64,
-    /// The braking zone grows by this time × the joint's speed towards the limit \[s\], so a
-    /// fast joint starts braking earlier (the torque-rate limit delays the brake). Default
-    /// 0.1 s.
+    /// The braking zone grows by (this time + the time the torque-rate limit needs to take
+    /// the command's push away) × the joint's speed towards the limit \[s\]. Default 0.05 s.
     pub brake_horizon: f64,
     /// Stiffness of the braking wall in that zone \[Nm/rad\]: τ_i gains k (margin − distance)
     /// away from the limit. Default 200 Nm/rad (an assumption: about 20 Nm at the limit).
@@ -59,7 +58,7 @@ impl Default for GuardConfig {
             torque_fraction: 1.0,
             torque_rate: 1000.0,
             position_margin: 0.1,
-            brake_horizon: 0.1,
+            brake_horizon: 0.05,
             position_stiffness: 200.0,
             velocity_fraction: 0.9,
             brake_damping: 20.0,

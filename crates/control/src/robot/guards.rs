@@ -100,13 +100,16 @@ impl Guards {
         }
     }
 
-    /// Braking before the position limits and above the velocity threshold. Inside the
-    /// zone of a limit (`position_margin` plus `brake_horizon` × the speed towards it) the command may push no further towards it than gravity does
-    /// (τ_i ≤ g_i towards the limit), and a spring-damper wall acts: k (zone − distance) + d q̇
-    /// away from the limit while moving towards it. Above `velocity_fraction` of a joint's
-    /// velocity limit — now, or `brake_horizon` ahead at the acceleration since the last call —
-    /// the command may not accelerate it further, and the excess is damped. `dt` is the time
-    /// since the last call (0: do not update the acceleration estimate).
+    /// Braking before the position limits and above the velocity threshold, with the time the
+    /// torque-rate limit needs to take the command's push away, t_r = |τ_i − g_i| / rate:
+    /// - inside the zone of a limit, `position_margin` + (`brake_horizon` + t_r) × the speed
+    ///   towards it, the command may push no further towards the limit than gravity does
+    ///   (τ_i ≤ g_i), and a spring-damper wall acts, k (zone − distance) + d q̇, away from it;
+    /// - above `velocity_fraction` of the velocity limit, now or t_r ahead at the acceleration
+    ///   since the last call, the command may not accelerate the joint further, and the excess
+    ///   is damped.
+    ///
+    /// `dt` is the time since the last call (0: the acceleration estimate is not updated).
     pub fn brake(
         &mut self,
         g: &DVector<f64>,
@@ -119,11 +122,11 @@ impl Guards {
         let c = &self.cfg;
         let l = &self.limits;
         for i in 0..tau.len() {
+            let t_removal = (tau[i] - g[i]).abs() / c.torque_rate;
             let (to_lo, to_hi) = (q[i] - l.lower[i], l.upper[i] - q[i]);
-            // the zone grows with the speed towards the limit: braking starts `brake_horizon`
-            // seconds of travel earlier
-            let zone_hi = c.position_margin + c.brake_horizon * qd[i].max(0.0);
-            let zone_lo = c.position_margin + c.brake_horizon * (-qd[i]).max(0.0);
+            let lead = c.brake_horizon + t_removal;
+            let zone_hi = c.position_margin + lead * qd[i].max(0.0);
+            let zone_lo = c.position_margin + lead * (-qd[i]).max(0.0);
             if to_hi < zone_hi {
                 tau[i] = tau[i].min(g[i])
                     - c.position_stiffness * (zone_hi - to_hi)
@@ -135,10 +138,8 @@ impl Guards {
                     - c.brake_damping * qd[i].min(0.0);
                 flags.insert(GuardFlags::POSITION_LIMIT);
             }
-            // the speed `brake_horizon` ahead at the present acceleration (the brake takes
-            // that long to build up under the torque-rate limit)
             let accel = if self.has_prev { (qd[i] - self.prev_qd[i]) / self.prev_dt.max(1e-6) } else { 0.0 };
-            let ahead = qd[i] + c.brake_horizon * accel;
+            let ahead = qd[i] + t_removal * accel;
             let excess = qd[i].abs().max(if ahead * qd[i] > 0.0 { ahead.abs() } else { 0.0 })
                 - c.velocity_fraction * l.velocity[i];
             if excess > 0.0 {

@@ -504,6 +504,10 @@ impl Supervisor {
             }
         }
         self.last_flags = flags;
-        self.diag.robot = RobotStatus { phase: self.phase, flags: GuardFlags(flags.0 | self.latched.0) };
+        self.diag.robot = RobotStatus {
+            phase: self.phase,
+            flags: GuardFlags(flags.0 | self.latched.0),
+            path_time: self.clock,
+        };
     }
 }
