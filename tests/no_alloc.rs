@@ -360,7 +360,12 @@ fn supervised_steps_do_not_allocate() {
     let mut sup = Supervisor::with_force_law(
         ImpedanceController::new(task(), g, traj, 0.0).unwrap(),
         HybridController::new(task(), g, traj, f, HybridOptions::default()).unwrap(),
-        SupervisorConfig::default(),
+        // the state is held 1 cm from the surface: accept the contact there
+        {
+            let mut c = SupervisorConfig::default();
+            c.phases.contact_window = 0.02;
+            c
+        },
     )
     .unwrap();
     let qd = DVector::from_element(7, 0.05);

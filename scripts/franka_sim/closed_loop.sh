@@ -6,6 +6,7 @@
 # 127.0.0.1 with the scenario's scene (one client per server), `hfic robot run`, the server
 # stopped by its PID; then a run with a stalled callback, which must be stopped and reported;
 # then the table (scripts/franka_sim/evaluate.py) against lwr-sim on the same scenarios.
+# A short stall must be caught by the supervisor (control::robot) before the robot's reflex.
 # Every server binds loopback only, every wait is bounded, and the trap stops the server by its
 # PID on any exit: nothing outlives the script.
 set -euo pipefail
@@ -86,6 +87,32 @@ if ! grep -Eq "stalled|communication_constraints_violation|robot stopped the mot
     echo "FAIL: the stalled run did not report a stall" >&2; exit 1
 fi
 python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['error']; assert e, 'no error recorded'; print('stall detected:', e)" "$stall/summary.json"
+
+echo "-- a short stall (15 ms at t = 3 s) is caught by the supervisor's guards before the robot's reflex"
+short="$out/stall_guards"
+mkdir -p "$short"
+start_server "$root/models/fr3_mjcf/scene_plane.xml" "$short/contact.csv" "$short/server.log"
+status=0
+timeout 120 "$hfic" robot run "$root/scenarios/robot/fr3_plane.toml" --law proposed --out "$short" \
+    --stall-at 3.0 --stall-ms 15 > "$short/client.log" 2>&1 || status=$?
+stop_server
+cat "$short/client.log"
+if [ "$status" -ne 0 ]; then
+    echo "FAIL: the robot stopped on a 15 ms stall (its reflex came first)" >&2; exit 1
+fi
+# the supervisor's stale-input fault (guard bit 512) and the fault phase (7: the safe command,
+# gravity and damping) right after the stall, in robot time
+python3 - "$short/robot_log.csv" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+h = rows[0]
+t, ph, gf = h.index("t [s]"), h.index("phase [1]"), h.index("guard_flags [1]")
+hit = [r for r in rows[1:] if float(r[t]) >= 3.0 and int(float(r[gf])) & 512 and int(float(r[ph])) == 7]
+assert hit, "no stale-input fault after the stall"
+first = float(hit[0][t])
+assert first < 3.05, f"the fault came late, at t = {first} s"
+print(f"stall caught by the guards at t = {first:.3f} s: safe command (phase fault, bit STALE) until the end")
+PY
 
 echo "-- the client's own stall check: a server that does not abort on lost cycles"
 stall2="$out/stall_own_check"

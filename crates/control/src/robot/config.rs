@@ -144,6 +144,11 @@ pub struct PhaseConfig {
     /// Contact is detected above this measured pressing force \[N\] (without a measurement:
     /// at Φ ≤ 0.5 mm). Default 2 N.
     pub f_contact: f64,
+    /// A force is taken for the contact only within this distance of the model's surface,
+    /// Φ ≤ `contact_window` \[m\]; farther away it is a disturbance (joint friction reaching
+    /// the observer while the arm starts to move, a bump on the way), and the approach goes
+    /// on. Default 0.005 m (how far the part may sit off its model: an assumption).
+    pub contact_window: f64,
     /// Duration of the impedance → force-law blend (and back at the lift-off) \[s\]. Default 0.2.
     pub blend_duration: f64,
     /// During tracking, contact is lost when the pressing force stays below this \[N\] …
@@ -169,6 +174,7 @@ impl Default for PhaseConfig {
             approach_speed: 0.02,
             approach_depth: 0.01,
             f_contact: 2.0,
+            contact_window: 0.005,
             blend_duration: 0.2,
             f_lost: 0.5,
             lost_after: 0.05,
@@ -269,6 +275,7 @@ impl SupervisorConfig {
         }
         for (what, v) in [
             ("phases.approach_depth", p.approach_depth),
+            ("phases.contact_window", p.contact_window),
             ("phases.f_lost", p.f_lost),
             ("phases.retreat_height", p.retreat_height),
         ] {

@@ -1,7 +1,8 @@
 //! The task phases of [`Supervisor`] as a small state machine, one call a tick:
 //! - **approach**: the impedance's set point moves along the normal at `approach_speed` from
 //!   where the tool starts (held while a tare collects), the path clock frozen at its start;
-//!   contact (the pressing force above `f_contact`; without a measurement Φ ≤ 0.5 mm) → blend;
+//!   contact (the pressing force above `f_contact` within `contact_window` of the model's
+//!   surface; without a measurement Φ ≤ 0.5 mm) → blend;
 //!   `approach_depth` past the model's surface without contact → [`Fault::NoContact`];
 //! - **blend**: the force law's activation rises over `blend_duration` (the paper's
 //!   activation) → track;
@@ -23,7 +24,7 @@ impl Supervisor {
     pub(super) fn advance(&mut self, t: f64, dt: f64, phi: f64, measured: Option<f64>) {
         let p = self.cfg.phases.clone();
         let touching = match measured {
-            Some(f) => f > p.f_contact,
+            Some(f) => f > p.f_contact && phi <= p.contact_window,
             None => self.ft.source() == FtSource::None && phi <= 5e-4,
         };
         let low = match measured {
