@@ -134,7 +134,7 @@ def main():
         if not os.path.isfile(os.path.join(d, "robot_log.csv")):
             why = open(os.path.join(d, "client.log")).read().strip().replace("\n", " ")
             failures.append(f"{scenario}/{label}: did not run: {why}")
-            lines.append(f"| {scenario} | {label} | | | | | | | | | **NO**: did not run: {why} |")
+            lines.append(f"| {scenario} | {label} | | | | | | | | | **NO**: did not run: {' '.join(str(why).split())} |")
             continue
         r = evaluate(d, float(open(os.path.join(d, "from.txt")).read()))
         s = r["summary"]
@@ -151,7 +151,7 @@ def main():
             f"{lm['force_rms']:.3f} / {lm['force_max']:.3f} | {r['contact_lost']:.3f} ({r['liftoffs']}) | "
             f"{lm['contact_lost']:.3f} ({lm['liftoffs']}) | {r['observer_rms']:.3f} | {s['lost_cycles']} | "
             f"{s['tick_p50'] * 1e6:.0f} / {s['tick_p99'] * 1e6:.0f} / {s['tick_max'] * 1e6:.0f} | "
-            f"{s['rate_limited']} | {'yes' if done else '**NO**: ' + (s['error'] or 'non-finite log')} |"
+            f"{s['rate_limited']} | {'yes' if done else '**NO**: ' + ' '.join((s['error'] or 'non-finite log').split())} |"
         )
     notes = []
     lost = sum(r["summary"]["lost_cycles"] for r, _ in results.values())
