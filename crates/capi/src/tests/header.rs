@@ -12,17 +12,9 @@ fn crate_dir() -> PathBuf {
 fn generate() -> String {
     let dir = crate_dir();
     let config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("cbindgen.toml");
-    let mut b = cbindgen::Builder::new().with_config(config);
-    // every source file but the tests (parsed file by file: no `cargo metadata` from a test)
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("src"))
-        .expect("src/")
-        .map(|e| e.expect("src/ entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
-        .collect();
-    files.sort();
-    for f in &files {
-        b = b.with_src(f);
-    }
+    // the crate root: cbindgen follows its `mod` declarations (no `cargo metadata` from a
+    // test); giving it the module files as well would declare every function twice
+    let b = cbindgen::Builder::new().with_config(config).with_src(dir.join("src/lib.rs"));
     let mut out = Vec::new();
     b.generate().expect("cbindgen").write(&mut out);
     String::from_utf8(out).expect("UTF-8 header")
@@ -44,7 +36,7 @@ fn header_is_what_cbindgen_generates() {
 }
 
 #[test]
-fn header_declares_every_entry_point() {
+fn header_declares_every_entry_point_once() {
     // every `pub ... extern "C" fn hfic_*` of the sources is in the header
     let header = std::fs::read_to_string(crate_dir().join("include/hfic.h")).expect("include/hfic.h");
     for e in std::fs::read_dir(crate_dir().join("src")).expect("src/") {
@@ -55,11 +47,13 @@ fn header_declares_every_entry_point() {
         let text = std::fs::read_to_string(&p).expect("source");
         for line in text.lines().filter(|l| l.contains("extern \"C\" fn hfic_")) {
             let name = line.split("fn ").nth(1).and_then(|s| s.split('(').next()).expect("fn name");
-            assert!(
-                header.contains(&format!("{name}(")),
-                "{name} (in {}) is missing from hfic.h",
-                p.display()
-            );
+            let call = format!("{name}(");
+            let declared = header
+                .lines()
+                .filter(|l| !l.trim_start().starts_with('*') && !l.trim_start().starts_with("/*"))
+                .filter(|l| l.contains(&call))
+                .count();
+            assert!(declared == 1, "{name} (in {}) is declared {declared} times in hfic.h", p.display());
         }
     }
 }
