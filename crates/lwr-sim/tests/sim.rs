@@ -67,9 +67,10 @@ fn csv_export_has_one_row_per_tick() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), log.len() + 1);
     let header: Vec<&str> = lines[0].split(',').collect();
-    assert_eq!(header.len(), 1 + 4 * 7 + 6 + 9 + 4 + 4);
+    assert_eq!(header.len(), 1 + 4 * 7 + 6 + 9 + 4 + 4 + 3);
     let terms: Vec<String> = lwr_sim::log::FORCE_TERM_COLUMNS.iter().map(|c| format!("{c} [N]")).collect();
-    assert_eq!(&header[header.len() - 4..], terms.as_slice());
+    assert_eq!(&header[header.len() - 7..header.len() - 3], terms.as_slice());
+    assert_eq!(&header[header.len() - 3..], ["phase [1]", "guard_flags [1]", "path_time [s]"]);
     assert_eq!(header[0], "t [s]");
     assert_eq!(header[1], "q0 [rad]");
     let row: Vec<&str> = lines[5].split(',').collect();
