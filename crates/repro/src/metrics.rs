@@ -175,7 +175,8 @@ pub fn rot_speeds(log: &Log, model: &Model, tool: FrameId) -> Vec<f64> {
 pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) -> Metrics {
     const TRACK: f64 = control::robot::Phase::Track as u8 as f64;
     const LIFT_OFF: f64 = control::robot::Phase::LiftOff as u8 as f64;
-    let supervised = log.phase.iter().any(|p| *p != 0.0);
+    // a log built elsewhere (Python's `metrics(law, log)`) may have no phase column
+    let supervised = log.phase.len() == log.len() && log.phase.iter().any(|p| *p != 0.0);
     let (mut tracked, mut ended) = (false, false);
     let qn = qd_norms(log);
     let rot = rot_speeds(log, model, tool);
@@ -194,9 +195,13 @@ pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) ->
         m.velocity_violations += usize::from(log.velocity_exceeded[i]);
         // a supervised law: from its first tracking tick at path time ≥ `from` to its lift-off
         // (a re-approach or a fault in between is part of the task)
-        tracked |= log.phase[i] == TRACK;
-        ended |= log.phase[i] == LIFT_OFF;
-        let outside = if supervised { !tracked || ended || log.path_time[i] < from } else { log.t[i] < from };
+        let outside = if supervised {
+            tracked |= log.phase[i] == TRACK;
+            ended |= log.phase[i] == LIFT_OFF;
+            !tracked || ended || log.path_time.get(i).is_none_or(|pt| *pt < from)
+        } else {
+            log.t[i] < from
+        };
         if outside {
             continue;
         }
