@@ -141,6 +141,8 @@ struct Inject {
 
 struct Run {
     log: Log,
+    /// The supervisor's pressing force after its F/T pipeline (tared, filtered), per tick.
+    f_pipeline: Vec<f64>,
     events: Vec<control::robot::Event>,
     max_rate: f64,
 }
@@ -163,7 +165,7 @@ fn run(
     let mut log = Log::with_capacity(n, ticks);
     let mut tau = DVector::zeros(n);
     let mut last: Option<DVector<f64>> = None;
-    let (mut max_rate, mut events) = (0.0_f64, Vec::new());
+    let (mut max_rate, mut events, mut f_pipeline) = (0.0_f64, Vec::new(), Vec::with_capacity(ticks));
     let (lo, hi) = (m.lower_position_limits().clone(), m.upper_position_limits().clone());
     for _ in 0..ticks {
         sim.sense().unwrap();
@@ -187,6 +189,7 @@ fn run(
             }
             ctrl.step(&inp, &mut tau).unwrap();
             events.extend_from_slice(ctrl.events());
+            f_pipeline.push(ctrl.ft().output().f_phi);
             ctrl.clear_events();
         }
         assert!(tau.iter().all(|v| v.is_finite()), "t = {t}: τ not finite: {tau}");
@@ -214,7 +217,7 @@ fn run(
     }
     sim.finish(&mut log);
     assert!(max_rate <= 1000.0 + 1e-6, "torque rate {max_rate} Nm/s over the bound");
-    Run { log, events, max_rate }
+    Run { log, f_pipeline, events, max_rate }
 }
 
 fn phases(log: &Log) -> Vec<u8> {
@@ -264,8 +267,16 @@ fn nominal_task_tares_approaches_tracks_and_retreats_with_both_laws() {
         );
         assert!(!r.events.iter().any(|e| matches!(e.kind, EventKind::Fault { .. })), "{:?}", r.events);
         // the tare removed the sensor's bias: before contact the measured force is ≈ 0
-        let approach_end = r.log.phase.iter().position(|p| *p as u8 == code(Phase::Blend)).unwrap();
-        assert!(r.log.f_true[approach_end - 50] == 0.0);
+        // the tare removed the sensor's bias: 50 ms before the contact the raw measurement still
+        // carries it (about 1.5 N along the normal) while the pipeline's force is about 0
+        let k = r.log.phase.iter().position(|p| *p as u8 == code(Phase::Blend)).unwrap() - 50;
+        assert_eq!(r.log.f_true[k], 0.0, "in contact 50 ms before the blend");
+        assert!(r.log.f_meas[k].abs() > 1.0, "the raw measurement {} N shows no bias", r.log.f_meas[k]);
+        assert!(
+            r.f_pipeline[k].abs() < 0.3,
+            "after the tare the pipeline reads {} N in free space",
+            r.f_pipeline[k]
+        );
         // retreated: 5 cm above the table, at rest
         let z_end = r.log.tool_p.last().unwrap()[2];
         assert!((z_end - table_z() - 0.05).abs() < 0.01, "ended at z = {z_end}");
