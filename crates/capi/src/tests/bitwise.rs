@@ -14,34 +14,13 @@ fn c_run(text: &str, path: &std::path::Path, law: &str, out: &std::path::Path) -
     unsafe {
         ok(hfic_simulator_create(s, ctrl, &mut sim));
         let n = hfic_simulator_nv(sim);
-        let (mut q, mut qd, mut tau_ext, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        let mut sensed = HficSensed::default();
+        let mut buf = Buffers::new(n);
         let mut measured = (false, false);
         for _ in 0..hfic_simulator_ticks(sim) {
-            ok(hfic_simulator_sense(
-                sim,
-                &mut sensed,
-                q.as_mut_ptr(),
-                qd.as_mut_ptr(),
-                tau_ext.as_mut_ptr(),
-                n,
-            ));
-            measured.0 |= sensed.has_tau_ext;
-            measured.1 |= sensed.has_f_tool;
-            let te = if sensed.has_tau_ext { tau_ext.as_ptr() } else { std::ptr::null() };
-            let ft = if sensed.has_f_tool { sensed.f_tool.as_ptr() } else { std::ptr::null() };
-            ok(hfic_controller_step(
-                ctrl,
-                sensed.t,
-                q.as_ptr(),
-                qd.as_ptr(),
-                n,
-                sensed.f_meas,
-                te,
-                ft,
-                tau.as_mut_ptr(),
-            ));
-            ok(hfic_simulator_apply(sim, tau.as_ptr(), n));
+            buf.sense_and_step(sim, ctrl);
+            measured.0 |= buf.sensed.has_tau_ext;
+            measured.1 |= buf.sensed.has_f_tool;
+            ok(hfic_simulator_apply(sim, buf.tau.as_ptr(), n));
             ok(hfic_simulator_record(sim, ctrl));
             ok(hfic_simulator_integrate(sim));
         }

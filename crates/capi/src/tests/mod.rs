@@ -70,3 +70,57 @@ pub(super) fn controller(s: *const HficScenario, law: &str) -> *mut HficControll
     ok(unsafe { hfic_controller_create(s, l.as_ptr(), 1.0, &mut ctrl) });
     ctrl
 }
+
+/// The buffers of a C loop over a simulator and a controller, as a C++ program holds them.
+pub(super) struct Buffers {
+    pub(super) q: Vec<f64>,
+    pub(super) qd: Vec<f64>,
+    pub(super) tau_ext: Vec<f64>,
+    pub(super) tau: Vec<f64>,
+    pub(super) sensed: HficSensed,
+}
+
+impl Buffers {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            tau_ext: vec![0.0; n],
+            tau: vec![0.0; n],
+            sensed: HficSensed::default(),
+        }
+    }
+
+    /// `hfic_simulator_sense`, then `hfic_controller_step` on what it measured (NULL for a
+    /// signal the sensor does not give) into `tau`.
+    ///
+    /// # Safety
+    /// `sim` and `ctrl` are live handles of `n` = the buffers' length joints.
+    pub(super) unsafe fn sense_and_step(&mut self, sim: *mut HficSimulator, ctrl: *mut HficController) {
+        let n = self.q.len();
+        unsafe {
+            ok(hfic_simulator_sense(
+                sim,
+                &mut self.sensed,
+                self.q.as_mut_ptr(),
+                self.qd.as_mut_ptr(),
+                self.tau_ext.as_mut_ptr(),
+                n,
+            ));
+            let sensed = &self.sensed;
+            let te = if sensed.has_tau_ext { self.tau_ext.as_ptr() } else { std::ptr::null() };
+            let ft = if sensed.has_f_tool { sensed.f_tool.as_ptr() } else { std::ptr::null() };
+            ok(hfic_controller_step(
+                ctrl,
+                sensed.t,
+                self.q.as_ptr(),
+                self.qd.as_ptr(),
+                n,
+                sensed.f_meas,
+                te,
+                ft,
+                self.tau.as_mut_ptr(),
+            ));
+        }
+    }
+}

@@ -63,44 +63,22 @@ fn per_tick_calls_do_not_allocate() {
         unsafe {
             ok(hfic_simulator_create(s, ctrl, &mut sim));
             let n = hfic_simulator_nv(sim);
-            let (mut q, mut qd, mut tau_ext, mut tau) =
-                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            let mut sensed = HficSensed::default();
+            let mut buf = Buffers::new(n);
             let (mut diag, mut tuning) = (HficDiagnostics::default(), HficTuning::default());
-            let mut tick = |sensed: &mut HficSensed| {
-                ok(hfic_simulator_sense(
-                    sim,
-                    sensed,
-                    q.as_mut_ptr(),
-                    qd.as_mut_ptr(),
-                    tau_ext.as_mut_ptr(),
-                    n,
-                ));
-                let te = if sensed.has_tau_ext { tau_ext.as_ptr() } else { std::ptr::null() };
-                let ft = if sensed.has_f_tool { sensed.f_tool.as_ptr() } else { std::ptr::null() };
-                ok(hfic_controller_step(
-                    ctrl,
-                    sensed.t,
-                    q.as_ptr(),
-                    qd.as_ptr(),
-                    n,
-                    sensed.f_meas,
-                    te,
-                    ft,
-                    tau.as_mut_ptr(),
-                ));
+            let mut tick = |buf: &mut Buffers| {
+                buf.sense_and_step(sim, ctrl);
                 ok(hfic_controller_diagnostics(ctrl, &mut diag));
                 ok(hfic_controller_get_tuning(ctrl, &mut tuning));
-                ok(hfic_simulator_apply(sim, tau.as_ptr(), n));
+                ok(hfic_simulator_apply(sim, buf.tau.as_ptr(), n));
                 ok(hfic_simulator_record(sim, ctrl));
                 ok(hfic_simulator_integrate(sim));
                 assert!(hfic_simulator_time(sim).is_finite());
             };
             // one tick before counting (nothing is lazily allocated, but the rule of the workspace test)
-            tick(&mut sensed);
+            tick(&mut buf);
             let count = allocations(|| {
                 for _ in 0..200 {
-                    tick(&mut sensed);
+                    tick(&mut buf);
                 }
             });
             assert_eq!(count, 0, "{case}/{law}: {count} allocations in 200 ticks through the C API");

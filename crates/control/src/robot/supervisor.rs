@@ -324,10 +324,10 @@ impl Controller for Supervisor {
             Ok(dt) => dt,
             Err(f) => {
                 self.raise(t_event, f);
-                if let Fault::StaleInput { gap } = f {
-                    if gap > 0.0 {
-                        self.last_t = Some(inp.t);
-                    }
+                if let Fault::StaleInput { gap } = f
+                    && gap > 0.0
+                {
+                    self.last_t = Some(inp.t);
                 }
                 let dt = if let Fault::StaleInput { gap } = f { gap.max(0.0).min(self.period) } else { 0.0 };
                 return self.safe(inp, dt, tau, flags);
@@ -447,10 +447,10 @@ impl Supervisor {
         if s < 1.0 {
             self.imp.compute(&mut self.task, inp, &mut self.tau_imp)?;
         }
-        if s > 0.0 {
-            if let Some(f) = self.force.as_mut() {
-                f.compute(&mut self.task, inp, &mut self.tau_force)?;
-            }
+        if s > 0.0
+            && let Some(f) = self.force.as_mut()
+        {
+            f.compute(&mut self.task, inp, &mut self.tau_force)?;
         }
         for k in 0..tau.len() {
             tau[k] = if s >= 1.0 {
