@@ -12,12 +12,14 @@
 use std::path::{Path, PathBuf};
 
 mod build;
+mod check;
 mod edit;
 pub mod limits;
 mod schema;
 mod validate;
 
 pub use build::{Built, scale_speed};
+pub use check::Check;
 pub use schema::{
     ControllerArmature, GainPreset, GainsSpec, LawKind, LawSpec, LockedJoint, MapParameter, MapSpec,
     MetricsSpec, ModelSpec, Placement, REFLECTED_MOTOR, ReferenceSpec, RobotKind, RobotSpec, Scenario,

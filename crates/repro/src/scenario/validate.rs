@@ -5,6 +5,7 @@
 use control::reference::{ForceProfile, Path as P, TimeScaling as T};
 use nalgebra::DVector;
 
+use super::check::Check;
 use super::{
     ControllerArmature, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec, RobotSpec,
     Scenario, ScenarioError, SurfaceSpec, SweepSpec, limits, num,
@@ -13,7 +14,7 @@ use super::{
 impl Scenario {
     /// The whole case, as a loaded file must be; `path` names the file in messages.
     pub(super) fn validate(&self, path: &str) -> Result<(), ScenarioError> {
-        let v = Check { path };
+        let v = Check::new(path);
         // quantities that size memory and time
         v.positive("duration", self.duration)?;
         v.at_most("duration", self.duration, limits::MAX_DURATION, "s of simulated time per run")?;
@@ -75,7 +76,7 @@ impl Scenario {
     /// Map `m`: its sizes, its laws, its plant and robot, and the case at every one of its
     /// values (errors under `maps[m]`).
     fn validate_map(&self, v: &Check<'_>, m: usize, map: &MapSpec) -> Result<(), ScenarioError> {
-        let path = v.path;
+        let path = v.source();
         v.count(&format!("maps[{m}].values"), map.values.len(), limits::MAX_SWEEP_POINTS)?;
         v.count(&format!("maps[{m}].speeds"), map.speeds.len(), limits::MAX_SWEEP_POINTS)?;
         if map.values.is_empty() || map.speeds.is_empty() {
@@ -151,7 +152,7 @@ impl Scenario {
         let total = runs * self.duration * f64::from(self.plant.integrator_hz());
         if total > limits::MAX_TOTAL_STEPS {
             return Err(ScenarioError::TooLarge {
-                path: v.path.into(),
+                path: v.source().into(),
                 key: "duration".into(),
                 value: total,
                 limit: limits::MAX_TOTAL_STEPS,
@@ -210,7 +211,7 @@ impl Scenario {
             if !(x.is_finite() && x >= 0.0) {
                 return Err(bad(&format!("{KEY}[{i}]"), format!("{} kg·m² must be ≥ 0 and finite", num(x))));
             }
-            Check { path }.at_most(&format!("{KEY}[{i}]"), x, limits::MAX_ARMATURE, "kg·m²")?;
+            Check::new(path).at_most(&format!("{KEY}[{i}]"), x, limits::MAX_ARMATURE, "kg·m²")?;
         }
         Ok(Some(a))
     }
@@ -494,97 +495,5 @@ impl RobotSpec {
         v.positive("robot.max_gap", self.max_gap)?;
         v.at_most("robot.max_gap", self.max_gap, limits::MAX_ROBOT_GAP, "s")?;
         Ok(())
-    }
-}
-
-/// Range checks of scenario values; every error names the key.
-struct Check<'a> {
-    path: &'a str,
-}
-
-impl Check<'_> {
-    fn invalid(&self, key: &str, why: String) -> Result<(), ScenarioError> {
-        Err(ScenarioError::Invalid { path: self.path.into(), key: key.into(), why })
-    }
-
-    fn finite(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        if x.is_finite() { Ok(()) } else { self.invalid(key, format!("{x} is not finite")) }
-    }
-
-    fn positive(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        if x.is_finite() && x > 0.0 {
-            Ok(())
-        } else {
-            self.invalid(key, format!("{} must be positive and finite", num(x)))
-        }
-    }
-
-    fn at_most(&self, key: &str, x: f64, limit: f64, why: &str) -> Result<(), ScenarioError> {
-        self.finite(key, x)?;
-        if x > limit {
-            return Err(ScenarioError::TooLarge {
-                path: self.path.into(),
-                key: key.into(),
-                value: x,
-                limit,
-                why: why.into(),
-            });
-        }
-        Ok(())
-    }
-
-    fn abs_at_most(&self, key: &str, x: f64, limit: f64, why: &str) -> Result<(), ScenarioError> {
-        self.finite(key, x)?;
-        self.at_most(key, x.abs(), limit, why)
-    }
-
-    fn count(&self, key: &str, n: usize, limit: usize) -> Result<(), ScenarioError> {
-        self.at_most(key, n as f64, limit as f64, "entries")
-    }
-
-    fn length(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        self.abs_at_most(key, x, limits::MAX_LENGTH, "m")
-    }
-
-    fn positive_length(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        self.positive(key, x)?;
-        self.length(key, x)
-    }
-
-    fn force(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        self.abs_at_most(key, x, limits::MAX_FORCE, "N")
-    }
-
-    /// A time or duration: finite, ≥ 0, at most [`limits::MAX_DURATION`].
-    fn time(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        self.finite(key, x)?;
-        if x < 0.0 {
-            return self.invalid(key, format!("{} s must not be negative", num(x)));
-        }
-        self.at_most(key, x, limits::MAX_DURATION, "s")
-    }
-
-    /// A path-speed factor of a sweep or a map: positive, finite, at most
-    /// [`limits::MAX_SPEED_FACTOR`].
-    fn speed_factor(&self, key: &str, f: f64) -> Result<(), ScenarioError> {
-        if !(f.is_finite() && f > 0.0) {
-            return self.invalid(key, format!("speed factor {} must be positive and finite", num(f)));
-        }
-        self.at_most(key, f, limits::MAX_SPEED_FACTOR, "times the scenario's path speed")
-    }
-
-    /// A plant configuration (`[plant]` or a map's), its errors under `key`.
-    fn plant(&self, key: &str, p: &lwr_sim::PlantConfig) -> Result<(), ScenarioError> {
-        match p.validate() {
-            Ok(()) => Ok(()),
-            Err(e) => {
-                let key = e.key().map_or_else(|| key.to_string(), |k| format!("{key}.{k}"));
-                let why = match e {
-                    lwr_sim::SimError::Config { message, .. } => message,
-                    e => e.to_string(),
-                };
-                self.invalid(&key, why)
-            }
-        }
     }
 }
