@@ -291,10 +291,32 @@ impl ForceProfile {
         }
     }
 
-    /// Check the profile's parameters (finite, increasing times, matching lengths).
+    /// Check the profile's parameters: every number finite, durations and transitions ≥ 0,
+    /// periods > 0, step times increasing and as many as the levels.
     pub fn validate(&self) -> crate::Result<()> {
         let bad = |why: String| Err(crate::ControlError::InvalidParameter { what: "force profile", why });
+        let positive = |name: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                bad(format!("{name} {x} s must be positive and finite"))
+            }
+        };
+        // 0 is a jump (the C² blend collapses to a step)
+        let non_negative = |name: &str, x: f64| {
+            if x.is_finite() && x >= 0.0 {
+                Ok(())
+            } else {
+                bad(format!("{name} {x} s must be finite and ≥ 0"))
+            }
+        };
         match self {
+            ForceProfile::Constant { value } => crate::error::finite("force value", &[*value])?,
+            ForceProfile::Ramp { t0, duration, from, to } => {
+                crate::error::finite("ramp start time", &[*t0])?;
+                non_negative("ramp duration", *duration)?;
+                crate::error::finite("ramp forces", &[*from, *to])?;
+            }
             ForceProfile::Steps { times, levels, transition } => {
                 if times.len() != levels.len() || times.is_empty() {
                     return bad(format!(
@@ -303,6 +325,8 @@ impl ForceProfile {
                         levels.len()
                     ));
                 }
+                crate::error::finite("step times", times)?;
+                non_negative("transition", *transition)?;
                 if times.windows(2).any(|w| w[1] <= w[0]) {
                     return bad("step times must increase".into());
                 }
@@ -311,10 +335,10 @@ impl ForceProfile {
                 }
                 crate::error::finite("force levels", levels)?;
             }
-            ForceProfile::Sine { period, .. } if *period <= 0.0 => {
-                return bad(format!("period {period} must be positive"));
+            ForceProfile::Sine { mean, amplitude, period } => {
+                crate::error::finite("sine mean and amplitude", &[*mean, *amplitude])?;
+                positive("period", *period)?;
             }
-            _ => {}
         }
         Ok(())
     }
@@ -403,5 +427,32 @@ mod tests {
         assert!(p.validate().is_err());
         let p = ForceProfile::Steps { times: vec![0.0], levels: vec![5.0, 10.0], transition: 0.3 };
         assert!(p.validate().is_err());
+    }
+
+    #[test]
+    fn non_finite_parameters_are_rejected() {
+        let nan = f64::NAN;
+        let bad = [
+            ForceProfile::Sine { mean: 5.0, amplitude: 1.0, period: nan },
+            ForceProfile::Sine { mean: nan, amplitude: 1.0, period: 1.0 },
+            ForceProfile::Steps { times: vec![0.0, 1.0], levels: vec![5.0, 10.0], transition: nan },
+            ForceProfile::Steps { times: vec![0.0, nan], levels: vec![5.0, 10.0], transition: 0.1 },
+            ForceProfile::Ramp { t0: 0.0, duration: nan, from: 2.0, to: 10.0 },
+            ForceProfile::Ramp { t0: 0.0, duration: -1.0, from: 2.0, to: 10.0 },
+            ForceProfile::Constant { value: f64::INFINITY },
+        ];
+        for p in bad {
+            let e = p.validate().expect_err(&format!("{p:?}"));
+            assert!(
+                matches!(
+                    e,
+                    crate::ControlError::InvalidParameter { .. } | crate::ControlError::NonFinite { .. }
+                ),
+                "{p:?}: {e:?}"
+            );
+        }
+        // a zero transition is a jump, and valid
+        let jump = ForceProfile::Steps { times: vec![0.0, 1.0], levels: vec![5.0, 10.0], transition: 0.0 };
+        assert!(jump.validate().is_ok() && jump.eval(1.5).x == 10.0);
     }
 }

@@ -9,28 +9,15 @@ use super::run::run_case;
 use super::{FigureLink, ReproduceError, Section};
 use crate::metrics::{self, Metrics};
 use crate::plot::{Figure, Panel, Series, save_figure};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{Check, Scenario, ScenarioError};
 
 /// Speed factors given on a command line, checked as the scenario's `sweep.speeds` are
-/// (finite, positive, within the documented bounds).
+/// ([`Check::speed_factor`], [`Check::count`]).
 pub fn check_speeds(speeds: &[f64]) -> Result<(), ReproduceError> {
-    use crate::scenario::limits::{MAX_SPEED_FACTOR, MAX_SWEEP_POINTS};
-    let bad = |key: String, why: String| {
-        Err(ReproduceError::Scenario(ScenarioError::Invalid { path: "--speeds".into(), key, why }))
-    };
-    if speeds.len() > MAX_SWEEP_POINTS {
-        return bad("speeds".into(), format!("{} factors exceed the limit {MAX_SWEEP_POINTS}", speeds.len()));
-    }
+    let check = Check::new("--speeds");
+    check.count("speeds", speeds.len(), crate::scenario::limits::MAX_SWEEP_POINTS)?;
     for (i, &v) in speeds.iter().enumerate() {
-        if !(v.is_finite() && v > 0.0 && v <= MAX_SPEED_FACTOR) {
-            return bad(
-                format!("speeds[{i}]"),
-                format!(
-                    "{} must be positive, finite and at most {MAX_SPEED_FACTOR}",
-                    crate::scenario::num(v)
-                ),
-            );
-        }
+        check.speed_factor(&format!("speeds[{i}]"), v)?;
     }
     Ok(())
 }

@@ -14,7 +14,7 @@ use control::{
 use nalgebra::{DVector, Matrix3, Vector2};
 use rbd::{LoadOptions, Model, Se3};
 
-use super::{LawKind, LawSpec, Placement, Scenario, ScenarioError, SurfaceSpec};
+use super::{Check, LawKind, LawSpec, Placement, Scenario, ScenarioError, SurfaceSpec};
 
 /// Everything built from a scenario for one run.
 #[derive(Debug)]
@@ -174,13 +174,15 @@ impl Scenario {
         })
     }
 
-    /// The controller of law `l` with the path speed scaled by `speed` (1 = as written).
+    /// The controller of law `l` with the path speed scaled by `speed` (1 = as written; checked
+    /// like `sweep.speeds`, [`Check::speed_factor`]).
     pub fn make_controller(
         &self,
         b: &Built,
         l: &LawSpec,
         speed: f64,
     ) -> Result<Box<dyn Controller>, ScenarioError> {
+        Check::new("the path-speed factor").speed_factor("speed", speed)?;
         let err = |what: &str| {
             let path = self.path();
             let what = what.to_owned();

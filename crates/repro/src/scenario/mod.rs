@@ -30,15 +30,10 @@ pub use schema::{
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// File.
-        path: String,
-        /// Cause.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file could not be read: not a regular file, beyond [`hfic_io::Input::Scenario`]'s
+    /// size limit, not UTF-8, or an I/O error (the message names the file).
+    #[error(transparent)]
+    Read(#[from] hfic_io::ReadError),
     /// TOML syntax, an unknown key, a missing field or a wrong type (the parser names the key).
     #[error("{path}: {message}")]
     Parse {
@@ -96,9 +91,7 @@ pub enum ScenarioError {
 impl Scenario {
     /// Read and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let p = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: p.clone(), source })?;
+        let text = hfic_io::read_text(path, hfic_io::Input::Scenario)?;
         Self::parse(&text, path)
     }
 
@@ -113,8 +106,7 @@ impl Scenario {
     /// Parse and validate TOML text (`origin` names it in messages); relative paths in it
     /// resolve against the working directory (see [`Scenario::parse`] for a file's folder).
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = toml::from_str(text)
-            .map_err(|e| ScenarioError::Parse { path: origin.into(), message: e.to_string() })?;
+        let s: Scenario = toml::from_str(text).map_err(|e| toml_error(text, origin, &e))?;
         s.validate(origin)?;
         Ok(s)
     }
@@ -136,6 +128,30 @@ impl Scenario {
             _ => pb,
         }
     }
+}
+
+/// A TOML error on one line: `file: line L, column C: message` (the parser's own message is
+/// several lines with an excerpt of the text, which may be a whole deeply nested line).
+fn toml_error(text: &str, origin: &str, e: &toml::de::Error) -> ScenarioError {
+    let mut message = one_line(e.message(), 200);
+    if let Some(span) = e.span() {
+        let before = &text.as_bytes()[..span.start.min(text.len())];
+        let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+        let start = before.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let column = String::from_utf8_lossy(&before[start..]).chars().count() + 1;
+        message = format!("line {line}, column {column}: {message}");
+    }
+    ScenarioError::Parse { path: origin.into(), message }
+}
+
+/// `text` on one line (line breaks as `; `), cut to `max` characters with `…`.
+pub(crate) fn one_line(text: &str, max: usize) -> String {
+    let joined = text.split('\n').map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ");
+    if joined.chars().count() <= max {
+        return joined;
+    }
+    let cut: String = joined.chars().take(max).collect();
+    format!("{cut}…")
 }
 
 /// A number for a message: plain at ordinary magnitudes, scientific otherwise (1e300 is not
