@@ -33,14 +33,26 @@ pub(crate) fn write(dir: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
-/// `hfic init DIR`: the built-in scenarios and model, to edit and run with `hfic run`.
+/// `hfic init DIR`: the built-in scenarios and model, to edit and run with `hfic run`. Written
+/// into a temporary folder inside `dir` first and moved into place once complete, so a full disk
+/// or a kill leaves no half-written `scenarios/` that the next `init` would refuse.
 pub(crate) fn init(dir: &Path) -> Result<(), String> {
     for sub in ["scenarios", "models"] {
         if dir.join(sub).exists() {
             return Err(format!("{} exists; choose another folder", dir.join(sub).display()));
         }
     }
-    write(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot write {}: {e}", dir.display()))?;
+    hfic_io::remove_stale(dir, ".hfic-init.tmp-");
+    let tmp = dir.join(format!(".hfic-init.tmp-{}", std::process::id()));
+    let moved = write(&tmp).and_then(|()| {
+        std::fs::rename(tmp.join("scenarios"), dir.join("scenarios"))?;
+        std::fs::rename(tmp.join("models"), dir.join("models")).inspect_err(|_| {
+            let _ = std::fs::remove_dir_all(dir.join("scenarios"));
+        })
+    });
+    let _ = std::fs::remove_dir_all(&tmp);
+    moved.map_err(|e| format!("cannot write {}: {e}", dir.display()))?;
     println!(
         "wrote {} scenarios to {} and the LWR IV+ model and the freeform part to {}\nrun one with: hfic run {}",
         SCENARIOS.len(),

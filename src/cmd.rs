@@ -45,20 +45,29 @@ pub(crate) fn reproduce(a: &ReproduceArgs) -> Result<bool, String> {
         Some(d) => d.clone(),
         None => {
             let inputs = out.path().join("inputs");
-            builtin::write(&inputs).map_err(|e| format!("{}: {e}", inputs.display()))?;
+            builtin::write(&inputs).map_err(|e| out.message(format!("{}: {e}", inputs.display())))?;
             inputs.join("scenarios")
         }
     };
     let cases =
         reproduce::select_cases(&dir, a.only.as_deref(), |w| eprintln!("hfic reproduce: warning: {w}"))
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| match e {
+                // the built-in cases live in the temporary folder: name them as such
+                reproduce::ReproduceError::NoSuchCase { wanted, available, .. } if a.scenarios.is_none() => {
+                    format!("no case named {wanted} among the built-in scenarios (available: {available})")
+                }
+                reproduce::ReproduceError::NothingSelected { available, .. } if a.scenarios.is_none() => {
+                    format!("--only names no case (built-in scenarios: {available})")
+                }
+                e => out.message(e),
+            })?;
     let sweeps = !a.no_sweeps;
     let pb = bar(reproduce::count_runs(&cases, sweeps), a.quiet);
     let run = reproduce::run_cases(&cases, out.path(), 1.0, sweeps, "hfic reproduce", |label| {
         pb.set_message(label.to_owned());
         pb.inc(1);
     })
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| out.message(e))?;
     pb.finish_and_clear();
     out.commit().map_err(|e| e.to_string())?;
     if a.update_readme {
@@ -115,7 +124,7 @@ pub(crate) fn run(a: &RunArgs) -> Result<bool, String> {
                 pb.inc(1);
             },
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| out.message(e))?;
         out.commit().map_err(|e| e.to_string())?;
         pb.suspend(|| {
             println!("{}", run.report);
@@ -153,8 +162,8 @@ pub(crate) fn sweep(k: &SweepKind) -> Result<bool, String> {
             .map_err(|e| e.to_string())?;
             pb.finish_and_clear();
             let md = reproduce::write_sweep(&s, &pts, dir.path(), &format!("{} speed sweep", s.name))
-                .map_err(|e| e.to_string())?;
-            write(dir.path(), "report.md", &md)?;
+                .map_err(|e| dir.message(e))?;
+            write(dir.path(), "report.md", &md).map_err(|e| dir.message(e))?;
             dir.commit().map_err(|e| e.to_string())?;
             (md, true, target)
         }
@@ -170,7 +179,7 @@ pub(crate) fn sweep(k: &SweepKind) -> Result<bool, String> {
             })
             .map_err(|e| e.to_string())?;
             pb.finish_and_clear();
-            write(dir.path(), "report.md", &md)?;
+            write(dir.path(), "report.md", &md).map_err(|e| dir.message(e))?;
             dir.commit().map_err(|e| e.to_string())?;
             (md, !failed, target)
         }
@@ -275,7 +284,7 @@ pub(crate) fn dump(a: &DumpArgs) -> Result<bool, String> {
     let tip = tip_or_meta(&a.tip, &input)?;
     let out = conformance::dump(&model, &tip, &input).map_err(|e| e.to_string())?;
     let text = serde_json::to_string(&out).map_err(|e| e.to_string())?;
-    std::fs::write(&a.out, text).map_err(|e| format!("cannot write {}: {e}", a.out.display()))?;
+    hfic_io::write_atomic(&a.out, text.as_bytes()).map_err(|e| e.to_string())?;
     println!(
         "{} samples of {} (nv = {}, tip {tip}) -> {}",
         input.samples.len(),
@@ -287,7 +296,7 @@ pub(crate) fn dump(a: &DumpArgs) -> Result<bool, String> {
 }
 
 fn read_oracle(p: &Path) -> Result<conformance::OracleInput, String> {
-    let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+    let text = hfic_io::read_text(p, hfic_io::Input::Json).map_err(|e| e.to_string())?;
     conformance::read_oracle(&text).map_err(|e| format!("{}: {e}", p.display()))
 }
 
@@ -340,16 +349,16 @@ pub(crate) fn conformance(a: &ConformanceArgs) -> Result<bool, String> {
     };
     let (text, ok) = conformance::report(&reports, &source);
     println!("{text}");
-    std::fs::create_dir_all(&a.out)
-        .and_then(|_| std::fs::write(a.out.join("report.md"), &text))
-        .map_err(|e| format!("cannot write {}: {e}", a.out.join("report.md").display()))?;
+    // the folder as a whole, like reproduce's: never a report.md in a folder this tool did not write
+    let dir = OutputDir::new(&a.out).map_err(|e| e.to_string())?;
+    write(dir.path(), "report.md", &text).map_err(|e| dir.message(e))?;
+    dir.commit().map_err(|e| e.to_string())?;
     println!("written to {}", a.out.join("report.md").display());
     Ok(ok)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
-    std::fs::write(dir.join(name), text)
-        .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+    hfic_io::write_atomic(&dir.join(name), text.as_bytes()).map_err(|e| e.to_string())
 }
 
 /// A scratch folder removed on drop (for built-in cases given by name).
@@ -368,6 +377,8 @@ impl Drop for TempDir {
 }
 
 fn tempdir(what: &str) -> Result<TempDir, String> {
+    // the scratch folders of killed runs first
+    hfic_io::remove_stale(&std::env::temp_dir(), &format!("hfic-{what}-"));
     let p = std::env::temp_dir().join(format!("hfic-{what}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&p);
     std::fs::create_dir_all(&p).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -407,10 +418,11 @@ pub(crate) fn tick(a: &TickArgs) -> Result<bool, String> {
     use hfic::nalgebra::{DVector, Vector3};
     let scratch = tempdir("tick")?;
     let s = Scenario::load(&scenario_path(&a.scenario, scratch.path())?).map_err(|e| e.to_string())?;
-    let text =
-        std::fs::read_to_string(&a.inputs).map_err(|e| format!("cannot read {}: {e}", a.inputs.display()))?;
+    let text = hfic_io::read_text(&a.inputs, hfic_io::Input::Json).map_err(|e| e.to_string())?;
     let inputs: TickInputs =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", a.inputs.display()))?;
+    let source = a.inputs.display().to_string();
+    hfic::scenario::Check::new(&source).speed_factor("speed", inputs.speed).map_err(|e| e.to_string())?;
     let law = s.laws.iter().find(|l| l.name == a.law).ok_or_else(|| {
         let names: Vec<String> = s.laws.iter().map(|l| format!("'{}'", l.name)).collect();
         format!("unknown law '{}' (the scenario's laws: {})", a.law, names.join(", "))
@@ -449,7 +461,7 @@ pub(crate) fn tick(a: &TickArgs) -> Result<bool, String> {
     let doc = serde_json::json!({ "scenario": s.name, "law": law.name, "speed": inputs.speed, "ticks": out });
     let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
     match &a.out {
-        Some(p) => std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?,
+        Some(p) => hfic_io::write_atomic(p, text.as_bytes()).map_err(|e| e.to_string())?,
         None => println!("{text}"),
     }
     Ok(true)

@@ -18,6 +18,7 @@
 
 pub use constraints;
 pub use control;
+pub use hfic_io;
 pub use lwr_sim;
 pub use nalgebra;
 pub use nullspace;

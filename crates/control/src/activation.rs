@@ -147,6 +147,12 @@ impl<L: ContactLaw> Controller for Activated<L> {
     }
 
     fn step(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
+        self.step_activated(inp, tau).map_err(|e| e.at_state(inp.t, inp.q.as_slice()))
+    }
+}
+
+impl<L: ContactLaw> Activated<L> {
+    fn step_activated(&mut self, inp: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
         self.task.update(inp)?;
         let phi = self.task.constraint().phi()[0];
         // contact detection with hysteresis

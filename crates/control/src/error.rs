@@ -53,6 +53,20 @@ pub enum ControlError {
         /// The controller's name.
         controller: String,
     },
+    /// The configuration is singular for the law's task: a matrix the law inverts lost rank.
+    /// Produced at the law boundary ([`ControlError::at_state`]) from the projector layer's
+    /// pivots, with the physical cause, the time and the configuration.
+    #[error("singular {what} at t = {t} s, q = {q} [rad]: {cause}")]
+    SingularConfiguration {
+        /// The matrix in the task's terms ("contact", "task", "extended Jacobian J̄").
+        what: &'static str,
+        /// What it means physically.
+        cause: &'static str,
+        /// Time of the tick \[s\].
+        t: f64,
+        /// The joint positions, three decimals.
+        q: String,
+    },
     /// An error of the dynamics layer.
     #[error(transparent)]
     Rbd(#[from] rbd::RbdError),
@@ -62,6 +76,40 @@ pub enum ControlError {
     /// An error of the projector layer (e.g. a singular extended Jacobian J̄).
     #[error(transparent)]
     Nullspace(#[from] nullspace::NullspaceError),
+}
+
+impl ControlError {
+    /// This error in the user's terms at the tick (t, q): a singular matrix of the projector
+    /// layer (a Cholesky pivot, a small singular value) becomes
+    /// [`ControlError::SingularConfiguration`] naming the physical cause; other errors pass.
+    pub fn at_state(self, t: f64, q: &[f64]) -> Self {
+        use nullspace::NullspaceError as N;
+        let which = match &self {
+            ControlError::Nullspace(N::NotPositiveDefinite { which, .. } | N::Singular { which, .. }) => {
+                *which
+            }
+            ControlError::InvalidParameter { what: "free-direction inertia", .. } => "J_x M^-1 J_x^T",
+            _ => return self,
+        };
+        let (what, cause) = match which {
+            "J_phi M^-1 J_phi^T" => (
+                "contact",
+                "the tool cannot move along the surface normal (J_Φ M⁻¹ J_Φᵀ ≈ 0, e.g. the stretched arm)",
+            ),
+            "J_bar" => (
+                "extended Jacobian J̄",
+                "the tool cannot move in every task direction (a kinematic singularity)",
+            ),
+            "J_x M^-1 J_x^T" => {
+                ("free task", "the tool cannot move in every free direction (a kinematic singularity)")
+            }
+            _ => {
+                ("task", "the tool cannot move in every contact and free direction (a kinematic singularity)")
+            }
+        };
+        let items: Vec<String> = q.iter().map(|x| format!("{x:.3}")).collect();
+        ControlError::SingularConfiguration { what, cause, t, q: format!("[{}]", items.join(", ")) }
+    }
 }
 
 /// Shorthand for `Result<T, ControlError>`.

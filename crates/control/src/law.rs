@@ -86,7 +86,9 @@ impl<L: ContactLaw> Controller for TaskController<L> {
     }
 
     fn step(&mut self, input: &ControlInput<'_>, tau: &mut DVector<f64>) -> Result<()> {
-        self.task.update(input)?;
-        self.law.compute(&mut self.task, input, tau)
+        self.task
+            .update(input)
+            .and_then(|()| self.law.compute(&mut self.task, input, tau))
+            .map_err(|e| e.at_state(input.t, input.q.as_slice()))
     }
 }

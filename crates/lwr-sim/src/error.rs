@@ -36,9 +36,9 @@ pub enum SimError {
     },
     /// The simulation blew up: a state entry became non-finite.
     #[error(
-        "simulation blew up at t = {t} s: the {} of joint '{joint_name}' became {} \
-         (the plant diverged: check the rates, gains and force and path magnitudes)",
-        quantity(what), num(*value)
+        "simulation blew up at t = {} s: {} (the plant diverged: check the rates, gains and force \
+         and path magnitudes)",
+        num(*t), blew_up_detail(what, joint_name, *value)
     )]
     BlewUp {
         /// Simulation time \[s\].
@@ -70,7 +70,7 @@ pub enum SimError {
         q: Vec<f64>,
     },
     /// A run longer than the documented bounds ([`MAX_RUN_STEPS`], [`MAX_LOG_VALUES`]).
-    #[error("{what} = {value} exceeds the limit {limit} ({why})")]
+    #[error("{what} = {} exceeds the limit {} ({why})", num(*value), num(*limit))]
     TooLarge {
         /// Which quantity.
         what: &'static str,
@@ -112,6 +112,19 @@ pub enum SimError {
         phi: f64,
         /// The contact tolerance \[m\].
         tolerance: f64,
+    },
+    /// The initial configuration is deeper inside the surface than the compliant pad's range
+    /// ([`CompliantContact::depth`](crate::config::CompliantContact::depth)).
+    #[error(
+        "initial configuration is {} m inside the surface (Φ(q0) = {} m), beyond the pad's range \
+         contact.depth = {} m: start the tool on or above the surface",
+        num(-*phi), num(*phi), num(*depth)
+    )]
+    PadPenetration {
+        /// Φ(q0) \[m\].
+        phi: f64,
+        /// The pad's range \[m\].
+        depth: f64,
     },
     /// The run duration is not a positive finite number.
     #[error("duration {} s must be positive and finite", num(*duration))]
@@ -178,6 +191,20 @@ pub fn num(v: f64) -> String {
         format!("{v}")
     } else {
         format!("{v:e}")
+    }
+}
+
+/// What blew up: a state entry that became non-finite, or (a dynamics term overflowed from a
+/// finite state) the largest state entry, named as such rather than as the culprit.
+fn blew_up_detail(what: &str, joint: &str, value: f64) -> String {
+    if value.is_finite() {
+        format!(
+            "a dynamics term overflowed; the largest state entry was the {} of joint '{joint}', {}",
+            quantity(what),
+            num(value)
+        )
+    } else {
+        format!("the {} of joint '{joint}' became {}", quantity(what), num(value))
     }
 }
 

@@ -85,9 +85,9 @@ pub(crate) fn scenario_err(e: repro::scenario::ScenarioError) -> PyErr {
     use repro::scenario::ScenarioError as E;
     let msg = e.to_string();
     match e {
-        E::Io { .. } => ScenarioFileError::new_err(msg),
-        E::Model { source: RbdError::Io { .. }, .. } => ModelFileError::new_err(msg),
-        E::Model { .. } => ModelError::new_err(msg),
+        E::Read(_) => ScenarioFileError::new_err(msg),
+        E::Urdf { source: RbdError::Io { .. }, .. } => ModelFileError::new_err(msg),
+        E::Urdf { .. } | E::Model { .. } => ModelError::new_err(msg),
         _ => ScenarioError::new_err(msg),
     }
 }

@@ -22,6 +22,9 @@ pub enum PlotError {
     /// Nothing to plot.
     #[error("plot {0}: no data")]
     Empty(String),
+    /// The figure file could not be written (a full disk, no permission).
+    #[error(transparent)]
+    Write(#[from] hfic_io::WriteError),
 }
 
 /// One line of a panel.
@@ -380,12 +383,34 @@ pub fn save_figure_x(fig: &Figure, stem: &Path, width: u32, log_x: bool) -> Resu
         return Err(PlotError::Empty(stem.display().to_string()));
     }
     let h = 60 + LEGEND_HEIGHT + 220 * fig.panels.len() as u32;
+    write_png_svg(stem, (width, h), |area| draw_stack(area, fig, log_x), |area| draw_stack(area, fig, log_x))
+}
+
+/// Draw a figure into memory (a bitmap with `draw_png`, an SVG text with `draw_svg`) and write
+/// `<stem>.png` and `<stem>.svg` atomically ([`hfic_io::write_atomic`]): a failed write is one
+/// line naming the file (never the backend's debug output) and leaves no partial figure.
+fn write_png_svg(
+    stem: &Path,
+    (w, h): (u32, u32),
+    draw_png: impl FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+    draw_svg: impl FnOnce(DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), PlotError> {
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    draw_stack(BitMapBackend::new(&png, (width, h)).into_drawing_area(), fig, log_x)
+    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
+    draw_png(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area())
         .map_err(|m| backend_error(&png, m))?;
-    draw_stack(SVGBackend::new(&svg, (width, h)).into_drawing_area(), fig, log_x)
+    let image = image::RgbImage::from_raw(w, h, rgb)
+        .ok_or_else(|| backend_error(&png, "bitmap of the wrong size".into()))?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut bytes, image::ImageOutputFormat::Png)
+        .map_err(|e| backend_error(&png, e.to_string()))?;
+    hfic_io::write_atomic(&png, bytes.get_ref())?;
+    let mut text = String::new();
+    draw_svg(SVGBackend::with_string(&mut text, (w, h)).into_drawing_area())
         .map_err(|m| backend_error(&svg, m))?;
+    hfic_io::write_atomic(&svg, text.as_bytes())?;
     Ok(())
 }
 
@@ -441,12 +466,8 @@ fn draw_xy<DB: DrawingBackend>(
 /// Write an x–y figure as `<stem>.png` and `<stem>.svg` (square, `size` px).
 pub fn save_xy(fig: &XyFigure, stem: &Path, size: u32) -> Result<(), PlotError> {
     ensure_font();
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
     let size = (size, size + LEGEND_HEIGHT);
-    draw_xy(BitMapBackend::new(&png, size).into_drawing_area(), fig).map_err(|m| backend_error(&png, m))?;
-    draw_xy(SVGBackend::new(&svg, size).into_drawing_area(), fig).map_err(|m| backend_error(&svg, m))?;
-    Ok(())
+    write_png_svg(stem, size, |area| draw_xy(area, fig), |area| draw_xy(area, fig))
 }
 
 /// Intervals of `t` where `flag` is false (e.g. contact lost), as (start, end) pairs.

@@ -39,6 +39,7 @@
 //! | `friction.viscous` | 14.4, 15.3, 6.55, 11.0, 4.29, 2.26, 1.6 Nm·s/rad | P15 via P5 (sheet §4) |
 //! | `friction.v_s` | 0.01 rad/s | \[U\] tanh regularisation |
 //! | `contact.stiffness` | 3000 N/m | \[U\] wool pad, see [`CompliantContact::stiffness`] |
+//! | `contact.depth` | 0.02 m | \[U\] pad pile height, see [`CompliantContact::depth`] |
 //! | `sensor.gain` (observer) | 100 1/s | P4 (sheet §6) |
 //! | `measurement_delay` | 0 s | none given in the paper; a robustness map varies it |
 //! | `rates` | 1000 / 3000 Hz; integrator `auto` (semi-implicit at 3 kHz; RK4 at 6 kHz with the rigid contact) | paper Sec. IV (1 kHz, 3 kHz); integrator: see [`RatesConfig`], [`Integrator`] |
@@ -354,6 +355,11 @@ pub struct CompliantContact {
     /// Regularisation velocity \[m/s\] of the Coulomb term μ f_n tanh(|v_t|/v_s) v_t/|v_t|.
     /// Default 0.005.
     pub v_s: f64,
+    /// The pad's range: the deepest penetration δ = −Φ it represents \[m\]. A start deeper
+    /// inside the surface is [`SimError::PadPenetration`](crate::SimError::PadPenetration) (the
+    /// spring law has no meaning there). Default 0.02 m **\[U\]**: the ≈ 20 mm pile height of
+    /// the pad under [`CompliantContact::stiffness`].
+    pub depth: f64,
 }
 
 impl Default for CompliantContact {
@@ -366,6 +372,7 @@ impl Default for CompliantContact {
             mu: 0.3,
             viscous: 2.0,
             v_s: 0.005,
+            depth: 0.02,
         }
     }
 }

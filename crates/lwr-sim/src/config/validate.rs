@@ -183,19 +183,20 @@ impl PlantConfig {
                 }
             }
             ContactConfig::Compliant(c) => {
-                let checks: [(&str, f64, bool); 6] = [
+                let checks: [(&str, f64, bool); 7] = [
                     ("contact.stiffness", c.stiffness, positive(c.stiffness)),
                     ("contact.damping", c.damping, non_negative(c.damping)),
                     ("contact.exponent", c.exponent, c.exponent.is_finite() && c.exponent >= 1.0),
                     ("contact.mu", c.mu, non_negative(c.mu)),
                     ("contact.viscous", c.viscous, non_negative(c.viscous)),
                     ("contact.v_s", c.v_s, positive(c.v_s)),
+                    ("contact.depth", c.depth, positive(c.depth)),
                 ];
                 for (key, v, ok) in checks {
                     if !ok {
                         let what = match key {
                             "contact.exponent" => "finite and at least 1",
-                            "contact.stiffness" | "contact.v_s" => "positive and finite",
+                            "contact.stiffness" | "contact.v_s" | "contact.depth" => "positive and finite",
                             _ => "non-negative and finite",
                         };
                         return Err(SimError::config(key, format!("value {} must be {what}", num(v))));

@@ -94,7 +94,8 @@ impl<S: Surface> Simulator<S> {
 
     /// Prepare a run from `initial`: reset the controller, the torque loop, the sensors and the
     /// counters; close the rigid contact when |Φ| ≤ tolerance (projecting an approaching
-    /// velocity as an impact). Errors if the state penetrates a rigid surface. With the rigid
+    /// velocity as an impact). Errors if the state penetrates a rigid surface, or the compliant
+    /// pad deeper than its range (`contact.depth`). With the rigid
     /// contact closed, the held torque before the first tick is the controller's first command
     /// with the contact force measured under it (see `consistent_start`), so the first
     /// measurement is not the arm's weight under τ = 0.
@@ -127,6 +128,12 @@ impl<S: Surface> Simulator<S> {
         self.impacts.clear();
         // contact mode at the start
         self.mode = Mode::Free;
+        if let ContactParams::Compliant(c) = self.plant.params.contact
+            && let Some(phi) = self.plant.phi(&self.x)?
+            && phi < -c.depth
+        {
+            return Err(SimError::PadPenetration { phi, depth: c.depth });
+        }
         if let ContactParams::Rigid { tolerance, .. } = self.plant.params.contact
             && let Some(phi) = self.plant.phi(&self.x)?
         {

@@ -55,6 +55,14 @@ pub enum ReproduceError {
         /// The cases the folder has, comma separated.
         available: String,
     },
+    /// `--only` was given but names no case (empty, or only commas and spaces).
+    #[error("--only names no case (available in {dir}: {available})")]
+    NothingSelected {
+        /// The folder searched.
+        dir: String,
+        /// The cases the folder has, comma separated.
+        available: String,
+    },
     /// Output files.
     #[error("{path}: {message}")]
     Output {

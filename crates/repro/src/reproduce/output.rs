@@ -47,7 +47,9 @@ pub const OUTPUT_MARKER: &str = ".reproduce-output";
 /// target, and [`OutputDir::commit`] replaces the target by it (rename), so that the target
 /// holds either the previous run's complete outputs or this run's, never a mix or a partial
 /// set. An existing target is replaced only when it is empty or carries [`OUTPUT_MARKER`]
-/// (a folder this tool wrote); dropping an uncommitted `OutputDir` removes the temporary folder.
+/// (a folder this tool wrote); dropping an uncommitted `OutputDir` removes the temporary folder,
+/// and the temporaries of killed runs for the same target are removed when the next one starts
+/// ([`hfic_io::remove_stale`]).
 #[derive(Debug)]
 pub struct OutputDir {
     target: PathBuf,
@@ -81,18 +83,31 @@ impl OutputDir {
         std::fs::create_dir_all(&parent).map_err(|e| io(&parent, e))?;
         let base =
             target.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        // what killed runs for this target left behind
+        hfic_io::remove_stale(&parent, &format!(".{base}.tmp-"));
         let tmp = parent.join(format!(".{base}.tmp-{}", std::process::id()));
         if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
+            std::fs::remove_dir_all(&tmp).map_err(|e| io(target, e))?;
         }
-        std::fs::create_dir_all(&tmp).map_err(|e| io(&tmp, e))?;
-        std::fs::write(tmp.join(OUTPUT_MARKER), "written by hfic reproduce\n").map_err(|e| io(&tmp, e))?;
+        std::fs::create_dir_all(&tmp).map_err(|e| io(target, e))?;
+        std::fs::write(tmp.join(OUTPUT_MARKER), "written by hfic reproduce\n").map_err(|e| io(target, e))?;
         Ok(Self { target: target.to_path_buf(), tmp, committed: false })
     }
 
     /// The folder to write into.
     pub fn path(&self) -> &Path {
         &self.tmp
+    }
+
+    /// The folder the outputs will be in once committed.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// An error's message in the user's terms: the temporary folder (which is gone once the
+    /// run ends) named as the target folder.
+    pub fn message(&self, e: impl std::fmt::Display) -> String {
+        e.to_string().replace(&self.tmp.display().to_string(), &self.target.display().to_string())
     }
 
     /// Replace the target by the written folder (the previous outputs, stale files included,
@@ -102,7 +117,9 @@ impl OutputDir {
             path: p.display().to_string(),
             message: e.to_string(),
         };
-        let old = self.tmp.with_extension("old");
+        let mut old = self.tmp.clone().into_os_string();
+        old.push(".old");
+        let old = PathBuf::from(old);
         if self.target.exists() {
             if old.exists() {
                 std::fs::remove_dir_all(&old).map_err(|e| io(&old, e))?;

@@ -107,7 +107,7 @@ pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>, ReproduceError> {
 /// names) the named cases only. A file `<name>.toml` is read first; other files are read only
 /// for names not found that way, and those that do not parse are then skipped with a message
 /// through `warn`. A name no file has is a [`ReproduceError::NoSuchCase`] listing the available
-/// cases.
+/// cases; an `only` that names nothing (`""`, `","`) is [`ReproduceError::NothingSelected`].
 pub fn select_cases(
     dir: &Path,
     only: Option<&str>,
@@ -118,6 +118,15 @@ pub fn select_cases(
         return files.iter().map(|f| Scenario::load(f).map_err(ReproduceError::from)).collect();
     };
     let wanted: Vec<&str> = only.split(',').map(str::trim).filter(|n| !n.is_empty()).collect();
+    if wanted.is_empty() {
+        let mut available: Vec<String> =
+            files.iter().filter_map(|f| Scenario::load(f).ok().map(|s| s.name)).collect();
+        available.sort();
+        return Err(ReproduceError::NothingSelected {
+            dir: dir.display().to_string(),
+            available: available.join(", "),
+        });
+    }
     let stem = |f: &Path| f.file_stem().map(|s| s.to_string_lossy().into_owned());
     let mut found: Vec<Scenario> = Vec::new();
     // the case names (not the file stems) of every file read

@@ -9,7 +9,7 @@ use super::run::run_case;
 use super::{FigureLink, ReproduceError, Section};
 use crate::metrics::{self, Metrics};
 use crate::plot::{Figure, Panel, Series, save_figure};
-use crate::scenario::{Check, Scenario, ScenarioError};
+use crate::scenario::{Check, Scenario};
 
 /// Speed factors given on a command line, checked as the scenario's `sweep.speeds` are
 /// ([`Check::speed_factor`], [`Check::count`]).

@@ -46,7 +46,12 @@ impl Scenario {
         let me = |source| ScenarioError::Model { path: path.clone(), source };
         let opts =
             LoadOptions { mimic_as_independent: self.model.mimic_as_independent, ..Default::default() };
-        let mut model = Model::from_urdf_file_with(self.resolve(&self.model.urdf), opts).map_err(me)?;
+        let urdf = self.resolve(&self.model.urdf);
+        let mut model = Model::from_urdf_file_with(&urdf, opts).map_err(|source| ScenarioError::Urdf {
+            path: path.clone(),
+            urdf: urdf.display().to_string(),
+            source,
+        })?;
         if !self.model.locked.is_empty() {
             let names: Vec<&str> = self.model.locked.iter().map(|l| l.name.as_str()).collect();
             let vals: Vec<f64> = self.model.locked.iter().map(|l| l.value).collect();

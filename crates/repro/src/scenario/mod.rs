@@ -67,7 +67,18 @@ pub enum ScenarioError {
         /// What the bound protects, or what to change.
         why: String,
     },
-    /// The robot model failed to load or to accept the set-up.
+    /// The URDF file named by `model.urdf` could not be read or parsed.
+    #[error("{path}: model.urdf = {urdf}: {source}")]
+    Urdf {
+        /// The scenario file.
+        path: String,
+        /// The URDF file, resolved against the scenario's folder.
+        urdf: String,
+        /// Cause.
+        #[source]
+        source: rbd::RbdError,
+    },
+    /// The robot model failed to accept the set-up (locked joints, frames, armature).
     #[error("{path}: model: {source}")]
     Model {
         /// File.
