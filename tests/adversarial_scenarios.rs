@@ -261,6 +261,84 @@ fn rigid_contact_at_the_stretched_arm_is_a_singular_contact() {
 }
 
 #[test]
+fn a_law_at_the_stretched_arm_names_the_singular_configuration() {
+    // the law itself (not the simulator) at q = 0: its projector's pivot becomes the physical
+    // cause with the time and the configuration
+    use hfic::control::{ControlError, ControlInput};
+    let s = load(&sim1().replace(
+        "q0 = [0.1, -0.51, 0.1, 1.49, 0.0, -1.14, 0.0]",
+        "q0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+    ))
+    .unwrap();
+    let b = s.build().unwrap();
+    for law in &s.laws {
+        let mut ctrl = s.make_controller(&b, law, 1.0).unwrap();
+        let (q, qd) = (nalgebra::DVector::zeros(7), nalgebra::DVector::zeros(7));
+        let mut tau = nalgebra::DVector::zeros(7);
+        let e = ctrl.step(&ControlInput::new(0.25, &q, &qd).with_f_phi_ext(10.0), &mut tau).unwrap_err();
+        let ControlError::SingularConfiguration { t, .. } = e else {
+            panic!("{}: expected SingularConfiguration, got {e:?}", law.name)
+        };
+        assert_eq!(t, 0.25);
+        let msg = e.to_string();
+        assert!(msg.contains("at t = 0.25 s, q = [0.000, 0.000") && !msg.contains("pivot"), "{msg}");
+    }
+}
+
+#[test]
+fn the_library_checks_the_speed_factor_like_a_scenario() {
+    let s = load(&sim1()).unwrap();
+    let b = s.build().unwrap();
+    for speed in [f64::NAN, 0.0, -1.0, f64::INFINITY] {
+        match s.make_controller(&b, &s.laws[0], speed) {
+            Err(ScenarioError::Invalid { key, .. }) if key == "speed" => {}
+            other => panic!("speed {speed}: {:?}", other.map(|c| c.name().to_owned())),
+        }
+        assert!(reproduce::run_case(&s, speed, |_| {}).is_err(), "run_case at speed {speed}");
+    }
+    match s.make_controller(&b, &s.laws[0], 1e300) {
+        Err(ScenarioError::TooLarge { key, limit, .. })
+            if key == "speed" && limit == limits::MAX_SPEED_FACTOR => {}
+        other => panic!("speed 1e300: {:?}", other.map(|c| c.name().to_owned())),
+    }
+    match reproduce::check_speeds(&[1.0, f64::NAN]) {
+        Err(reproduce::ReproduceError::Scenario(ScenarioError::Invalid { key, .. })) => {
+            assert_eq!(key, "speeds[1]")
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_start_deeper_than_the_compliant_pad_is_an_error() {
+    // the tool-start plane moved along its normal: 5 cm inside the pad (range 2 cm), then 1 cm
+    let at = |depth: f64| {
+        load(&exp1().replace(
+            "placement = \"tool_start\"",
+            &format!("placement = \"tool_start\"\norigin = [0.0, 0.0, {depth}]"),
+        ))
+        .unwrap()
+    };
+    let s = at(0.05);
+    let b = s.build().unwrap();
+    let mut ctrl = s.make_controller(&b, &s.laws[0], 1.0).unwrap();
+    let surface = s.make_surface(&b).unwrap();
+    let mut sim = Simulator::new(b.plant_model.clone(), &b.tool, surface, s.plant.clone()).unwrap();
+    let e = sim.run(ctrl.as_mut(), &b.q0, s.duration).unwrap_err();
+    let SimError::PadPenetration { phi, depth } = e else { panic!("expected PadPenetration, got {e:?}") };
+    assert!((phi + 0.05).abs() < 1e-9 && depth == 0.02, "{e}");
+    assert!(e.to_string().contains("beyond the pad's range contact.depth = 0.02 m"), "{e}");
+    // within the range it runs
+    let s = at(0.01);
+    let run = reproduce::run_case(&s, 1.0, |_| {}).unwrap();
+    assert!(
+        run.runs.iter().all(|r| r.error.is_none()),
+        "{:?}",
+        run.runs.iter().map(|r| &r.error).collect::<Vec<_>>()
+    );
+}
+
+#[test]
 fn a_law_failing_mid_run_keeps_its_log_up_to_the_failure() {
     // a controller that fails at t = 0.02 s: the 20 rows before the failing tick are kept
     use hfic::control::{ControlError, ControlInput, Controller, Diagnostics};

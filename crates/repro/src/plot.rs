@@ -489,3 +489,45 @@ pub fn intervals(t: &[f64], flag: &[bool]) -> Vec<(f64, f64)> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn figure() -> Figure {
+        let x: Vec<f64> = (0..200).map(|i| f64::from(i) * 0.01).collect();
+        let y: Vec<f64> = x.iter().map(|t| (3.0 * t).sin()).collect();
+        let series = Series::new("F [N]", x, y, 1);
+        Figure {
+            title: "atomic".into(),
+            xlabel: "t [s]".into(),
+            panels: vec![Panel {
+                ylabel: "F [N]".into(),
+                series: vec![series],
+                shaded: vec![(0.5, 0.7, 0)],
+                log_y: false,
+            }],
+        }
+    }
+
+    /// The figures written through memory and hfic-io are byte for byte what plotters writes to
+    /// a file itself (the committed results do not change with the atomic write).
+    #[test]
+    fn atomic_figures_are_plotters_own_bytes() {
+        ensure_font();
+        let dir = std::env::temp_dir().join(format!("hfic-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fig = figure();
+        let h = 60 + LEGEND_HEIGHT + 220;
+        save_figure(&fig, &dir.join("atomic"), 640).unwrap();
+        let (png, svg) = (dir.join("direct.png"), dir.join("direct.svg"));
+        draw_stack(BitMapBackend::new(&png, (640, h)).into_drawing_area(), &fig, false).unwrap();
+        draw_stack(SVGBackend::new(&svg, (640, h)).into_drawing_area(), &fig, false).unwrap();
+        for ext in ["png", "svg"] {
+            let a = std::fs::read(dir.join(format!("atomic.{ext}"))).unwrap();
+            let b = std::fs::read(dir.join(format!("direct.{ext}"))).unwrap();
+            assert!(a == b, "{ext}: {} vs {} bytes", a.len(), b.len());
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
