@@ -431,6 +431,18 @@ fn huge_numbers_are_printed_short() {
     let e = SimError::InitialPenetration { phi: -1e300, tolerance: 1e-6 };
     let m = e.to_string();
     assert!(m.len() < 120 && m.contains("-1e300"), "{m}");
+    let e = SimError::TooLarge { what: "run steps", value: 1e300, limit: 5e7, why: "shorten the run".into() };
+    let m = e.to_string();
+    assert!(m.len() < 120 && m.contains("1e300") && m.contains("5e7"), "{m}");
+    // a blow-up found as an overflow from a finite state does not call an ordinary value the
+    // culprit; a non-finite state entry is named as such
+    let blew = |value: f64| {
+        SimError::BlewUp { t: 0.5, joint: 2, joint_name: "j3".into(), what: "qd", value }.to_string()
+    };
+    let m = blew(12.5);
+    assert!(m.contains("a dynamics term overflowed") && m.contains("12.5") && !m.contains("became"), "{m}");
+    let m = blew(f64::NAN);
+    assert!(m.contains("of joint 'j3' became NaN"), "{m}");
 }
 
 #[test]
