@@ -98,7 +98,8 @@ impl ControlError {
             ),
             "J_bar" => (
                 "extended Jacobian J̄",
-                "the tool cannot move in every task direction (a kinematic singularity)",
+                "the task and null-space coordinates are not independent here (a kinematic singularity, \
+                 or null-space joints that do not move in the self-motion)",
             ),
             "J_x M^-1 J_x^T" => {
                 ("free task", "the tool cannot move in every free direction (a kinematic singularity)")

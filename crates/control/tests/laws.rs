@@ -298,10 +298,12 @@ fn singular_extended_jacobian_and_bad_inputs_are_typed_errors() {
     .unwrap();
     let (q, qd, mut tau) = (r.q0.clone(), DVector::zeros(n), DVector::zeros(n));
     let e = law.step(&ControlInput::new(0.0, &q, &qd), &mut tau).unwrap_err();
+    // the projector layer's singular J̄ in the user's terms, at the tick's t and q
     assert!(
-        matches!(e, ControlError::Nullspace(nullspace::NullspaceError::Singular { which: "J_bar", .. })),
+        matches!(e, ControlError::SingularConfiguration { what: "extended Jacobian J̄", t: 0.0, .. }),
         "{e}"
     );
+    assert!(e.to_string().contains("null-space joints"), "{e}");
     let mut law = make(Law::Hybrid, &r, surfaces_at(&r).remove(0));
     let mut bad = q.clone();
     bad[1] = f64::NAN;
