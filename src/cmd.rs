@@ -296,7 +296,7 @@ pub(crate) fn dump(a: &DumpArgs) -> Result<bool, String> {
 }
 
 fn read_oracle(p: &Path) -> Result<conformance::OracleInput, String> {
-    let text = hfic_io::read_text(p, hfic_io::Input::Json).map_err(|e| e.to_string())?;
+    let text = hfic_io::read_text(p, hfic_io::Input::Oracle).map_err(|e| e.to_string())?;
     conformance::read_oracle(&text).map_err(|e| format!("{}: {e}", p.display()))
 }
 
