@@ -132,6 +132,13 @@ pub enum SimError {
         /// The call the tick expects next.
         expected: &'static str,
     },
+    /// The caller stopped the run (the `should_stop` of
+    /// [`crate::Simulator::run_from_partial_until`] answered true).
+    #[error("run interrupted at t = {} s", num(*t))]
+    Interrupted {
+        /// Simulation time \[s\].
+        t: f64,
+    },
     /// An error of the rigid-body layer.
     #[error(transparent)]
     Rbd(#[from] rbd::RbdError),
@@ -164,6 +171,10 @@ impl SimError {
 /// Below this J_Φ M⁻¹ J_Φᵀ \[1/kg\] (an effective mass along the normal above 10⁹ kg) the rigid
 /// contact is reported as [`SimError::SingularContact`].
 pub const SINGULAR_MOBILITY: f64 = 1e-9;
+
+/// How often (in control ticks) [`crate::Simulator::run_from_partial_until`] asks whether to
+/// stop.
+pub const STOP_CHECK_TICKS: usize = 64;
 
 /// Most integrator steps in one run (duration × integrator rate): 5·10⁷, minutes of wall time.
 pub const MAX_RUN_STEPS: f64 = 5e7;

@@ -34,7 +34,7 @@ use nalgebra::{DVector, Vector3};
 use rbd::Model;
 
 use crate::config::{Integrator, PlantConfig};
-use crate::error::{MAX_LOG_VALUES, MAX_RUN_STEPS, Result, SimError, finite_input, num};
+use crate::error::{MAX_LOG_VALUES, MAX_RUN_STEPS, Result, STOP_CHECK_TICKS, SimError, finite_input, num};
 use crate::integrator::Rk4;
 use crate::log::{ImpactEvent, Log, RunSummary};
 use crate::plant::{ContactSample, Energy, Mode, Plant, PlantParams, PlantState};
@@ -404,6 +404,19 @@ impl<S: Surface> Simulator<S> {
         initial: &PlantState,
         duration: f64,
     ) -> std::result::Result<Log, Box<PartialRun>> {
+        self.run_from_partial_until(controller, initial, duration, &|| false)
+    }
+
+    /// [`Simulator::run_from_partial`] that asks `should_stop` every [`STOP_CHECK_TICKS`]
+    /// control ticks and, when it answers true, ends the run with [`SimError::Interrupted`]
+    /// (the log up to there kept): a caller's cancellation (Ctrl-C in Python) in a long run.
+    pub fn run_from_partial_until(
+        &mut self,
+        controller: &mut dyn Controller,
+        initial: &PlantState,
+        duration: f64,
+        should_stop: &dyn Fn() -> bool,
+    ) -> std::result::Result<Log, Box<PartialRun>> {
         let fail = |error| Box::new(PartialRun { log: Log::with_capacity(0, 0), error });
         let ticks = self.ticks_for(duration).map_err(fail)?;
         let mut log = Log::with_capacity(self.plant.params.n, ticks);
@@ -412,7 +425,12 @@ impl<S: Surface> Simulator<S> {
         if let Err(error) = self.start(controller, initial) {
             return Err(Box::new(PartialRun { log, error }));
         }
-        for _ in 0..ticks {
+        for k in 0..ticks {
+            if k % STOP_CHECK_TICKS == STOP_CHECK_TICKS - 1 && should_stop() {
+                self.finish(&mut log);
+                let error = SimError::Interrupted { t: self.time() };
+                return Err(Box::new(PartialRun { log, error }));
+            }
             if let Err(error) = self.tick(controller, &mut log) {
                 self.finish(&mut log);
                 return Err(Box::new(PartialRun { log, error }));

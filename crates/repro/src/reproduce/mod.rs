@@ -23,7 +23,8 @@ pub use map::{MapRow, run_map, write_map};
 pub use output::{OUTPUT_MARKER, OutputDir, file_stem, law_csv_name, slug};
 pub use readme::update_readme;
 pub use run::{
-    CaseRun, LawRun, Outcome, count_runs, run_case, run_cases, run_file, scenario_files, select_cases,
+    CaseRun, LawRun, Outcome, count_runs, run_case, run_case_until, run_cases, run_file, scenario_files,
+    select_cases,
 };
 pub use sweep::{SweepPoint, check_speeds, robustness_sweep, robustness_variants, speed_sweep, write_sweep};
 
@@ -54,6 +55,16 @@ pub enum ReproduceError {
         dir: String,
         /// The cases the folder has, comma separated.
         available: String,
+    },
+    /// The caller stopped the run (the `should_stop` of [`run_case_until`]).
+    #[error("{case} / {law}: run interrupted at t = {t} s")]
+    Interrupted {
+        /// Case.
+        case: String,
+        /// Law.
+        law: String,
+        /// Simulation time \[s\].
+        t: f64,
     },
     /// Output files.
     #[error("{path}: {message}")]

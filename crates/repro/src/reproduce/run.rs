@@ -45,7 +45,19 @@ pub struct CaseRun {
 }
 
 /// Run every law of `s` with the path speed scaled by `speed`.
-pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Result<CaseRun, ReproduceError> {
+pub fn run_case(s: &Scenario, speed: f64, progress: impl FnMut(&str)) -> Result<CaseRun, ReproduceError> {
+    run_case_until(s, speed, progress, &|| false)
+}
+
+/// [`run_case`] that asks `should_stop` every few control ticks
+/// ([`lwr_sim::error::STOP_CHECK_TICKS`]) and, when it answers true, stops with
+/// [`ReproduceError::Interrupted`] (Ctrl-C in Python).
+pub fn run_case_until(
+    s: &Scenario,
+    speed: f64,
+    mut progress: impl FnMut(&str),
+    should_stop: &dyn Fn() -> bool,
+) -> Result<CaseRun, ReproduceError> {
     let built = s.build()?;
     let tool = built
         .plant_model
@@ -58,7 +70,7 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
         // at rest on the surface, the pad already carrying F_des(0) (a consistent start); the
         // same simulator a hand-stepped loop gets (`case_sim`, Python's `Scenario.simulator`)
         let (mut sim, start) = crate::case_sim::case_simulator(s, &built, &l.name)?;
-        match sim.run_from_partial(ctrl.as_mut(), &start, s.duration) {
+        match sim.run_from_partial_until(ctrl.as_mut(), &start, s.duration, should_stop) {
             Ok(log) => {
                 let m = metrics::compute(&l.name, &log, &built.plant_model, tool, s.metrics.from);
                 runs.push(LawRun {
@@ -71,6 +83,9 @@ pub fn run_case(s: &Scenario, speed: f64, mut progress: impl FnMut(&str)) -> Res
                 });
             }
             Err(p) => {
+                if let lwr_sim::SimError::Interrupted { t } = p.error {
+                    return Err(ReproduceError::Interrupted { case: s.name.clone(), law: l.name.clone(), t });
+                }
                 let failed_at = p.log.t.last().copied().unwrap_or(0.0);
                 runs.push(LawRun {
                     law: l.name.clone(),
