@@ -239,6 +239,156 @@ pub fn compute(law: &str, log: &Log, model: &Model, tool: FrameId, from: f64) ->
     m
 }
 
+/// A log that [`compute_checked`] refuses: the column (as named in the CSV logs and Python's
+/// log dicts) and the first bad row.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LogError {
+    /// Fewer than two rows (no time step).
+    #[error("log: {rows} rows of 't'; the metrics need at least 2")]
+    TooShort {
+        /// Rows of `t`.
+        rows: usize,
+    },
+    /// A log without joints.
+    #[error("log: no joints (n = 0)")]
+    NoJoints,
+    /// A log of another number of joints than the model.
+    #[error("log: {n} joints per row of 'q' and 'qd', the model has {nv}")]
+    JointCount {
+        /// Joints of the log.
+        n: usize,
+        /// Joints of the model.
+        nv: usize,
+    },
+    /// A column with another number of rows than `t`.
+    #[error("log column '{column}': {rows} rows, expected {expected} (one per row of 't')")]
+    Length {
+        /// The column.
+        column: &'static str,
+        /// Its rows.
+        rows: usize,
+        /// The rows of `t`.
+        expected: usize,
+    },
+    /// A value that is not finite.
+    #[error("log column '{column}': {column}[{index}] = {value} is not finite")]
+    NonFinite {
+        /// The column.
+        column: &'static str,
+        /// The first bad row.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// Time not strictly increasing.
+    #[error("log column 't': t[{index}] = {value} is not after t[{prev_index}] = {prev} (time must increase strictly)", prev_index = index - 1)]
+    TimeNotIncreasing {
+        /// The first bad row.
+        index: usize,
+        /// `t[index]`.
+        value: f64,
+        /// `t[index - 1]`.
+        prev: f64,
+    },
+    /// A value outside the column's codes (`phase`: 0 … 7, `guard_flags`: a whole number ≥ 0).
+    #[error("log column '{column}': {column}[{index}] = {value} is not {what}")]
+    BadCode {
+        /// The column.
+        column: &'static str,
+        /// The first bad row.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// What the column holds.
+        what: &'static str,
+    },
+}
+
+/// The checks [`compute_checked`] makes on a log built elsewhere (another simulator, a real
+/// robot, Python's `Scenario.metrics`): at least 2 rows and 1 joint; every column with one row
+/// per row of `t` (`q`, `qd`: `n` values per row; the supervisor's `phase`, `guard_flags`,
+/// `path_time` may be empty); `t` finite and strictly increasing; `q`, `qd`, `f_true`, `f_des`,
+/// `phi`, `tool_v` and `path_time` finite; `phase` a code 0 … 7 and `guard_flags` a whole
+/// number ≥ 0. (The flags are booleans by their type.)
+pub fn check_log(log: &Log) -> Result<(), LogError> {
+    let ticks = log.t.len();
+    if ticks < 2 {
+        return Err(LogError::TooShort { rows: ticks });
+    }
+    let n = log.n;
+    if n == 0 {
+        return Err(LogError::NoJoints);
+    }
+    let rows = |column: &'static str, len: usize, per_row: usize| {
+        if len == ticks * per_row {
+            Ok(())
+        } else {
+            Err(LogError::Length { column, rows: len / per_row, expected: ticks })
+        }
+    };
+    rows("q", log.q.len(), n)?;
+    rows("qd", log.qd.len(), n)?;
+    rows("f_true", log.f_true.len(), 1)?;
+    rows("f_des", log.f_des.len(), 1)?;
+    rows("phi", log.phi.len(), 1)?;
+    rows("tool_v", log.tool_v.len(), 1)?;
+    rows("in_contact", log.in_contact.len(), 1)?;
+    rows("torque_saturated", log.torque_saturated.len(), 1)?;
+    rows("velocity_exceeded", log.velocity_exceeded.len(), 1)?;
+    for (column, v) in
+        [("phase", &log.phase), ("guard_flags", &log.guard_flags), ("path_time", &log.path_time)]
+    {
+        if !v.is_empty() {
+            rows(column, v.len(), 1)?;
+        }
+    }
+    let finite = |column: &'static str, v: &[f64], per_row: usize| match v.iter().position(|x| !x.is_finite())
+    {
+        Some(i) => Err(LogError::NonFinite { column, index: i / per_row, value: v[i] }),
+        None => Ok(()),
+    };
+    finite("t", &log.t, 1)?;
+    if let Some(i) = (1..ticks).find(|&i| log.t[i] <= log.t[i - 1]) {
+        return Err(LogError::TimeNotIncreasing { index: i, value: log.t[i], prev: log.t[i - 1] });
+    }
+    finite("q", &log.q, n)?;
+    finite("qd", &log.qd, n)?;
+    finite("f_true", &log.f_true, 1)?;
+    finite("f_des", &log.f_des, 1)?;
+    finite("phi", &log.phi, 1)?;
+    finite("tool_v", log.tool_v.as_flattened(), 3)?;
+    finite("path_time", &log.path_time, 1)?;
+    finite("phase", &log.phase, 1)?;
+    finite("guard_flags", &log.guard_flags, 1)?;
+    if let Some(i) = log.phase.iter().position(|p| !(p.fract() == 0.0 && (0.0..=7.0).contains(p))) {
+        let what = "a task phase code (0 … 7)";
+        return Err(LogError::BadCode { column: "phase", index: i, value: log.phase[i], what });
+    }
+    if let Some(i) =
+        log.guard_flags.iter().position(|g| !(g.fract() == 0.0 && (0.0..=4_294_967_295.0).contains(g)))
+    {
+        let what = "a whole number of guard bits (0 … 2³² − 1)";
+        return Err(LogError::BadCode { column: "guard_flags", index: i, value: log.guard_flags[i], what });
+    }
+    Ok(())
+}
+
+/// [`compute`] of a log from elsewhere, checked first ([`check_log`]).
+pub fn compute_checked(
+    law: &str,
+    log: &Log,
+    model: &Model,
+    tool: FrameId,
+    from: f64,
+) -> Result<Metrics, LogError> {
+    check_log(log)?;
+    if log.n != model.nv() {
+        return Err(LogError::JointCount { n: log.n, nv: model.nv() });
+    }
+    Ok(compute(law, log, model, tool, from))
+}
+
 /// A markdown table of several runs of one case; a run that is not physical has its law struck
 /// through and the reasons in the last column.
 pub fn table(rows: &[Metrics], f_des: f64) -> String {
