@@ -79,6 +79,24 @@ impl<'a> Check<'a> {
         self.length(key, x)
     }
 
+    /// The radius of a surface (cylinder, sphere) \[m\]: a [`Check::positive_length`] of at
+    /// least [`limits::MIN_RADIUS`].
+    pub fn radius(&self, key: &str, r: f64) -> Result<(), ScenarioError> {
+        self.positive_length(key, r)?;
+        if r < limits::MIN_RADIUS {
+            return self.invalid(
+                key,
+                format!("{} m is below the smallest radius {} m", num(r), num(limits::MIN_RADIUS)),
+            );
+        }
+        Ok(())
+    }
+
+    /// An angle \[rad\]: finite, |x| at most [`limits::MAX_ANGLE`].
+    pub fn angle(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
+        self.abs_at_most(key, x, limits::MAX_ANGLE, "rad")
+    }
+
     /// A force \[N\]: finite, |x| at most [`limits::MAX_FORCE`].
     pub fn force(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
         self.abs_at_most(key, x, limits::MAX_FORCE, "N")

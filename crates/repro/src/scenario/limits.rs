@@ -16,6 +16,9 @@ pub const MAX_SPEED_FACTOR: f64 = 100.0;
 pub const MAX_FORCE: f64 = 1e4;
 /// Largest |length| of positions, radii, offsets and path sizes \[m\].
 pub const MAX_LENGTH: f64 = 100.0;
+/// Smallest radius of a cylinder or sphere surface \[m\] (0.1 mm: a curvature of at most
+/// 10⁴ 1/m, so that the contact geometry's Hessians stay far from overflow).
+pub const MIN_RADIUS: f64 = 1e-4;
 /// Largest |angle| of `q0`, `rpy`, `yaw`, phases \[rad\].
 pub const MAX_ANGLE: f64 = 1e3;
 /// Largest |rate| of a cruise timing \[1/s\] and |ratio| of a Lissajous path.

@@ -247,12 +247,12 @@ impl SurfaceSpec {
         let (origin, rpy) = match self {
             SurfaceSpec::Plane { origin, rpy, .. } => (origin, rpy),
             SurfaceSpec::Cylinder { radius, half_height, origin, rpy, .. } => {
-                v.positive_length("surface.radius", *radius)?;
+                v.radius("surface.radius", *radius)?;
                 v.positive_length("surface.half_height", *half_height)?;
                 (origin, rpy)
             }
             SurfaceSpec::Sphere { radius, origin, rpy, .. } => {
-                v.positive_length("surface.radius", *radius)?;
+                v.radius("surface.radius", *radius)?;
                 (origin, rpy)
             }
             SurfaceSpec::Mesh { file, scale, weld_tolerance, origin, rpy, .. } => {
