@@ -415,3 +415,107 @@ pub fn table(rows: &[Metrics], f_des: f64) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A valid log of `ticks` rows and 2 joints (1 ms steps, in contact).
+    fn log(ticks: usize) -> Log {
+        let mut l = Log::with_capacity(2, ticks);
+        l.n = 2;
+        l.t = (0..ticks).map(|k| k as f64 * 1e-3).collect();
+        l.q = vec![0.1; 2 * ticks];
+        l.qd = vec![0.0; 2 * ticks];
+        l.f_true = vec![10.0; ticks];
+        l.f_des = vec![10.0; ticks];
+        l.phi = vec![0.0; ticks];
+        l.tool_v = vec![[0.0; 3]; ticks];
+        l.in_contact = vec![true; ticks];
+        l.torque_saturated = vec![false; ticks];
+        l.velocity_exceeded = vec![false; ticks];
+        l
+    }
+
+    #[test]
+    fn a_valid_log_passes() {
+        assert_eq!(check_log(&log(5)), Ok(()));
+        let mut l = log(5);
+        l.phase = vec![3.0; 5];
+        l.guard_flags = vec![0.0; 5];
+        l.path_time = vec![0.5; 5];
+        assert_eq!(check_log(&l), Ok(()));
+    }
+
+    #[test]
+    fn too_short_and_no_joints() {
+        assert_eq!(check_log(&log(0)), Err(LogError::TooShort { rows: 0 }));
+        assert_eq!(check_log(&log(1)), Err(LogError::TooShort { rows: 1 }));
+        let mut l = log(3);
+        l.n = 0;
+        assert_eq!(check_log(&l), Err(LogError::NoJoints));
+    }
+
+    #[test]
+    fn lengths_must_match_t() {
+        let mut l = log(4);
+        l.f_des.pop();
+        let e = check_log(&l).unwrap_err();
+        assert_eq!(e, LogError::Length { column: "f_des", rows: 3, expected: 4 });
+        assert_eq!(e.to_string(), "log column 'f_des': 3 rows, expected 4 (one per row of 't')");
+        let mut l = log(4);
+        l.q.truncate(6);
+        assert_eq!(check_log(&l), Err(LogError::Length { column: "q", rows: 3, expected: 4 }));
+        let mut l = log(4);
+        l.in_contact.push(true);
+        assert_eq!(check_log(&l), Err(LogError::Length { column: "in_contact", rows: 5, expected: 4 }));
+        let mut l = log(4);
+        l.phase = vec![3.0; 2];
+        assert_eq!(check_log(&l), Err(LogError::Length { column: "phase", rows: 2, expected: 4 }));
+    }
+
+    #[test]
+    fn time_finite_and_strictly_increasing() {
+        let mut l = log(4);
+        l.t[2] = l.t[1];
+        let e = check_log(&l).unwrap_err();
+        assert!(matches!(e, LogError::TimeNotIncreasing { index: 2, .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "log column 't': t[2] = 0.001 is not after t[1] = 0.001 (time must increase strictly)"
+        );
+        let mut l = log(4);
+        l.t.reverse();
+        assert!(matches!(check_log(&l), Err(LogError::TimeNotIncreasing { index: 1, .. })));
+        let mut l = log(4);
+        l.t[3] = f64::NAN;
+        assert!(matches!(check_log(&l), Err(LogError::NonFinite { column: "t", index: 3, .. })));
+    }
+
+    #[test]
+    fn values_finite() {
+        let mut l = log(4);
+        l.f_true[1] = f64::INFINITY;
+        let e = check_log(&l).unwrap_err();
+        assert!(matches!(e, LogError::NonFinite { column: "f_true", index: 1, .. }), "{e}");
+        assert_eq!(e.to_string(), "log column 'f_true': f_true[1] = inf is not finite");
+        let mut l = log(4);
+        l.qd[5] = f64::NAN; // row 2, joint 1
+        assert!(matches!(check_log(&l), Err(LogError::NonFinite { column: "qd", index: 2, .. })));
+        let mut l = log(4);
+        l.tool_v[3][2] = f64::NAN;
+        assert!(matches!(check_log(&l), Err(LogError::NonFinite { column: "tool_v", index: 3, .. })));
+    }
+
+    #[test]
+    fn supervisor_codes() {
+        let mut l = log(3);
+        l.phase = vec![3.0, 3.5, 3.0];
+        assert!(matches!(check_log(&l), Err(LogError::BadCode { column: "phase", index: 1, .. })));
+        l.phase = vec![3.0, 8.0, 3.0];
+        assert!(matches!(check_log(&l), Err(LogError::BadCode { column: "phase", index: 1, .. })));
+        l.phase.clear();
+        l.guard_flags = vec![0.0, -1.0, 0.0];
+        assert!(matches!(check_log(&l), Err(LogError::BadCode { column: "guard_flags", index: 1, .. })));
+    }
+}
