@@ -3,7 +3,10 @@
 
 use nalgebra::{DVector, Dim, Matrix, Matrix3, RawStorage, Vector3};
 use numpy::ndarray::Array2;
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
+    PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::IntoPyObjectExt;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -100,46 +103,177 @@ fn shape_str(shape: &[usize]) -> String {
     }
 }
 
-/// `x` as a float64 array (a copy only when it is not one already).
-fn as_array<'py>(what: &str, x: &Bound<'py, PyAny>) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
-    x.extract().map_err(|e| InputError::new_err(format!("{what}: not convertible to a float64 array ({e})")))
+/// Deepest nesting of lists, tuples, dicts (and `tolist()` results) [`py_to_json`] converts.
+pub(crate) const MAX_DEPTH: usize = 64;
+/// Most values (containers and scalars, counted together) [`py_to_json`] converts for one
+/// argument.
+pub(crate) const MAX_ITEMS: usize = 1_000_000;
+
+/// An exception raised by user code during a conversion (`__array__`, `__float__`, `tolist`,
+/// `__iter__` …) as an `InputError` naming the argument; a `KeyboardInterrupt` or `SystemExit`
+/// passes unchanged.
+fn user_err(what: &str, doing: &str, e: PyErr) -> PyErr {
+    let is_exception = Python::attach(|py| e.is_instance_of::<pyo3::exceptions::PyException>(py));
+    if !is_exception {
+        return e;
+    }
+    let msg = e.to_string();
+    let msg: String =
+        if msg.chars().count() > 160 { msg.chars().take(160).chain("…".chars()).collect() } else { msg };
+    InputError::new_err(format!("{what}: {doing} ({msg})"))
 }
 
-/// Copy an array-like of shape `(dst.len(),)` into `dst` (no allocation when `x` already is a
-/// float64 array).
-pub(crate) fn read_vector(dst: &mut DVector<f64>, what: &str, x: &Bound<'_, PyAny>) -> PyResult<()> {
-    let arr = as_array(what, x)?;
-    if arr.shape() != [dst.len()] {
-        return Err(InputError::new_err(format!(
-            "{what}: expected shape ({},), got {}",
-            dst.len(),
-            shape_str(arr.shape())
-        )));
+/// A `Check` error (a value out of the documented bounds) as an `InputError`.
+pub(crate) fn check_err(e: repro::scenario::ScenarioError) -> PyErr {
+    InputError::new_err(e.to_string())
+}
+
+/// `x` as a float64 array (a copy only when it is not one already): anything numpy converts to
+/// an array of booleans, integers, floats or Python objects with `__float__`; complex numbers,
+/// strings and other dtypes are refused. `shape_ok` is checked before the conversion to
+/// float64 (a wrong shape is refused without copying). Python code may run here (`__array__`,
+/// `__float__`): call it before taking any lock.
+fn as_array<'py>(
+    what: &str,
+    x: &Bound<'py, PyAny>,
+    shape_ok: impl Fn(&[usize]) -> PyResult<()>,
+) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+    let borrowed = |a: &Bound<'py, PyArrayDyn<f64>>| {
+        a.try_readonly().map_err(|e| InputError::new_err(format!("{what}: {e}")))
+    };
+    if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
+        shape_ok(a.shape())?;
+        return borrowed(a);
     }
-    for (d, s) in dst.iter_mut().zip(arr.as_array().iter()) {
-        *d = *s;
+    let py = x.py();
+    let np = py.import("numpy")?;
+    let arr: Bound<'py, PyUntypedArray> = match x.cast::<PyUntypedArray>() {
+        Ok(a) => a.clone(),
+        Err(_) => np
+            .call_method1("asarray", (x,))
+            .map_err(|e| user_err(what, "not convertible to a float64 array", e))?
+            .cast_into::<PyUntypedArray>()
+            .map_err(|_| InputError::new_err(format!("{what}: not convertible to a float64 array (numpy.asarray returned another type)")))?,
+    };
+    let dtype = arr.dtype();
+    match dtype.kind() {
+        b'f' | b'i' | b'u' | b'b' | b'O' => {}
+        b'c' => {
+            return Err(InputError::new_err(format!(
+                "{what}: not convertible to a float64 array: complex values are refused (dtype {dtype}); pass x.real if the real part is meant"
+            )));
+        }
+        b'U' | b'S' => {
+            return Err(InputError::new_err(format!("{what}: not convertible to a float64 array: strings are not numbers (dtype {dtype})")));
+        }
+        _ => return Err(InputError::new_err(format!("{what}: not convertible to a float64 array: dtype {dtype} is not a number type"))),
     }
-    Ok(())
+    shape_ok(arr.shape())?;
+    let f = arr
+        .call_method1("astype", (np.getattr("float64")?,))
+        .map_err(|e| user_err(what, "not convertible to a float64 array", e))?;
+    let f = f.cast_into::<PyArrayDyn<f64>>().map_err(|_| {
+        InputError::new_err(format!("{what}: not convertible to a float64 array (astype returned another type)"))
+    })?;
+    borrowed(&f)
+}
+
+/// A vector argument of length `n`, converted (Python code may run: before any lock); copy it
+/// into a buffer with [`ArgVector::copy_to`] once the lock is held.
+#[derive(Debug)]
+pub(crate) struct ArgVector<'py>(PyReadonlyArrayDyn<'py, f64>);
+
+impl ArgVector<'_> {
+    /// Copy into `dst` (of the length checked).
+    pub(crate) fn copy_to(&self, dst: &mut DVector<f64>) {
+        for (d, s) in dst.iter_mut().zip(self.0.as_array().iter()) {
+            *d = *s;
+        }
+    }
+
+    /// The values (a copy).
+    pub(crate) fn to_vec(&self) -> Vec<f64> {
+        self.0.as_array().iter().copied().collect()
+    }
+}
+
+/// An array-like of shape `(n,)` (no copy when `x` already is a float64 array).
+pub(crate) fn arg_vector<'py>(what: &str, x: &Bound<'py, PyAny>, n: usize) -> PyResult<ArgVector<'py>> {
+    let arr = as_array(what, x, |shape| {
+        if shape == [n] {
+            Ok(())
+        } else {
+            Err(InputError::new_err(format!("{what}: expected shape ({n},), got {}", shape_str(shape))))
+        }
+    })?;
+    Ok(ArgVector(arr))
+}
+
+/// A finite number from anything numpy converts to one float64 (a Python or numpy number, a
+/// 0-d array, an object with `__float__`); complex and strings are refused.
+pub(crate) fn read_scalar(what: &str, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let arr = as_array(what, x, |shape| {
+        if shape.is_empty() {
+            Ok(())
+        } else {
+            Err(InputError::new_err(format!("{what}: expected a number, got shape {}", shape_str(shape))))
+        }
+    })?;
+    let v = arr.as_array().iter().copied().next().unwrap_or(f64::NAN);
+    if v.is_finite() { Ok(v) } else { Err(InputError::new_err(format!("{what} = {v} is not finite"))) }
+}
+
+/// A vector of length `n`, finite.
+pub(crate) fn read_finite(what: &str, x: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let v = arg_vector(what, x, n)?.to_vec();
+    finite(what, &v)?;
+    Ok(v)
 }
 
 /// A 3-vector (shape (3,)), finite.
 pub(crate) fn read_vec3(what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
-    let mut v = DVector::zeros(3);
-    read_vector(&mut v, what, x)?;
-    finite(what, v.as_slice())?;
+    let v = read_finite(what, x, 3)?;
     Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+/// A column of one value per row: an array-like of shape (N,), as float64 values (not checked
+/// for finiteness).
+pub(crate) fn read_column(what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let arr = as_array(what, x, |shape| {
+        if shape.len() == 1 {
+            Ok(())
+        } else {
+            Err(InputError::new_err(format!(
+                "{what}: expected one value per row, shape (N,), got {}",
+                shape_str(shape)
+            )))
+        }
+    })?;
+    Ok(arr.as_array().iter().copied().collect())
+}
+
+/// A (rows, cols) array with `cols` fixed, flattened row by row (not checked for finiteness).
+pub(crate) fn read_matrix(what: &str, x: &Bound<'_, PyAny>, cols: usize) -> PyResult<Vec<f64>> {
+    let arr = as_array(what, x, |shape| {
+        if shape.len() == 2 && shape[1] == cols {
+            Ok(())
+        } else {
+            Err(InputError::new_err(format!("{what}: expected shape (N, {cols}), got {}", shape_str(shape))))
+        }
+    })?;
+    // C order whatever the array's layout
+    Ok(arr.as_array().iter().copied().collect())
 }
 
 /// A (rows, cols) array as rows, with `cols` fixed and finite entries.
 pub(crate) fn read_rows(what: &str, x: &Bound<'_, PyAny>, cols: usize) -> PyResult<Vec<Vec<f64>>> {
-    let arr = as_array(what, x)?;
-    let shape = arr.shape().to_vec();
-    if shape.len() != 2 || shape[1] != cols {
-        return Err(InputError::new_err(format!(
-            "{what}: expected shape (N, {cols}), got {}",
-            shape_str(&shape)
-        )));
-    }
+    let arr = as_array(what, x, |shape| {
+        if shape.len() == 2 && shape[1] == cols {
+            Ok(())
+        } else {
+            Err(InputError::new_err(format!("{what}: expected shape (N, {cols}), got {}", shape_str(shape))))
+        }
+    })?;
     let a = arr.as_array();
     let rows: Vec<Vec<f64>> = a.outer_iter().map(|r| r.iter().copied().collect()).collect();
     for (i, r) in rows.iter().enumerate() {
@@ -158,13 +292,16 @@ fn finite(what: &str, x: &[f64]) -> PyResult<()> {
 /// A pose from a 4 × 4 homogeneous matrix [[R, p], [0, 1]] (R maps frame to world axes):
 /// finite, last row (0, 0, 0, 1), R a proper rotation within `rbd::limits::ROTATION_TOL`.
 pub(crate) fn read_pose(what: &str, x: &Bound<'_, PyAny>) -> PyResult<Se3> {
-    let arr = as_array(what, x)?;
-    if arr.shape() != [4, 4] {
-        return Err(InputError::new_err(format!(
-            "{what}: expected a 4 x 4 homogeneous matrix, got shape {}",
-            shape_str(arr.shape())
-        )));
-    }
+    let arr = as_array(what, x, |shape| {
+        if shape == [4, 4] {
+            Ok(())
+        } else {
+            Err(InputError::new_err(format!(
+                "{what}: expected a 4 x 4 homogeneous matrix, got shape {}",
+                shape_str(shape)
+            )))
+        }
+    })?;
     let a = arr.as_array();
     let h: Vec<f64> = a.iter().copied().collect();
     finite(what, &h)?;
@@ -246,54 +383,162 @@ pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResul
 }
 
 /// A Python value (dict, list/tuple, str, bool, int, float, None, numpy scalars and arrays via
-/// `tolist`) as JSON; `what` names it in the error.
+/// `tolist`) as JSON; `what` names it in the errors. At most [`MAX_DEPTH`] levels deep and
+/// [`MAX_ITEMS`] values in all; a container that contains itself is refused (by `id`).
 pub(crate) fn py_to_json(what: &str, x: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
-    use serde_json::Value as V;
-    if x.is_none() {
-        return Ok(V::Null);
+    ToJson { what, items: 0, ancestors: Vec::new(), path: Vec::new() }.convert(x)
+}
+
+/// One step of a path inside a converted value.
+enum Seg {
+    Index(usize),
+    Key(String),
+}
+
+/// The state of one [`py_to_json`] conversion.
+struct ToJson<'a> {
+    what: &'a str,
+    items: usize,
+    /// `id()` of the containers on the path to the current value (kept alive by the callers).
+    ancestors: Vec<usize>,
+    path: Vec<Seg>,
+}
+
+/// `repr(x)`, at most 40 characters (or the type name if repr fails).
+fn short(x: &Bound<'_, PyAny>) -> String {
+    let r = x.repr().ok().and_then(|r| r.to_cow().ok().map(|c| c.into_owned()));
+    match r {
+        Some(r) if r.chars().count() > 40 => r.chars().take(40).chain("…".chars()).collect(),
+        Some(r) => r,
+        None => type_name(x),
     }
-    if x.is_instance_of::<PyBool>() {
-        return Ok(V::Bool(x.extract()?));
-    }
-    if x.is_instance_of::<PyInt>() {
-        return match x.extract::<i64>() {
-            Ok(i) => Ok(V::from(i)),
-            Err(_) => Err(InputError::new_err(format!("{what}: integer {x} is too large"))),
+}
+
+fn type_name(x: &Bound<'_, PyAny>) -> String {
+    x.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "object".into())
+}
+
+impl ToJson<'_> {
+    /// Where the current value is: `q0[3]`, `tuning.impedance.k_trans`; a long path is
+    /// shortened to its first and last steps.
+    fn here(&self) -> String {
+        let seg = |s: &Seg| match s {
+            Seg::Index(i) => format!("[{i}]"),
+            Seg::Key(k) => format!(".{k}"),
         };
-    }
-    if x.is_instance_of::<PyFloat>() {
-        let f: f64 = x.extract()?;
-        return serde_json::Number::from_f64(f)
-            .map(V::Number)
-            .ok_or_else(|| InputError::new_err(format!("{what}: {f} is not a finite number")));
-    }
-    if let Ok(s) = x.cast::<PyString>() {
-        return Ok(V::String(s.to_cow()?.into_owned()));
-    }
-    if let Ok(d) = x.cast::<PyDict>() {
-        let mut m = serde_json::Map::new();
-        for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| InputError::new_err(format!("{what}: keys must be strings, got {k}")))?;
-            let inner = py_to_json(&format!("{what}.{key}"), &v)?;
-            m.insert(key, inner);
+        let mut out = self.what.to_string();
+        if self.path.len() <= 6 {
+            self.path.iter().for_each(|s| out.push_str(&seg(s)));
+        } else {
+            self.path[..2].iter().for_each(|s| out.push_str(&seg(s)));
+            out.push('…');
+            self.path[self.path.len() - 2..].iter().for_each(|s| out.push_str(&seg(s)));
         }
-        return Ok(V::Object(m));
+        out
     }
-    if x.is_instance_of::<PyList>() || x.is_instance_of::<PyTuple>() {
-        let mut items = Vec::new();
-        for (i, v) in x.try_iter()?.enumerate() {
-            items.push(py_to_json(&format!("{what}[{i}]"), &v?)?);
+
+    fn err(&self, why: String) -> PyErr {
+        InputError::new_err(format!("{}: {why}", self.here()))
+    }
+
+    fn convert(&mut self, x: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+        use serde_json::Value as V;
+        self.items += 1;
+        if self.items > MAX_ITEMS {
+            return Err(InputError::new_err(format!(
+                "{}: more than {MAX_ITEMS} values in all (the limit of a converted argument)",
+                self.what
+            )));
         }
-        return Ok(V::Array(items));
+        if x.is_none() {
+            return Ok(V::Null);
+        }
+        if x.is_instance_of::<PyBool>() {
+            return Ok(V::Bool(x.extract()?));
+        }
+        if x.is_instance_of::<PyInt>() {
+            return match x.extract::<i64>() {
+                Ok(i) => Ok(V::from(i)),
+                Err(_) => Err(self.err(format!("integer {} is out of the 64-bit range", short(x)))),
+            };
+        }
+        if x.is_instance_of::<PyFloat>() {
+            let f: f64 = x.extract()?;
+            return serde_json::Number::from_f64(f)
+                .map(V::Number)
+                .ok_or_else(|| self.err(format!("{f} is not a finite number")));
+        }
+        if let Ok(s) = x.cast::<PyString>() {
+            return match s.to_cow() {
+                Ok(c) => Ok(V::String(c.into_owned())),
+                Err(_) => Err(self.err("the string is not valid Unicode (lone surrogates)".into())),
+            };
+        }
+        let is_container = x.is_instance_of::<PyDict>()
+            || x.is_instance_of::<PyList>()
+            || x.is_instance_of::<PyTuple>()
+            || x.hasattr("tolist").unwrap_or(false);
+        if !is_container {
+            return Err(self.err(format!(
+                "{} is not a TOML value (use dict, list, str, bool, int, float)",
+                type_name(x)
+            )));
+        }
+        if self.ancestors.len() >= MAX_DEPTH {
+            return Err(self.err(format!("nested deeper than {MAX_DEPTH} levels")));
+        }
+        let id = x.as_ptr() as usize;
+        if self.ancestors.contains(&id) {
+            return Err(self.err("contains itself (a cyclic reference)".into()));
+        }
+        self.ancestors.push(id);
+        let r = self.container(x);
+        self.ancestors.pop();
+        r
     }
-    if x.hasattr("tolist")? {
+
+    fn container(&mut self, x: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+        use serde_json::Value as V;
+        if let Ok(d) = x.cast::<PyDict>() {
+            // a snapshot of the items: the values' conversions may change the dict
+            let items = d.items();
+            let mut m = serde_json::Map::new();
+            for kv in items.iter() {
+                let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = kv.extract()?;
+                let Ok(key) = k.cast::<PyString>().map(|s| s.to_cow().map(|c| c.into_owned())) else {
+                    return Err(self.err(format!("keys must be strings, got {}", type_name(&k))));
+                };
+                let key = key.map_err(|_| self.err("a key is not valid Unicode".into()))?;
+                self.path.push(Seg::Key(key.clone()));
+                let inner = self.convert(&v);
+                self.path.pop();
+                m.insert(key, inner?);
+            }
+            return Ok(V::Object(m));
+        }
+        if x.is_instance_of::<PyList>() || x.is_instance_of::<PyTuple>() {
+            let mut items = Vec::new();
+            let it = x.try_iter().map_err(|e| user_err(&self.here(), "iterating failed", e))?;
+            for (i, v) in it.enumerate() {
+                let v = v.map_err(|e| user_err(&self.here(), "iterating failed", e))?;
+                self.path.push(Seg::Index(i));
+                let inner = self.convert(&v);
+                self.path.pop();
+                items.push(inner?);
+            }
+            return Ok(V::Array(items));
+        }
         // numpy arrays and scalars
-        return py_to_json(what, &x.call_method0("tolist")?);
+        if let Ok(a) = x.cast::<PyUntypedArray>()
+            && a.len() > MAX_ITEMS
+        {
+            return Err(InputError::new_err(format!(
+                "{}: an array of {} values is more than the {MAX_ITEMS} of a converted argument",
+                self.here(),
+                a.len()
+            )));
+        }
+        let list = x.call_method0("tolist").map_err(|e| user_err(&self.here(), "tolist() failed", e))?;
+        self.convert(&list)
     }
-    Err(InputError::new_err(format!(
-        "{what}: {} is not a TOML value (use dict, list, str, bool, int, float)",
-        x.get_type().name()?
-    )))
 }

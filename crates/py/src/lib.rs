@@ -14,6 +14,7 @@
 //! buffers sit behind a mutex that releases the GIL while it waits.
 
 mod convert;
+mod lock;
 pub mod model;
 pub mod scenario;
 pub mod simulator;
@@ -25,6 +26,9 @@ use pyo3::prelude::*;
 #[pymodule]
 #[pyo3(name = "_native")]
 fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // load numpy's C-API capsule now: a first use later, with a KeyboardInterrupt pending,
+    // would fail inside rust-numpy (a PanicException)
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<model::Model>()?;
     m.add_class::<surface::Surface>()?;
     m.add_class::<surface::ContactConstraint>()?;

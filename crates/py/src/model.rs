@@ -1,17 +1,17 @@
 //! `hfic.Model`: an `rbd::Model` with its own workspace.
 
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::sync::MutexExt;
 use pyo3::types::PyDict;
 use rbd::{FrameId, LoadOptions, Workspace};
 
 use crate::convert::errors::InputError;
-use crate::convert::{call_err, load_err, matrix_out, pose_out, read_vector, vector_out};
+use crate::convert::{arg_vector, call_err, load_err, matrix_out, pose_out, read_scalar, vector_out};
+use crate::lock::{Guarded, GuardedRef};
 
 /// A robot model loaded from URDF, with its own workspace.
 ///
@@ -23,7 +23,7 @@ use crate::convert::{call_err, load_err, matrix_out, pose_out, read_vector, vect
 #[derive(Debug)]
 pub struct Model {
     pub(crate) model: Arc<rbd::Model>,
-    buffers: Mutex<Buffers>,
+    buffers: Guarded<Buffers>,
     pub(crate) tool: Option<(String, FrameId)>,
 }
 
@@ -57,7 +57,7 @@ impl Model {
         let ws = Workspace::try_new(&model).map_err(load_err)?;
         let n = model.nv();
         let buffers = Buffers { ws, q: DVector::zeros(n), v: DVector::zeros(n), a: DVector::zeros(n) };
-        let mut this = Self { model, buffers: Mutex::new(buffers), tool: None };
+        let mut this = Self { model, buffers: Guarded::new("hfic.Model", buffers), tool: None };
         if let Some(name) = tool_frame {
             let id = this.frame_id(&name)?;
             this.tool = Some((name, id));
@@ -65,11 +65,10 @@ impl Model {
         Ok(this)
     }
 
-    /// The buffers, locked for this call; waiting for another thread's call releases the GIL
-    /// (no deadlock). A lock poisoned by a panic is taken over: every call rewrites its inputs
-    /// before reading them.
-    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, Buffers> {
-        self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
+    /// The buffers, locked for this call (see [`Guarded::lock`]); the arguments are converted
+    /// before.
+    fn lock(&self, py: Python<'_>) -> PyResult<GuardedRef<'_, Buffers>> {
+        self.buffers.lock(py)
     }
 
     pub(crate) fn frame_id(&self, name: &str) -> PyResult<FrameId> {
@@ -94,18 +93,20 @@ impl Model {
 /// `locked` as names and values: a mapping name → position, or a sequence of names (locked at 0).
 fn locked_joints(locked: &Bound<'_, PyAny>) -> PyResult<(Vec<String>, Vec<f64>)> {
     if let Ok(d) = locked.cast::<PyDict>() {
-        let mut names = Vec::with_capacity(d.len());
-        let mut values = Vec::with_capacity(d.len());
-        for (k, v) in d.iter() {
-            names.push(k.extract::<String>().map_err(|_| {
-                InputError::new_err(format!("locked: joint names must be strings, got {k:?}"))
-            })?);
-            values.push(v.extract::<f64>().map_err(|_| {
+        // a snapshot of the items: a value's `__float__` may change the dict
+        let items = d.items();
+        let mut names = Vec::with_capacity(items.len());
+        let mut values = Vec::with_capacity(items.len());
+        for kv in items.iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = kv.extract()?;
+            let name = k.extract::<String>().map_err(|_| {
                 InputError::new_err(format!(
-                    "locked: the value of '{}' must be a number, got {v:?}",
-                    names[names.len() - 1]
+                    "locked: joint names must be strings, got {}",
+                    k.get_type().name().map(|n| n.to_string()).unwrap_or_default()
                 ))
-            })?);
+            })?;
+            values.push(read_scalar(&format!("locked['{name}']"), &v)?);
+            names.push(name);
         }
         return Ok((names, values));
     }
@@ -231,18 +232,22 @@ impl Model {
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
-        read_vector(&mut b.v, "v", v)?;
-        read_vector(&mut b.a, "a", a)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let v_arg = arg_vector("v", v, self.model.nv())?;
+        let a_arg = arg_vector("a", a, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
+        v_arg.copy_to(&mut b.v);
+        a_arg.copy_to(&mut b.a);
         let tau = rbd::rnea(&self.model, &mut b.ws, &b.q, &b.v, &b.a).map_err(call_err)?;
         Ok(vector_out(py, tau.as_slice()))
     }
 
     /// Joint-space mass matrix M(q), full and symmetric, shape (nv, nv).
     fn crba<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
         let m: &DMatrix<f64> = rbd::crba(&self.model, &mut b.ws, &b.q).map_err(call_err)?;
         Ok(matrix_out(py, m))
     }
@@ -254,17 +259,20 @@ impl Model {
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
-        read_vector(&mut b.v, "v", v)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let v_arg = arg_vector("v", v, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
+        v_arg.copy_to(&mut b.v);
         let c = rbd::coriolis_matrix(&self.model, &mut b.ws, &b.q, &b.v).map_err(call_err)?;
         Ok(matrix_out(py, c))
     }
 
     /// Generalized gravity g(q), shape (nv,).
     fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
         let g = rbd::generalized_gravity(&self.model, &mut b.ws, &b.q).map_err(call_err)?;
         Ok(vector_out(py, g.as_slice()))
     }
@@ -277,10 +285,13 @@ impl Model {
         v: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
-        read_vector(&mut b.v, "v", v)?;
-        read_vector(&mut b.a, "tau", tau)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let v_arg = arg_vector("v", v, self.model.nv())?;
+        let tau_arg = arg_vector("tau", tau, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
+        v_arg.copy_to(&mut b.v);
+        tau_arg.copy_to(&mut b.a);
         let qdd = rbd::aba(&self.model, &mut b.ws, &b.q, &b.v, &b.a).map_err(call_err)?;
         Ok(vector_out(py, qdd.as_slice()))
     }
@@ -294,9 +305,10 @@ impl Model {
         q: &Bound<'py, PyAny>,
         frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let b = &mut *self.lock(py);
         let id = self.resolve(frame)?;
-        read_vector(&mut b.q, "q", q)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
         let x = rbd::frame_placement(&self.model, &mut b.ws, &b.q, id).map_err(call_err)?;
         Ok(pose_out(py, &x))
     }
@@ -310,9 +322,10 @@ impl Model {
         q: &Bound<'py, PyAny>,
         frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let b = &mut *self.lock(py);
         let id = self.resolve(frame)?;
-        read_vector(&mut b.q, "q", q)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
         let j = rbd::frame_jacobian(&self.model, &mut b.ws, &b.q, id).map_err(call_err)?;
         Ok(matrix_out(py, j))
     }
@@ -328,10 +341,12 @@ impl Model {
         v: &Bound<'py, PyAny>,
         frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let b = &mut *self.lock(py);
         let id = self.resolve(frame)?;
-        read_vector(&mut b.q, "q", q)?;
-        read_vector(&mut b.v, "v", v)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let v_arg = arg_vector("v", v, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
+        v_arg.copy_to(&mut b.v);
         let a = rbd::frame_jdot_qd(&self.model, &mut b.ws, &b.q, &b.v, id).map_err(call_err)?;
         Ok(vector_out(py, a.as_slice()))
     }

@@ -2,20 +2,22 @@
 //! built from a scenario, stepped from Python).
 
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use control::ControlInput;
 use nalgebra::{DVector, Vector3};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::sync::MutexExt;
 use pyo3::types::{PyDict, PyList};
 use repro::scenario::Built;
 
 use crate::convert::errors::{InputError, SimulationError};
 use crate::convert::{
-    control_err, json_to_py, pose_out, py_to_json, read_vec3, read_vector, rows_out, scenario_err, vector_out,
+    arg_vector, check_err, control_err, json_to_py, pose_out, py_to_json, read_column, read_rows, read_vec3,
+    rows_out, scenario_err, vector_out,
 };
+use crate::lock::{Guarded, GuardedRef};
 use crate::model::Model;
 use crate::surface::Surface;
 
@@ -29,80 +31,58 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// An lwr-sim `Log` from a dict of columns (see `metrics`).
+    /// An lwr-sim `Log` from a dict of columns (see `metrics`), checked by
+    /// `repro::metrics::check_log` (the defaults of the optional columns filled in).
     fn log_from_dict(&self, d: &Bound<'_, PyDict>) -> PyResult<lwr_sim::Log> {
         let model = &self.built.plant_model;
         let n = model.nv();
-        let t = column(d, "t", 1, true)?.unwrap_or_default();
+        let log_err = |e: repro::metrics::LogError| InputError::new_err(e.to_string());
+        let t = scalar_column(d, "t")?.unwrap_or_default();
         let ticks = t.len();
-        let rows = |key: &str, v: &Vec<f64>, cols: usize| -> PyResult<()> {
-            if v.len() != ticks * cols {
-                return Err(InputError::new_err(format!(
-                    "log['{key}']: {} rows for {ticks} ticks of t",
-                    v.len() / cols.max(1)
-                )));
-            }
-            Ok(())
-        };
         let mut log = lwr_sim::Log::with_capacity(n, ticks);
         log.joint_names = model.joint_names().map(str::to_owned).collect();
         log.t = t;
-        for (key, cols) in [("q", n), ("qd", n), ("f_true", 1), ("f_des", 1)] {
-            let v = column(d, key, cols, true)?.unwrap_or_default();
-            rows(key, &v, cols)?;
-            match key {
-                "q" => log.q = v,
-                "qd" => log.qd = v,
-                "f_true" => log.f_true = v,
-                _ => log.f_des = v,
-            }
-        }
-        let flags = |key: &str, required: bool| -> PyResult<Option<Vec<bool>>> {
-            let v = bool_column(d, key, required)?;
-            if let Some(v) = &v {
-                if v.len() != ticks {
-                    return Err(InputError::new_err(format!(
-                        "log['{key}']: {} entries for {ticks} ticks of t",
-                        v.len()
-                    )));
-                }
-            }
-            Ok(v)
+        log.q = joint_column(d, "q", n)?;
+        log.qd = joint_column(d, "qd", n)?;
+        let required = |key: &str, v: Option<Vec<f64>>| {
+            v.ok_or_else(|| InputError::new_err(format!("log: the key '{key}' is missing")))
         };
-        log.in_contact = flags("in_contact", true)?.unwrap_or_default();
-        log.torque_saturated = flags("torque_saturated", false)?.unwrap_or_else(|| vec![false; ticks]);
-        log.phi = match column(d, "phi", 1, false)? {
-            Some(v) => {
-                rows("phi", &v, 1)?;
-                v
-            }
-            None => vec![0.0; ticks],
-        };
+        log.f_true = required("f_true", scalar_column(d, "f_true")?)?;
+        log.f_des = required("f_des", scalar_column(d, "f_des")?)?;
+        log.in_contact = required_flags(d, "in_contact")?;
+        log.torque_saturated = bool_column(d, "torque_saturated")?.unwrap_or_else(|| vec![false; ticks]);
+        log.phi = scalar_column(d, "phi")?.unwrap_or_else(|| vec![0.0; ticks]);
+        log.phase = scalar_column(d, "phase")?.unwrap_or_default();
+        log.guard_flags = scalar_column(d, "guard_flags")?.unwrap_or_default();
+        log.path_time = scalar_column(d, "path_time")?.unwrap_or_default();
         let limits = model.velocity_limits();
-        log.velocity_exceeded = match flags("velocity_exceeded", false)? {
+        log.velocity_exceeded = match bool_column(d, "velocity_exceeded")? {
             Some(v) => v,
             None => {
                 log.qd.chunks(n).map(|r| r.iter().zip(limits.iter()).any(|(v, l)| v.abs() > *l)).collect()
             }
         };
-        log.tool_v = match column(d, "tool_v", 3, false)? {
-            Some(v) => {
-                rows("tool_v", &v, 3)?;
-                v.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
-            }
-            None => {
-                let tool = model.frame_id(&self.built.tool).map_err(crate::convert::call_err)?;
-                let mut ws = rbd::Workspace::new(model);
-                let mut out = Vec::with_capacity(ticks);
-                for (q, qd) in log.q.chunks(n).zip(log.qd.chunks(n)) {
-                    let (q, qd) = (DVector::from_column_slice(q), DVector::from_column_slice(qd));
-                    let v = rbd::frame_velocity(model, &mut ws, &q, &qd, tool)
-                        .map_err(crate::convert::call_err)?;
-                    out.push([v.lin.x, v.lin.y, v.lin.z]);
-                }
-                out
-            }
+        let tool_v = match d.get_item("tool_v")? {
+            Some(x) => Some(read_rows("log['tool_v']", &x, 3)?),
+            None => None,
         };
+        log.tool_v = match &tool_v {
+            Some(rows) => rows.iter().map(|c| [c[0], c[1], c[2]]).collect(),
+            None => vec![[0.0; 3]; ticks],
+        };
+        repro::metrics::check_log(&log).map_err(log_err)?;
+        if tool_v.is_none() {
+            // from q and qd, now checked
+            let tool = model.frame_id(&self.built.tool).map_err(crate::convert::call_err)?;
+            let mut ws = rbd::Workspace::new(model);
+            for (k, (q, qd)) in log.q.chunks(n).zip(log.qd.chunks(n)).enumerate() {
+                let (q, qd) = (DVector::from_column_slice(q), DVector::from_column_slice(qd));
+                let v = rbd::frame_velocity(model, &mut ws, &q, &qd, tool).map_err(|e| {
+                    InputError::new_err(format!("log: the tool velocity at row {k} (from 'q', 'qd'): {e}"))
+                })?;
+                log.tool_v[k] = [v.lin.x, v.lin.y, v.lin.z];
+            }
+        }
         Ok(log)
     }
 
@@ -130,55 +110,105 @@ impl Scenario {
     }
 }
 
-/// Column `key` of a log dict as float64 rows of `cols` values (`None` when absent and optional).
-fn column(log: &Bound<'_, PyDict>, key: &str, cols: usize, required: bool) -> PyResult<Option<Vec<f64>>> {
-    let Some(x) = log.get_item(key)? else {
-        return if required {
-            Err(InputError::new_err(format!("log: the key '{key}' is missing")))
-        } else {
-            Ok(None)
-        };
-    };
-    let what = format!("log['{key}']");
-    if cols == 1 {
-        let arr: numpy::PyArrayLikeDyn<'_, f64, numpy::AllowTypeChange> =
-            x.extract().map_err(|e| InputError::new_err(format!("{what}: not a float array ({e})")))?;
-        let a = arr.as_array();
-        if a.ndim() != 1 {
-            return Err(InputError::new_err(format!(
-                "{what}: expected one value per tick, got {} dimensions",
-                a.ndim()
-            )));
-        }
-        return Ok(Some(a.iter().copied().collect()));
-    }
-    Ok(Some(crate::convert::read_rows(&what, &x, cols)?.concat()))
-}
-
-/// A boolean column (anything numpy converts to bool).
-fn bool_column(log: &Bound<'_, PyDict>, key: &str, required: bool) -> PyResult<Option<Vec<bool>>> {
+/// Column `key` of a log dict, one value per row (`None` when absent).
+fn scalar_column(log: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Vec<f64>>> {
     match log.get_item(key)? {
-        None if required => Err(InputError::new_err(format!("log: the key '{key}' is missing"))),
+        Some(x) => read_column(&format!("log['{key}']"), &x).map(Some),
         None => Ok(None),
-        Some(x) => {
-            let np = x.py().import("numpy")?;
-            let b = np.call_method1("asarray", (x, np.getattr("bool_")?))?;
-            let v: Vec<bool> = b
-                .call_method0("tolist")?
-                .extract()
-                .map_err(|_| InputError::new_err(format!("log['{key}']: expected one bool per tick")))?;
-            Ok(Some(v))
-        }
     }
 }
 
-fn check_speed(speed: f64) -> PyResult<()> {
-    if speed.is_finite() && speed > 0.0 {
-        Ok(())
-    } else {
-        Err(InputError::new_err(format!(
-            "speed = {speed}: the path-speed factor must be positive and finite"
-        )))
+/// Column `key` of a log dict, (N, n) joint values, flattened row by row (required; the
+/// finiteness is the log check's, which names the row).
+fn joint_column(log: &Bound<'_, PyDict>, key: &str, n: usize) -> PyResult<Vec<f64>> {
+    let x =
+        log.get_item(key)?.ok_or_else(|| InputError::new_err(format!("log: the key '{key}' is missing")))?;
+    crate::convert::read_matrix(&format!("log['{key}']"), &x, n)
+}
+
+/// A required flag column.
+fn required_flags(log: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<bool>> {
+    bool_column(log, key)?.ok_or_else(|| InputError::new_err(format!("log: the key '{key}' is missing")))
+}
+
+/// A flag column: booleans, or the integers 0 and 1 (anything else — 2, 0.5, "yes" — is an
+/// `InputError` naming the first bad row).
+fn bool_column(log: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Vec<bool>>> {
+    let Some(x) = log.get_item(key)? else { return Ok(None) };
+    let what = format!("log['{key}']");
+    let np = x.py().import("numpy")?;
+    let a = np
+        .call_method1("asarray", (&x,))
+        .map_err(|e| InputError::new_err(format!("{what}: not an array of booleans ({e})")))?;
+    let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
+    let ndim: usize = a.getattr("ndim")?.extract()?;
+    if ndim != 1 {
+        return Err(InputError::new_err(format!(
+            "{what}: expected one boolean per row, got {ndim} dimensions"
+        )));
+    }
+    let size: usize = a.getattr("size")?.extract()?;
+    if size == 0 {
+        return Ok(Some(Vec::new()));
+    }
+    if kind == "b" {
+        return Ok(Some(a.call_method0("tolist")?.extract()?));
+    }
+    if kind != "i" && kind != "u" {
+        let dtype = a.getattr("dtype")?.str()?.to_string();
+        return Err(InputError::new_err(format!(
+            "{what}: expected booleans (True/False or 0/1), got dtype {dtype}"
+        )));
+    }
+    let v: Vec<i64> = a.call_method1("astype", ("int64",))?.call_method0("tolist")?.extract()?;
+    match v.iter().position(|x| *x != 0 && *x != 1) {
+        Some(i) => Err(InputError::new_err(format!(
+            "{what}[{i}] = {} is not a boolean (True/False or 0/1)",
+            v[i]
+        ))),
+        None => Ok(Some(v.iter().map(|x| *x == 1).collect())),
+    }
+}
+
+/// A path-speed factor given to `method` (the scenario's bounds, `Check::speed_factor`).
+fn check_speed(method: &str, speed: f64) -> PyResult<()> {
+    repro::scenario::Check::new(method).speed_factor("speed", speed).map_err(check_err)
+}
+
+/// The `should_stop` of a long run with the GIL released: every 50 ms of wall time it takes
+/// the GIL and runs Python's signal handlers (`Python::check_signals`); an exception they raise
+/// (`KeyboardInterrupt` on Ctrl-C) stops the run and is kept for the caller to raise.
+struct Interrupt {
+    last: Mutex<Instant>,
+    raised: Mutex<Option<PyErr>>,
+}
+
+impl Interrupt {
+    const EVERY: Duration = Duration::from_millis(50);
+
+    fn new() -> Self {
+        Self { last: Mutex::new(Instant::now()), raised: Mutex::new(None) }
+    }
+
+    fn should_stop(&self) -> bool {
+        {
+            let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+            if last.elapsed() < Self::EVERY {
+                return false;
+            }
+            *last = Instant::now();
+        }
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => false,
+            Err(e) => {
+                *self.raised.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
+                true
+            }
+        }
+    }
+
+    fn take(&self) -> Option<PyErr> {
+        self.raised.lock().unwrap_or_else(|e| e.into_inner()).take()
     }
 }
 
@@ -200,10 +230,14 @@ impl Scenario {
 
     /// A copy with values replaced at dotted keys, as if the file had said so, e.g.
     /// `{"plant.sensor": {"kind": "true"}, "laws.0.force_feedback": {"kp": 1.0, "ki": 10.0}}`
-    /// (a number indexes a list). Validated like a file.
+    /// (a number indexes a list). Validated like a file. A value is at most 64 levels deep and
+    /// 1,000,000 values in all, and may not contain itself (`InputError`).
     fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let mut edits = Vec::with_capacity(values.len());
-        for (k, v) in values.iter() {
+        // a snapshot of the items: a value's conversion (`tolist`) may change the dict
+        let items = values.items();
+        let mut edits = Vec::with_capacity(items.len());
+        for kv in items.iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = kv.extract()?;
             let key: String =
                 k.extract().map_err(|_| InputError::new_err("with_values: keys are dotted strings"))?;
             let value = py_to_json(&key, &v)?;
@@ -292,10 +326,10 @@ impl Scenario {
     }
 
     /// The law `law` (a name or an index) built exactly as the simulator builds it, with the
-    /// path speed scaled by `speed` (1 = as written).
+    /// path speed scaled by `speed` (1 = as written; in (0, 100], `InputError` otherwise).
     #[pyo3(signature = (law, speed=1.0))]
     fn controller(&self, law: &Bound<'_, PyAny>, speed: f64) -> PyResult<Controller> {
-        check_speed(speed)?;
+        check_speed("hfic.Scenario.controller", speed)?;
         let spec = self.law(law)?;
         let ctrl = self.scenario.make_controller(&self.built, spec, speed).map_err(scenario_err)?;
         let n = ctrl.nv();
@@ -306,7 +340,7 @@ impl Scenario {
             tau_ext: DVector::zeros(n),
             tau: DVector::zeros(n),
         };
-        Ok(Controller { law: spec.name.clone(), n, buffers: Mutex::new(b) })
+        Ok(Controller { law: spec.name.clone(), n, buffers: Guarded::new("hfic.Controller", b) })
     }
 
     /// The simulated LWR IV+ of this scenario (lwr-sim: its plant, surface and start state,
@@ -327,7 +361,9 @@ impl Scenario {
     /// `f_phi_pi`, `activation`, `phi` (N,), `p_des`, `tool_p`, `tool_v` (N, 3), `in_contact`,
     /// `torque_saturated`, `velocity_exceeded` (N,) bool, and `joint_names`, `metrics` (the
     /// metrics of `summary.json`), `physical` (bool) and `error` (None, or why the run stopped;
-    /// the arrays then hold the run up to there). The GIL is released while simulating.
+    /// the arrays then hold the run up to there). The GIL is released while simulating; Ctrl-C
+    /// (any exception of a signal handler) stops the run within about 50 ms and raises
+    /// `KeyboardInterrupt`. `speed` is in (0, 100] (`InputError` otherwise).
     #[pyo3(signature = (speed=1.0, laws=None))]
     fn run<'py>(
         &self,
@@ -335,7 +371,7 @@ impl Scenario {
         speed: f64,
         laws: Option<Vec<String>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        check_speed(speed)?;
+        check_speed("hfic.Scenario.run", speed)?;
         let mut s = self.scenario.clone();
         if let Some(names) = laws {
             let known = self.laws();
@@ -347,9 +383,14 @@ impl Scenario {
             }
             s.laws.retain(|l| names.contains(&l.name));
         }
-        let case = py
-            .detach(|| repro::reproduce::run_case(&s, speed, |_| {}))
-            .map_err(|e| SimulationError::new_err(e.to_string()))?;
+        let stop = Interrupt::new();
+        let case = py.detach(|| repro::reproduce::run_case_until(&s, speed, |_| {}, &|| stop.should_stop()));
+        if let Some(e) = stop.take() {
+            return Err(e);
+        }
+        let case = case.map_err(|e| SimulationError::new_err(e.to_string()))?;
+        // a signal that came after the last check
+        py.check_signals()?;
         let out = PyDict::new(py);
         for run in &case.runs {
             let d = PyDict::new(py);
@@ -371,8 +412,13 @@ impl Scenario {
     /// `log` is a dict with one row per control tick of `t` (N,), `q`, `qd` (N, nv), `f_true`
     /// (the pressing force [N]), `f_des` (N,) and `in_contact` (N,) bool, and optionally
     /// `torque_saturated` (N,) bool (default: never), `phi` (N,) (only checked for finiteness),
-    /// `tool_v` (N, 3) and `velocity_exceeded` (N,) (default: from the plant model). `stopped`:
-    /// why the run ended early, if it did (the run is then not physical). Returns the dict of
+    /// `tool_v` (N, 3) and `velocity_exceeded` (N,) (default: from the plant model), and a
+    /// supervised law's `phase` (N,) (codes 0 … 7 as `run` logs them), `guard_flags` and
+    /// `path_time` (N,) (the metrics window then follows the phases). The log must have at
+    /// least 2 rows, every column one row per row of `t`, `t` finite and strictly increasing,
+    /// every number finite, and the flags booleans (True/False or 0/1): otherwise `InputError`
+    /// naming the column and the first bad row (`repro::metrics::check_log`). `stopped`: why
+    /// the run ended early, if it did (the run is then not physical). Returns the dict of
     /// `run(...)[law]["metrics"]`.
     #[pyo3(signature = (law, log, stopped=None))]
     fn metrics<'py>(
@@ -385,7 +431,8 @@ impl Scenario {
         let log = self.log_from_dict(log)?;
         let model = &self.built.plant_model;
         let tool = model.frame_id(&self.built.tool).map_err(crate::convert::call_err)?;
-        let mut m = repro::metrics::compute(law, &log, model, tool, self.scenario.metrics.from);
+        let mut m = repro::metrics::compute_checked(law, &log, model, tool, self.scenario.metrics.from)
+            .map_err(|e| InputError::new_err(e.to_string()))?;
         if let Some(why) = stopped {
             let at = log.t.last().copied().unwrap_or(0.0);
             m.validity.reasons.extend(repro::metrics::Validity::stopped(why, at).reasons);
@@ -443,7 +490,7 @@ pub(crate) struct CtrlBuffers {
 pub struct Controller {
     law: String,
     n: usize,
-    buffers: Mutex<CtrlBuffers>,
+    buffers: Guarded<CtrlBuffers>,
 }
 
 impl std::fmt::Debug for Controller {
@@ -453,8 +500,8 @@ impl std::fmt::Debug for Controller {
 }
 
 impl Controller {
-    pub(crate) fn lock(&self, py: Python<'_>) -> MutexGuard<'_, CtrlBuffers> {
-        self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
+    pub(crate) fn lock(&self, py: Python<'_>) -> PyResult<GuardedRef<'_, CtrlBuffers>> {
+        self.buffers.lock(py)
     }
 }
 
@@ -485,11 +532,14 @@ impl Controller {
             return Err(InputError::new_err(format!("t = {t} is not finite")));
         }
         let f_tool: Option<Vector3<f64>> = f_tool.map(|f| read_vec3("f_tool", f)).transpose()?;
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
-        read_vector(&mut b.qd, "qd", qd)?;
-        if let Some(te) = tau_ext {
-            read_vector(&mut b.tau_ext, "tau_ext", te)?;
+        let q = arg_vector("q", q, self.n)?;
+        let qd = arg_vector("qd", qd, self.n)?;
+        let tau_ext = tau_ext.map(|te| arg_vector("tau_ext", te, self.n)).transpose()?;
+        let b = &mut *self.lock(py)?;
+        q.copy_to(&mut b.q);
+        qd.copy_to(&mut b.qd);
+        if let Some(te) = &tau_ext {
+            te.copy_to(&mut b.tau_ext);
         }
         let mut input = ControlInput::new(t, &b.q, &b.qd);
         if let Some(f) = f_meas {
@@ -513,7 +563,7 @@ impl Controller {
     /// "track", "lift_off", "retreat", "done", "fault"; "unsupervised" otherwise) and
     /// `guard_flags` (`control::robot::GuardFlags` bits).
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = self.lock(py).ctrl.diagnostics();
+        let d = self.lock(py)?.ctrl.diagnostics();
         let out = PyDict::new(py);
         out.set_item("f_des", d.f_des)?;
         out.set_item("f_phi_ctrl", d.f_phi_ctrl)?;
@@ -533,24 +583,26 @@ impl Controller {
     /// `impedance` (`k_trans`, `k_rot`, `zeta`, `k_null`, `d_null`), `force_feedback` (`kp`,
     /// `ki`, `kd`, `i_limit`) and `force_scale`; None for a law without online tuning.
     fn tuning<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(t) = self.lock(py).ctrl.tuning() else { return Ok(None) };
+        let Some(t) = self.lock(py)?.ctrl.tuning() else { return Ok(None) };
         let v = serde_json::to_value(t).map_err(|e| SimulationError::new_err(e.to_string()))?;
         json_to_py(py, &v).map(Some)
     }
 
     /// Apply a tuning (the dict of `tuning()`, every key required) from the next tick on: at
     /// once for a bare law (k_I ∫F̃ kept continuous), ramped in for a supervised one. Unknown
-    /// keys and invalid values raise `InputError` and change nothing.
+    /// keys and invalid values raise `InputError` and change nothing (as does a value nested
+    /// deeper than 64 levels, of more than 1,000,000 values, or containing itself).
     fn set_tuning(&self, py: Python<'_>, tuning: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = py_to_json("tuning", tuning)?;
         let t: control::Tuning =
             serde_json::from_value(v).map_err(|e| InputError::new_err(format!("tuning: {e}")))?;
-        self.lock(py).ctrl.set_tuning(&t).map_err(control_err)
+        self.lock(py)?.ctrl.set_tuning(&t).map_err(control_err)
     }
 
     /// Clear the internal state (integrators, activation) before a new run.
-    fn reset(&self, py: Python<'_>) {
-        self.lock(py).ctrl.reset();
+    fn reset(&self, py: Python<'_>) -> PyResult<()> {
+        self.lock(py)?.ctrl.reset();
+        Ok(())
     }
 
     /// The law's name in the scenario.

@@ -3,17 +3,15 @@
 //! pattern) — built and started as `Scenario.run` runs a law, so a loop with the same law
 //! reproduces `Scenario.run` bit for bit.
 
-use std::sync::{Mutex, MutexGuard};
-
 use constraints::Surface;
 use lwr_sim::{Log, PlantState};
 use nalgebra::DVector;
 use pyo3::prelude::*;
-use pyo3::sync::MutexExt;
 use pyo3::types::PyDict;
 
 use crate::convert::errors::SimulationError;
-use crate::convert::{read_vector, vector_out};
+use crate::convert::{arg_vector, vector_out};
+use crate::lock::{Guarded, GuardedRef};
 use crate::scenario::{Controller, log_to_dict};
 
 /// The mutable part of a [`Simulator`].
@@ -29,7 +27,7 @@ struct SimBuffers {
 pub struct Simulator {
     n: usize,
     duration: f64,
-    buffers: Mutex<SimBuffers>,
+    buffers: Guarded<SimBuffers>,
 }
 
 impl std::fmt::Debug for Simulator {
@@ -53,11 +51,11 @@ impl Simulator {
         let n = sim.model().nv();
         sim.ticks_for(duration).map_err(sim_err)?;
         let b = SimBuffers { sim, start, log: Log::default(), tau: DVector::zeros(n) };
-        Ok(Self { n, duration, buffers: Mutex::new(b) })
+        Ok(Self { n, duration, buffers: Guarded::new("hfic.Simulator", b) })
     }
 
-    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, SimBuffers> {
-        self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
+    fn lock(&self, py: Python<'_>) -> PyResult<GuardedRef<'_, SimBuffers>> {
+        self.buffers.lock(py)
     }
 }
 
@@ -67,8 +65,8 @@ impl Simulator {
     /// scenario's start (at rest on the surface, the pad carrying F_des(0)), close a rigid
     /// contact with the controller's first command (as `Scenario.run` does), clear the log.
     fn start(&self, py: Python<'_>, controller: &Controller) -> PyResult<()> {
-        let b = &mut *self.lock(py);
-        let mut c = controller.lock(py);
+        let b = &mut *self.lock(py)?;
+        let mut c = controller.lock(py)?;
         b.sim.start(c.ctrl.as_mut(), &b.start).map_err(sim_err)?;
         b.log = Log::with_capacity(self.n, b.sim.ticks_for(self.duration).map_err(sim_err)?);
         b.log.joint_names = b.sim.model().joint_names().map(str::to_string).collect();
@@ -81,7 +79,7 @@ impl Simulator {
     /// force, world, or None) and `tau_ext` (nv,) (the momentum observer's residual, or None) —
     /// the arguments of `Controller.step`.
     fn sense<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let b = &mut *self.lock(py);
+        let b = &mut *self.lock(py)?;
         b.sim.sense().map_err(sim_err)?;
         let input = b.sim.input();
         let d = PyDict::new(py);
@@ -97,8 +95,9 @@ impl Simulator {
     /// Stage 2: apply the joint torque `tau` (nv,) for this control period (checked: a
     /// non-finite entry is a `SimulationError`; clamped to the URDF effort limits).
     fn apply(&self, py: Python<'_>, tau: &Bound<'_, PyAny>) -> PyResult<()> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.tau, "tau", tau)?;
+        let tau_arg = arg_vector("tau", tau, self.n)?;
+        let b = &mut *self.lock(py)?;
+        tau_arg.copy_to(&mut b.tau);
         b.sim.apply(&b.tau).map_err(sim_err)
     }
 
@@ -106,9 +105,9 @@ impl Simulator {
     /// F_Φ^ctrl, the eq. 19 terms, …) if given.
     #[pyo3(signature = (controller=None))]
     fn record(&self, py: Python<'_>, controller: Option<&Controller>) -> PyResult<()> {
-        let b = &mut *self.lock(py);
+        let b = &mut *self.lock(py)?;
         let diag = match controller {
-            Some(c) => c.lock(py).ctrl.diagnostics(),
+            Some(c) => c.lock(py)?.ctrl.diagnostics(),
             None => control::Diagnostics::default(),
         };
         b.sim.record(&mut b.log, &diag).map_err(sim_err)
@@ -116,13 +115,13 @@ impl Simulator {
 
     /// Stage 4: integrate one control period and advance to the next tick.
     fn integrate(&self, py: Python<'_>) -> PyResult<()> {
-        self.lock(py).sim.integrate().map_err(sim_err)
+        self.lock(py)?.sim.integrate().map_err(sim_err)
     }
 
     /// The recorded rows as `Scenario.run` returns them for a law (the log's columns as numpy
     /// arrays, `joint_names`), with the run's counters copied in.
     fn log<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let b = &mut *self.lock(py);
+        let b = &mut *self.lock(py)?;
         b.sim.finish(&mut b.log);
         let d = PyDict::new(py);
         log_to_dict(py, &b.log, &d)?;
@@ -131,14 +130,14 @@ impl Simulator {
 
     /// Time of the next control tick [s].
     #[getter]
-    fn time(&self, py: Python<'_>) -> f64 {
-        self.lock(py).sim.time()
+    fn time(&self, py: Python<'_>) -> PyResult<f64> {
+        Ok(self.lock(py)?.sim.time())
     }
 
     /// Control ticks of the scenario's run (its `duration`).
     #[getter]
     fn ticks(&self, py: Python<'_>) -> PyResult<usize> {
-        self.lock(py).sim.ticks_for(self.duration).map_err(sim_err)
+        self.lock(py)?.sim.ticks_for(self.duration).map_err(sim_err)
     }
 
     /// Number of joints.

@@ -2,20 +2,22 @@
 //! of a tool frame on a surface, eq. 7, 8, 13).
 
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::Arc;
 
 use constraints::{AnySurface, ConstraintWorkspace, Cylinder, Mesh, Plane, Sphere, SurfacePoint};
 use nalgebra::{DVector, Vector2, Vector3};
 use pyo3::prelude::*;
-use pyo3::sync::MutexExt;
 use pyo3::types::PyDict;
 use rbd::{Se3, Workspace};
 
 use crate::convert::errors::InputError;
 use crate::convert::{
-    call_err, constraint_err, matrix_out, pose_out, read_pose, read_rows, read_vec3, read_vector, vector_out,
+    arg_vector, call_err, check_err, constraint_err, matrix_out, pose_out, read_finite, read_pose, read_rows,
+    read_vec3, vector_out,
 };
+use crate::lock::{Guarded, GuardedRef};
 use crate::model::Model;
+use repro::scenario::Check;
 
 /// A surface shared between a Python `Surface` and the constraints built on it.
 pub(crate) type Shared = Arc<AnySurface>;
@@ -35,8 +37,27 @@ impl Surface {
     }
 }
 
-fn pose_or_identity(pose: Option<&Bound<'_, PyAny>>) -> PyResult<Se3> {
-    pose.map_or_else(|| Ok(Se3::identity()), |p| read_pose("pose", p))
+/// A pose argument: a rotation and a translation within the scenario's lengths
+/// ([`Check::length`], as `surface.origin`).
+fn surface_pose(check: Check<'_>, what: &str, x: &Bound<'_, PyAny>) -> PyResult<Se3> {
+    let pose = read_pose(what, x)?;
+    for i in 0..3 {
+        check.length(&format!("{what}[{i}, 3]"), pose.translation[i]).map_err(check_err)?;
+    }
+    Ok(pose)
+}
+
+fn pose_or_identity(check: Check<'_>, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Se3> {
+    pose.map_or_else(|| Ok(Se3::identity()), |p| surface_pose(check, "pose", p))
+}
+
+/// A point [m] (3,): finite, each coordinate within the scenario's lengths.
+fn point(check: Check<'_>, what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
+    let p = read_vec3(what, x)?;
+    for i in 0..3 {
+        check.length(&format!("{what}[{i}]"), p[i]).map_err(check_err)?;
+    }
+    Ok(p)
 }
 
 #[pymethods]
@@ -50,10 +71,11 @@ impl Surface {
         point: Option<&Bound<'_, PyAny>>,
         normal: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let check = Check::new("hfic.Surface.plane");
         let plane = match (pose, point, normal) {
-            (Some(p), None, None) => Plane::new(read_pose("pose", p)?),
+            (Some(p), None, None) => Plane::new(surface_pose(check, "pose", p)?),
             (None, Some(p), Some(n)) => {
-                Plane::from_point_normal(read_vec3("point", p)?, read_vec3("normal", n)?)
+                Plane::from_point_normal(self::point(check, "point", p)?, read_vec3("normal", n)?)
                     .map_err(constraint_err)?
             }
             _ => {
@@ -66,20 +88,29 @@ impl Surface {
     }
 
     /// A circular cylinder of `radius` [m] whose lateral surface spans ±`half_height` [m] along
-    /// the local +y axis of `pose` (default: the world frame); `half_height` may be `inf`.
+    /// the local +y axis of `pose` (default: the world frame); `half_height` may be `inf`. The
+    /// bounds are those of a scenario's `[surface]`: radius in [1e-4, 100] m, a finite
+    /// `half_height` in (0, 100] m, the pose's translation within ±100 m.
     #[staticmethod]
     #[pyo3(signature = (radius, half_height=f64::INFINITY, pose=None))]
     fn cylinder(radius: f64, half_height: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let c = Cylinder::new(radius, half_height, pose_or_identity(pose)?).map_err(constraint_err)?;
+        let check = Check::new("hfic.Surface.cylinder");
+        check.radius("radius", radius).map_err(check_err)?;
+        if half_height != f64::INFINITY {
+            check.positive_length("half_height", half_height).map_err(check_err)?;
+        }
+        let c = Cylinder::new(radius, half_height, pose_or_identity(check, pose)?).map_err(constraint_err)?;
         Ok(Self::new(AnySurface::Cylinder(c)))
     }
 
     /// A sphere of `radius` [m] centred at the origin of `pose` (z: the polar axis of its
-    /// coordinates).
+    /// coordinates); radius in [1e-4, 100] m, the pose's translation within ±100 m.
     #[staticmethod]
     #[pyo3(signature = (radius, pose=None))]
     fn sphere(radius: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let s = Sphere::new(radius, pose_or_identity(pose)?).map_err(constraint_err)?;
+        let check = Check::new("hfic.Surface.sphere");
+        check.radius("radius", radius).map_err(check_err)?;
+        let s = Sphere::new(radius, pose_or_identity(check, pose)?).map_err(constraint_err)?;
         Ok(Self::new(AnySurface::Sphere(s)))
     }
 
@@ -88,7 +119,8 @@ impl Surface {
     #[staticmethod]
     #[pyo3(signature = (path, pose=None))]
     fn mesh(path: PathBuf, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let m = Mesh::from_file(&path, pose_or_identity(pose)?).map_err(constraint_err)?;
+        let pose = pose_or_identity(Check::new("hfic.Surface.mesh"), pose)?;
+        let m = Mesh::from_file(&path, pose).map_err(constraint_err)?;
         Ok(Self::new(AnySurface::Mesh(std::sync::Arc::new(m))))
     }
 
@@ -101,8 +133,14 @@ impl Surface {
         triangles: &Bound<'_, PyAny>,
         pose: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let v: Vec<Vector3<f64>> =
-            read_rows("vertices", vertices, 3)?.iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
+        let check = Check::new("hfic.Surface.mesh_from_arrays");
+        let rows = read_rows("vertices", vertices, 3)?;
+        for (i, r) in rows.iter().enumerate() {
+            for (j, x) in r.iter().enumerate() {
+                check.length(&format!("vertices[{i}, {j}]"), *x).map_err(check_err)?;
+            }
+        }
+        let v: Vec<Vector3<f64>> = rows.iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect();
         let tri_rows: Vec<Vec<i64>> = triangles.extract().map_err(|_| {
             InputError::new_err("triangles: expected a sequence of (i, j, k) integer vertex indices")
         })?;
@@ -127,7 +165,7 @@ impl Surface {
                 }
             }
         }
-        let m = Mesh::new(v, tris, pose_or_identity(pose)?).map_err(constraint_err)?;
+        let m = Mesh::new(v, tris, pose_or_identity(check, pose)?).map_err(constraint_err)?;
         Ok(Self::new(AnySurface::Mesh(std::sync::Arc::new(m))))
     }
 
@@ -172,9 +210,10 @@ impl Surface {
 
     /// Everything the surface says about the world point `p` (3,): a dict with `phi` (signed
     /// distance [m]), `closest` (3,), `normal` (3,), `hessian` (3, 3) [1/m], `tangent_u`,
-    /// `tangent_v` (3,) and `uv` (2,) (plane: m, m; cylinder: rad, m; sphere: rad, rad).
+    /// `tangent_v` (3,) and `uv` (2,) (plane: m, m; cylinder: rad, m; sphere: rad, rad). `p` is
+    /// finite and within ±100 m per coordinate.
     fn query<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-        let p = read_vec3("p", p)?;
+        let p = point(Check::new("hfic.Surface.query"), "p", p)?;
         let mut sp = SurfacePoint::default();
         constraints::Surface::query(&self.shape, &p, &mut sp).map_err(constraint_err)?;
         let d = PyDict::new(py);
@@ -189,14 +228,25 @@ impl Surface {
     }
 
     /// The world point on the surface at coordinates `uv` (2,) (the inverse of `query`'s `uv`;
-    /// every surface but a mesh far from its chart).
+    /// every surface but a mesh far from its chart): finite, lengths within ±100 m and angles
+    /// within ±1000 rad.
     fn point_at<'py>(
         &self,
         py: Python<'py>,
         uv: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let mut v = DVector::zeros(2);
-        read_vector(&mut v, "uv", uv)?;
+        let v = read_finite("uv", uv, 2)?;
+        let check = Check::new("hfic.Surface.point_at");
+        // plane and mesh: (m, m); cylinder: (rad, m); sphere: (rad, rad)
+        let angles = match &*self.shape {
+            AnySurface::Cylinder(_) => [true, false],
+            AnySurface::Sphere(_) => [true, true],
+            _ => [false, false],
+        };
+        for i in 0..2 {
+            let key = format!("uv[{i}]");
+            if angles[i] { check.angle(&key, v[i]) } else { check.length(&key, v[i]) }.map_err(check_err)?;
+        }
         let p =
             constraints::Surface::point_at(&self.shape, &Vector2::new(v[0], v[1])).map_err(constraint_err)?;
         Ok(vector_out(py, p.as_slice()))
@@ -233,12 +283,12 @@ struct ConstraintBuffers {
 pub struct ContactConstraint {
     model: Arc<rbd::Model>,
     contact: constraints::ContactConstraint<Shared>,
-    buffers: Mutex<ConstraintBuffers>,
+    buffers: Guarded<ConstraintBuffers>,
 }
 
 impl ContactConstraint {
-    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, ConstraintBuffers> {
-        self.buffers.lock_py_attached(py).unwrap_or_else(|e| e.into_inner())
+    fn lock(&self, py: Python<'_>) -> PyResult<GuardedRef<'_, ConstraintBuffers>> {
+        self.buffers.lock(py)
     }
 }
 
@@ -264,7 +314,11 @@ impl ContactConstraint {
             q: DVector::zeros(n),
             qd: DVector::zeros(n),
         };
-        Ok(Self { model: model.model.clone(), contact, buffers: Mutex::new(buffers) })
+        Ok(Self {
+            model: model.model.clone(),
+            contact,
+            buffers: Guarded::new("hfic.ContactConstraint", buffers),
+        })
     }
 
     /// Evaluate the constraint at (q, qd): a dict with `phi` (Φ [m], > 0 off the surface),
@@ -279,9 +333,11 @@ impl ContactConstraint {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let b = &mut *self.lock(py);
-        read_vector(&mut b.q, "q", q)?;
-        read_vector(&mut b.qd, "qd", qd)?;
+        let q_arg = arg_vector("q", q, self.model.nv())?;
+        let qd_arg = arg_vector("qd", qd, self.model.nv())?;
+        let b = &mut *self.lock(py)?;
+        q_arg.copy_to(&mut b.q);
+        qd_arg.copy_to(&mut b.qd);
         self.contact.update(&self.model, &mut b.rbd, &mut b.ws, &b.q, &b.qd).map_err(constraint_err)?;
         let ws = &b.ws;
         let d = PyDict::new(py);

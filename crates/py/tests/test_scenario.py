@@ -310,7 +310,7 @@ def test_metrics_input_errors(sim1):
         sim1.metrics("x", {k: v for k, v in log.items() if k != "in_contact"})
     with pytest.raises(hfic.InputError, match=r"log\['qd'\]: expected shape \(N, 7\)"):
         sim1.metrics("x", {**log, "qd": np.zeros((3, 6))})
-    with pytest.raises(hfic.InputError, match=r"log\['f_true'\]: 2 rows for 3 ticks"):
+    with pytest.raises(hfic.InputError, match=r"log column 'f_true': 2 rows, expected 3"):
         sim1.metrics("x", {**log, "f_true": np.full(2, 10.0)})
-    with pytest.raises(hfic.InputError, match=r"log\['in_contact'\]: 4 entries for 3 ticks"):
+    with pytest.raises(hfic.InputError, match=r"log column 'in_contact': 4 rows, expected 3"):
         sim1.metrics("x", {**log, "in_contact": [True] * 4})

@@ -140,7 +140,7 @@ class Surface:
     @staticmethod
     def cylinder(radius: float, half_height: float = ..., pose: Optional[ArrayLike] = None) -> "Surface":
         """A circular cylinder, axis the local +y of pose, lateral surface over |y| <= half_height
-        (default inf)."""
+        (default inf); radius in [1e-4, 100] m, a finite half_height in (0, 100] m."""
     @staticmethod
     def sphere(radius: float, pose: Optional[ArrayLike] = None) -> "Surface":
         """A sphere centred at the origin of pose (z: the polar axis of its coordinates)."""
@@ -172,7 +172,8 @@ class Surface:
         tangent_u, tangent_v (3,), uv (2,). Undefined geometry (the axis of a cylinder, the poles
         of a sphere's coordinates) raises InputError."""
     def point_at(self, uv: ArrayLike) -> Vector:
-        """The world point on the surface at coordinates uv (2,)."""
+        """The world point on the surface at coordinates uv (2,) (finite; lengths within 100 m,
+        angles within 1000 rad)."""
 
 class ContactConstraint:
     """A point contact of a tool frame with a surface: Phi(q) (eq. 7), J_Phi = n^T J_p (eq. 8),
@@ -259,7 +260,8 @@ class Scenario:
         to step by hand."""
     def with_values(self, values: Mapping[str, Any]) -> "Scenario":
         """A copy with values at dotted keys replaced, e.g. {"plant.sensor": {"kind": "true"},
-        "laws.0.force_feedback": {"kp": 1.0, "ki": 10.0}}; validated like a file."""
+        "laws.0.force_feedback": {"kp": 1.0, "ki": 10.0}}; validated like a file. Values at most
+        64 levels deep, 1,000,000 values in all, not containing themselves."""
     @property
     def name(self) -> str: ...
     @property
@@ -295,15 +297,19 @@ class Scenario:
     def controller_model(self) -> Model:
         """The controllers' model (scaled inertias, armature as the scenario says)."""
     def controller(self, law: Union[str, int], speed: float = 1.0) -> Controller:
-        """The law (name or index) built as the simulator builds it, path speed scaled by speed."""
+        """The law (name or index) built as the simulator builds it, path speed scaled by speed
+        (in (0, 100])."""
     def metrics(self, law: str, log: Mapping[str, Any], stopped: Optional[str] = None) -> Dict[str, Any]:
         """The metrics of a run logged elsewhere (your robot, another simulator), computed as for
         run(): log has t (N,), q, qd (N, nv), f_true, f_des (N,), in_contact (N,) bool, and
-        optionally torque_saturated, phi, tool_v (N, 3), velocity_exceeded. stopped: why the
-        run ended early (then not physical)."""
+        optionally torque_saturated, phi, tool_v (N, 3), velocity_exceeded and a supervised
+        law's phase, guard_flags, path_time (N,). At least 2 rows, equal lengths, t finite and
+        strictly increasing, finite numbers, flags True/False or 0/1 (else InputError naming the
+        column and row). stopped: why the run ended early (then not physical)."""
     def run(self, speed: float = 1.0, laws: Optional[Sequence[str]] = None) -> Dict[str, Dict[str, Any]]:
         """Run the laws on lwr-sim: law -> {t, q, qd, tau_d, tau_j (N, nv), f_true,
         f_tangential, f_meas, f_des, f_phi_ctrl, f_phi_coupling, f_phi_external,
         f_phi_velocity, f_phi_pi, activation, phi (N,), p_des, tool_p, tool_v (N, 3),
         in_contact, torque_saturated, velocity_exceeded (N,) bool, joint_names, metrics,
-        physical, error}. Releases the GIL while simulating."""
+        physical, error}. Releases the GIL while simulating; Ctrl-C raises KeyboardInterrupt
+        within about 50 ms. speed in (0, 100]."""
