@@ -194,7 +194,7 @@ try:
     print("finished", flush=True)
 except KeyboardInterrupt:
     traceback.print_exc()
-    r = s.with_values({{"duration": 0.05}}).run(laws=["proposed"])
+    r = s.with_values({{"duration": 0.3}}).run(laws=["proposed"])
     print("usable", len(r["proposed"]["t"]), flush=True)
     sys.exit(3)
 """
@@ -212,7 +212,7 @@ except KeyboardInterrupt:
     assert "PanicException" not in err, err
     assert p.returncode == 3, (p.returncode, out, err)
     assert "KeyboardInterrupt" in err
-    assert "usable 50" in out
+    assert "usable 300" in out
 
 
 # ---- 5. surfaces ----
@@ -257,7 +257,7 @@ def test_surfaces_within_the_bounds_still_work():
     assert hfic.Surface.cylinder(1e-4).radius == 1e-4
     assert hfic.Surface.cylinder(100.0, 100.0).half_height == 100.0
     assert hfic.Surface.cylinder(0.1).half_height == np.inf
-    assert hfic.Surface.sphere(0.2).query([0, 0, 100.0])["phi"] == pytest.approx(99.8)
+    assert hfic.Surface.sphere(0.2).query([100.0, 0, 0])["phi"] == pytest.approx(99.8)
 
 
 # ---- 6. speed factors ----
