@@ -153,7 +153,11 @@ fn as_array<'py>(
             .call_method1("asarray", (x,))
             .map_err(|e| user_err(what, "not convertible to a float64 array", e))?
             .cast_into::<PyUntypedArray>()
-            .map_err(|_| InputError::new_err(format!("{what}: not convertible to a float64 array (numpy.asarray returned another type)")))?,
+            .map_err(|_| {
+                InputError::new_err(format!(
+                    "{what}: not convertible to a float64 array (numpy.asarray returned another type)"
+                ))
+            })?,
     };
     let dtype = arr.dtype();
     match dtype.kind() {
@@ -164,16 +168,24 @@ fn as_array<'py>(
             )));
         }
         b'U' | b'S' => {
-            return Err(InputError::new_err(format!("{what}: not convertible to a float64 array: strings are not numbers (dtype {dtype})")));
+            return Err(InputError::new_err(format!(
+                "{what}: not convertible to a float64 array: strings are not numbers (dtype {dtype})"
+            )));
         }
-        _ => return Err(InputError::new_err(format!("{what}: not convertible to a float64 array: dtype {dtype} is not a number type"))),
+        _ => {
+            return Err(InputError::new_err(format!(
+                "{what}: not convertible to a float64 array: dtype {dtype} is not a number type"
+            )));
+        }
     }
     shape_ok(arr.shape())?;
     let f = arr
         .call_method1("astype", (np.getattr("float64")?,))
         .map_err(|e| user_err(what, "not convertible to a float64 array", e))?;
     let f = f.cast_into::<PyArrayDyn<f64>>().map_err(|_| {
-        InputError::new_err(format!("{what}: not convertible to a float64 array (astype returned another type)"))
+        InputError::new_err(format!(
+            "{what}: not convertible to a float64 array (astype returned another type)"
+        ))
     })?;
     borrowed(&f)
 }
@@ -207,6 +219,33 @@ pub(crate) fn arg_vector<'py>(what: &str, x: &Bound<'py, PyAny>, n: usize) -> Py
         }
     })?;
     Ok(ArgVector(arr))
+}
+
+/// A real number argument (not checked for finiteness): a Python or numpy real number, or an
+/// object with `__float__`; a complex number (Python's or numpy's) is an `InputError` naming
+/// the argument, not its real part.
+pub(crate) fn read_real(what: &str, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>() {
+        return x.extract::<f64>();
+    }
+    let numpy_complex = || {
+        x.getattr("dtype")
+            .and_then(|d| d.getattr("kind"))
+            .and_then(|k| k.extract::<String>())
+            .is_ok_and(|k| k == "c")
+    };
+    if x.is_instance_of::<pyo3::types::PyComplex>() || numpy_complex() {
+        return Err(InputError::new_err(format!(
+            "{what}: complex value {} where a real number is expected (pass .real if the real part is meant)",
+            short(x)
+        )));
+    }
+    x.extract::<f64>().map_err(|e| user_err(what, "not a real number", e))
+}
+
+/// An optional real argument, `default` when None.
+pub(crate) fn read_real_or(what: &str, x: Option<&Bound<'_, PyAny>>, default: f64) -> PyResult<f64> {
+    x.map_or(Ok(default), |x| read_real(what, x))
 }
 
 /// A finite number from anything numpy converts to one float64 (a Python or numpy number, a

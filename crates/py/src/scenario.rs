@@ -14,8 +14,8 @@ use repro::scenario::Built;
 
 use crate::convert::errors::{InputError, SimulationError};
 use crate::convert::{
-    arg_vector, check_err, control_err, json_to_py, pose_out, py_to_json, read_column, read_rows, read_vec3,
-    rows_out, scenario_err, vector_out,
+    arg_vector, check_err, control_err, json_to_py, pose_out, py_to_json, read_column, read_real,
+    read_real_or, read_rows, read_vec3, rows_out, scenario_err, vector_out,
 };
 use crate::lock::{Guarded, GuardedRef};
 use crate::model::Model;
@@ -162,10 +162,9 @@ fn bool_column(log: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<Vec<bool>>
     }
     let v: Vec<i64> = a.call_method1("astype", ("int64",))?.call_method0("tolist")?.extract()?;
     match v.iter().position(|x| *x != 0 && *x != 1) {
-        Some(i) => Err(InputError::new_err(format!(
-            "{what}[{i}] = {} is not a boolean (True/False or 0/1)",
-            v[i]
-        ))),
+        Some(i) => {
+            Err(InputError::new_err(format!("{what}[{i}] = {} is not a boolean (True/False or 0/1)", v[i])))
+        }
         None => Ok(Some(v.iter().map(|x| *x == 1).collect())),
     }
 }
@@ -327,8 +326,9 @@ impl Scenario {
 
     /// The law `law` (a name or an index) built exactly as the simulator builds it, with the
     /// path speed scaled by `speed` (1 = as written; in (0, 100], `InputError` otherwise).
-    #[pyo3(signature = (law, speed=1.0))]
-    fn controller(&self, law: &Bound<'_, PyAny>, speed: f64) -> PyResult<Controller> {
+    #[pyo3(signature = (law, speed=None), text_signature = "(self, law, speed=1.0)")]
+    fn controller(&self, law: &Bound<'_, PyAny>, speed: Option<&Bound<'_, PyAny>>) -> PyResult<Controller> {
+        let speed = read_real_or("speed", speed, 1.0)?;
         check_speed("hfic.Scenario.controller", speed)?;
         let spec = self.law(law)?;
         let ctrl = self.scenario.make_controller(&self.built, spec, speed).map_err(scenario_err)?;
@@ -364,13 +364,14 @@ impl Scenario {
     /// the arrays then hold the run up to there). The GIL is released while simulating; Ctrl-C
     /// (any exception of a signal handler) stops the run within about 50 ms and raises
     /// `KeyboardInterrupt`. `speed` is in (0, 100] (`InputError` otherwise).
-    #[pyo3(signature = (speed=1.0, laws=None))]
+    #[pyo3(signature = (speed=None, laws=None), text_signature = "(self, speed=1.0, laws=None)")]
     fn run<'py>(
         &self,
         py: Python<'py>,
-        speed: f64,
+        speed: Option<&Bound<'py, PyAny>>,
         laws: Option<Vec<String>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let speed = read_real_or("speed", speed, 1.0)?;
         check_speed("hfic.Scenario.run", speed)?;
         let mut s = self.scenario.clone();
         if let Some(names) = laws {
@@ -521,13 +522,15 @@ impl Controller {
     fn step<'py>(
         &self,
         py: Python<'py>,
-        t: f64,
+        t: &Bound<'py, PyAny>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
-        f_meas: Option<f64>,
+        f_meas: Option<&Bound<'py, PyAny>>,
         tau_ext: Option<&Bound<'py, PyAny>>,
         f_tool: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = read_real("t", t)?;
+        let f_meas = f_meas.map(|f| read_real("f_meas", f)).transpose()?;
         if !t.is_finite() {
             return Err(InputError::new_err(format!("t = {t} is not finite")));
         }

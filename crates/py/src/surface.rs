@@ -12,8 +12,8 @@ use rbd::{Se3, Workspace};
 
 use crate::convert::errors::InputError;
 use crate::convert::{
-    arg_vector, call_err, check_err, constraint_err, matrix_out, pose_out, read_finite, read_pose, read_rows,
-    read_vec3, vector_out,
+    arg_vector, call_err, check_err, constraint_err, matrix_out, pose_out, read_finite, read_pose, read_real,
+    read_real_or, read_rows, read_vec3, vector_out,
 };
 use crate::lock::{Guarded, GuardedRef};
 use crate::model::Model;
@@ -92,8 +92,14 @@ impl Surface {
     /// bounds are those of a scenario's `[surface]`: radius in [1e-4, 100] m, a finite
     /// `half_height` in (0, 100] m, the pose's translation within ±100 m.
     #[staticmethod]
-    #[pyo3(signature = (radius, half_height=f64::INFINITY, pose=None))]
-    fn cylinder(radius: f64, half_height: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    #[pyo3(signature = (radius, half_height=None, pose=None), text_signature = "(radius, half_height=inf, pose=None)")]
+    fn cylinder(
+        radius: &Bound<'_, PyAny>,
+        half_height: Option<&Bound<'_, PyAny>>,
+        pose: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let radius = read_real("radius", radius)?;
+        let half_height = read_real_or("half_height", half_height, f64::INFINITY)?;
         let check = Check::new("hfic.Surface.cylinder");
         check.radius("radius", radius).map_err(check_err)?;
         if half_height != f64::INFINITY {
@@ -107,7 +113,8 @@ impl Surface {
     /// coordinates); radius in [1e-4, 100] m, the pose's translation within ±100 m.
     #[staticmethod]
     #[pyo3(signature = (radius, pose=None))]
-    fn sphere(radius: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn sphere(radius: &Bound<'_, PyAny>, pose: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let radius = read_real("radius", radius)?;
         let check = Check::new("hfic.Surface.sphere");
         check.radius("radius", radius).map_err(check_err)?;
         let s = Sphere::new(radius, pose_or_identity(check, pose)?).map_err(constraint_err)?;
@@ -297,8 +304,14 @@ impl ContactConstraint {
     /// The contact of `tool_frame` (default: the model's tool frame) with `surface`; `yaw`
     /// [rad] turns the desired tool x axis about the normal from the surface's `tangent_u`.
     #[new]
-    #[pyo3(signature = (model, surface, tool_frame=None, yaw=0.0))]
-    fn py_new(model: &Model, surface: &Surface, tool_frame: Option<&str>, yaw: f64) -> PyResult<Self> {
+    #[pyo3(signature = (model, surface, tool_frame=None, yaw=None), text_signature = "(model, surface, tool_frame=None, yaw=0.0)")]
+    fn py_new(
+        model: &Model,
+        surface: &Surface,
+        tool_frame: Option<&str>,
+        yaw: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let yaw = read_real_or("yaw", yaw, 0.0)?;
         if !yaw.is_finite() {
             return Err(InputError::new_err(format!("yaw = {yaw} is not finite")));
         }

@@ -312,3 +312,29 @@ def test_metrics_accept_the_supervisor_columns(sim1, log):
     same = sim1.metrics("x", {**log, "phase": np.zeros(4), "guard_flags": np.zeros(4), "path_time": np.zeros(4)})
     assert same == base
     assert sim1.metrics("x", {**log, "in_contact": [1, 1, 1, 1]}) == base
+
+
+def test_complex_scalars_are_refused_not_truncated(sim1):
+    with pytest.raises(hfic.InputError, match=r"^speed: complex value np\.complex128\(1\+1j\) where a real number is expected"):
+        sim1.run(speed=np.complex128(1 + 1j))
+    with pytest.raises(hfic.InputError, match=r"^speed: complex value 2j where a real number"):
+        sim1.controller("proposed", speed=2j)
+    with pytest.raises(hfic.InputError, match=r"^radius: complex value"):
+        hfic.Surface.cylinder(np.complex64(0.1))
+    with pytest.raises(hfic.InputError, match=r"^half_height: complex value"):
+        hfic.Surface.cylinder(0.1, np.complex128(1.0))
+    with pytest.raises(hfic.InputError, match=r"^radius: not a real number"):
+        hfic.Surface.sphere("0.1")
+    c = sim1.controller("proposed")
+    z = np.zeros(7)
+    with pytest.raises(hfic.InputError, match=r"^t: complex value 1j"):
+        c.step(1j, sim1.q0, z)
+    with pytest.raises(hfic.InputError, match=r"^f_meas: complex value"):
+        c.step(0.0, sim1.q0, z, f_meas=np.complex128(10.0))
+    with pytest.raises(hfic.InputError, match=r"^yaw: complex value"):
+        hfic.ContactConstraint(sim1.plant_model(), sim1.surface, yaw=1j)
+    # real numpy scalars and the defaults still work
+    assert np.isfinite(c.step(np.float32(0.0), sim1.q0, z, f_meas=np.int64(10))).all()
+    assert hfic.Surface.cylinder(np.float64(0.1)).half_height == np.inf
+    assert hfic.Scenario.run.__text_signature__ == "(self, speed=1.0, laws=None)"
+    assert hfic.Surface.cylinder.__text_signature__ == "(radius, half_height=inf, pose=None)"
