@@ -219,3 +219,28 @@ fn phi_is_logged_without_a_contact_model() {
         assert!(log.f_true.iter().all(|&f| f == 0.0) && !log.in_contact.iter().any(|&c| c));
     }
 }
+
+#[test]
+fn should_stop_interrupts_a_run_keeping_its_log() {
+    let m = lwr();
+    let p = tool_point(&m, &q_work());
+    let mut sim = Simulator::new(m.clone(), TOOL, plane_at(p.z), PlantConfig::simulation1()).unwrap();
+    let start = sim.equilibrium_state(&q_work()).unwrap();
+    let asked = std::cell::Cell::new(0usize);
+    let stop_at_second = || {
+        asked.set(asked.get() + 1);
+        asked.get() == 2
+    };
+    let mut ctrl = Push::new(&m, 20.0, |_| 5.0);
+    let p = sim.run_from_partial_until(&mut ctrl, &start, 1.0, &stop_at_second).unwrap_err();
+    // asked after 64 and 128 ticks; stopped before the 128th
+    assert_eq!(asked.get(), 2);
+    assert_eq!(p.log.len(), 2 * error::STOP_CHECK_TICKS - 1);
+    let SimError::Interrupted { t } = p.error else { panic!("{}", p.error) };
+    assert!((t - 0.127).abs() < 1e-9, "{t}");
+    assert_eq!(p.error.to_string(), "run interrupted at t = 0.127 s");
+    // never asked to stop: the same as run_from
+    let mut ctrl = Push::new(&m, 20.0, |_| 5.0);
+    let log = sim.run_from_partial_until(&mut ctrl, &start, 0.1, &|| false).unwrap();
+    assert_eq!(log.len(), 100);
+}
