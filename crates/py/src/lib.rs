@@ -8,13 +8,16 @@
 //! - [`scenario::Scenario`] and [`scenario::Controller`]: scenario files, their laws stepped
 //!   from Python, and their runs on `lwr-sim`.
 //!
-//! Inputs are anything numpy converts to float64; shapes are checked here, values
-//! (finiteness) by the Rust crates. Every Rust error becomes one of the exceptions of
-//! `hfic._errors` with the Rust message. Every class is safe to share between threads: its
-//! buffers sit behind a mutex that releases the GIL while it waits.
+//! Inputs are anything numpy converts to float64 from booleans, integers, floats or objects
+//! with `__float__` (complex values and strings are refused); shapes are checked here, values
+//! (finiteness) by the Rust crates, ranges by `repro::scenario::Check`. Values converted to
+//! scenario values are bounded (depth, size) and checked for cycles. Every Rust error becomes
+//! one of the exceptions of `hfic._errors` with the Rust message. Every class is safe to share
+//! between threads: its buffers sit behind a mutex that releases the GIL while it waits, the
+//! arguments are converted before it is taken, and a re-entrant call on the same thread is an
+//! error, not a wait for itself.
 
 mod convert;
-mod lock;
 pub mod model;
 pub mod scenario;
 pub mod simulator;

@@ -10,8 +10,8 @@ use pyo3::types::PyDict;
 use rbd::{FrameId, LoadOptions, Workspace};
 
 use crate::convert::errors::InputError;
+use crate::convert::{Guarded, GuardedRef};
 use crate::convert::{arg_vector, call_err, load_err, matrix_out, pose_out, read_scalar, vector_out};
-use crate::lock::{Guarded, GuardedRef};
 
 /// A robot model loaded from URDF, with its own workspace.
 ///

@@ -13,11 +13,11 @@ use pyo3::types::{PyDict, PyList};
 use repro::scenario::Built;
 
 use crate::convert::errors::{InputError, SimulationError};
+use crate::convert::{Guarded, GuardedRef};
 use crate::convert::{
     arg_vector, check_err, control_err, json_to_py, pose_out, py_to_json, read_column, read_real,
     read_real_or, read_rows, read_vec3, rows_out, scenario_err, vector_out,
 };
-use crate::lock::{Guarded, GuardedRef};
 use crate::model::Model;
 use crate::surface::Surface;
 

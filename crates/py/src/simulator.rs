@@ -10,8 +10,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::errors::SimulationError;
+use crate::convert::{Guarded, GuardedRef};
 use crate::convert::{arg_vector, vector_out};
-use crate::lock::{Guarded, GuardedRef};
 use crate::scenario::{Controller, log_to_dict};
 
 /// The mutable part of a [`Simulator`].

@@ -11,11 +11,11 @@ use pyo3::types::PyDict;
 use rbd::{Se3, Workspace};
 
 use crate::convert::errors::InputError;
+use crate::convert::{Guarded, GuardedRef};
 use crate::convert::{
     arg_vector, call_err, check_err, constraint_err, matrix_out, pose_out, read_finite, read_pose, read_real,
     read_real_or, read_rows, read_vec3, vector_out,
 };
-use crate::lock::{Guarded, GuardedRef};
 use crate::model::Model;
 use repro::scenario::Check;
 
