@@ -205,8 +205,10 @@ pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
     let model =
         Model::from_urdf_file_with(&a.file, opts).map_err(|e| format!("{}: {e}", a.file.display()))?;
     let model = lock(model, &lock_list(&a.lock))?;
-    let deg = |x: f64| if x.is_finite() { format!("{:.1}", x.to_degrees()) } else { "∞".into() };
-    let val = |x: f64| if x.is_finite() { format!("{x:.3}") } else { "∞".into() };
+    // "no limit" is ±∞ with its sign: a lower bound of −∞ is not printed as ∞
+    let inf = |x: f64| if x < 0.0 { "−∞" } else { "∞" }.to_owned();
+    let deg = |x: f64| if x.is_finite() { format!("{:.1}", x.to_degrees()) } else { inf(x) };
+    let val = |x: f64| if x.is_finite() { format!("{x:.3}") } else { inf(x) };
     println!(
         "{}: robot `{}`, root link `{}`, {} joints (nq = {}, nv = {}), total mass {:.3} kg, gravity {:?} m/s²\n",
         a.file.display(),

@@ -114,7 +114,10 @@ mod tests {
         let e = write_atomic(&f, b"new").unwrap_err();
         assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
         let msg = e.to_string();
-        assert!(msg.starts_with(&format!("cannot write {}: ", f.display())) && !msg.contains(".tmp-"), "{msg}");
+        assert!(
+            msg.starts_with(&format!("cannot write {}: ", f.display())) && !msg.contains(".tmp-"),
+            "{msg}"
+        );
         std::fs::remove_dir_all(&d).unwrap();
     }
 

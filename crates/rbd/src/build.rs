@@ -103,7 +103,8 @@ impl Model {
     /// (their bodies merged into the parents), as Pinocchio's `buildReducedModel`. Gravity and
     /// user frames carry over; every link and joint keeps its frame; the remaining joints keep
     /// their armature (that of a locked joint is dropped). Locked values must be
-    /// finite and at most [`crate::limits::MAX_LENGTH`] in magnitude.
+    /// finite and at most [`crate::limits::MAX_LENGTH`] in magnitude; a joint named twice is
+    /// [`RbdError::InvalidValue`] naming it (which of its two values would hold is not defined).
     pub fn reduced(&self, joints: &[&str], values: &[f64]) -> Result<Model> {
         if joints.len() != values.len() {
             return Err(RbdError::DimensionMismatch {
@@ -121,6 +122,21 @@ impl Model {
             crate::limits::MAX_LENGTH,
             "|q| <= 1e6",
         )?;
+        let mut seen = std::collections::HashMap::with_capacity(joints.len());
+        for (k, name) in joints.iter().enumerate() {
+            if let Some(&first) = seen.get(name) {
+                return Err(RbdError::InvalidValue {
+                    element: "joint",
+                    name: (*name).to_owned(),
+                    what: format!(
+                        "locked twice (at {} and at {}): lock each joint once",
+                        crate::error::Num(values[first]),
+                        crate::error::Num(values[k])
+                    ),
+                });
+            }
+            seen.insert(name, k);
+        }
         let mut tree = self.tree.clone();
         for (name, &value) in joints.iter().zip(values) {
             self.joint_index(name)?;

@@ -40,6 +40,10 @@ pub enum ConformanceError {
     /// The model rejected the set-up (unknown frame).
     #[error(transparent)]
     Model(#[from] RbdError),
+    /// An oracle file or the manifest could not be read: missing, a device or folder, larger
+    /// than `hfic_io::Input::Oracle`'s limit (256 MiB) or not UTF-8 (the message names the file).
+    #[error(transparent)]
+    Read(#[from] hfic_io::ReadError),
 }
 
 /// One sampled state of an oracle file, in the file's joint order.
@@ -233,11 +237,9 @@ pub struct CaseReport {
 /// root) and compare it field by field with the stored Pinocchio values. `<mimic>` joints load
 /// as independent joints, as in Pinocchio.
 pub fn check_manifest(root: &std::path::Path) -> Result<Vec<CaseReport>, ConformanceError> {
-    let read = |p: &str| {
-        std::fs::read_to_string(root.join(p)).map_err(|e| ConformanceError::Format(format!("{p}: {e}")))
-    };
+    let read = |p: &str| hfic_io::read_text(&root.join(p), hfic_io::Input::Oracle);
     let manifest: Value = serde_json::from_str(&read("tests/fixtures/manifest.json")?)
-        .map_err(|e| ConformanceError::Format(e.to_string()))?;
+        .map_err(|e| ConformanceError::Format(format!("tests/fixtures/manifest.json: {e}")))?;
     let cases =
         manifest.as_array().ok_or_else(|| ConformanceError::Format("manifest is not a list".into()))?;
     let field = |c: &Value, k: &str| {
@@ -255,7 +257,11 @@ pub fn check_manifest(root: &std::path::Path) -> Result<Vec<CaseReport>, Conform
         if !lock.is_empty() {
             model = model.reduced(&lock, &vec![0.0; lock.len()])?;
         }
-        let input = read_oracle(&read(&field(case, "fixture")?)?)?;
+        let fixture = field(case, "fixture")?;
+        let input = read_oracle(&read(&fixture)?).map_err(|e| match e {
+            ConformanceError::Format(m) => ConformanceError::Format(format!("{fixture}: {m}")),
+            e => e,
+        })?;
         reports.push(compare_case(&name, &model, &field(case, "tip")?, &input)?);
     }
     Ok(reports)

@@ -197,6 +197,27 @@ pub enum RbdError {
         /// The limit.
         limit: usize,
     },
+    /// The URDF text contains a NUL byte (not XML text; checked before parsing).
+    #[error("URDF contains a NUL byte (line {line}, byte offset {offset}): not XML text")]
+    UrdfNul {
+        /// Line (1-based) of the first NUL byte.
+        line: usize,
+        /// Byte offset of the first NUL byte.
+        offset: usize,
+    },
+    /// The URDF has a `<!DOCTYPE …>` declaration. A URDF needs no DTD, and DTDs (internal
+    /// subsets, entity declarations) are not read: the loader refuses them before parsing
+    /// instead of guessing where the parser would end them.
+    #[error("URDF line {line}: <!DOCTYPE …> is not accepted (a URDF needs no DTD or entity declarations)")]
+    UrdfDoctype {
+        /// Line (1-based) of the declaration.
+        line: usize,
+    },
+    /// An input file could not be read: missing is [`RbdError::Io`]; a device, FIFO or folder,
+    /// a file over its kind's size limit (`hfic_io::Input::limit`) or one that is not UTF-8
+    /// text is this error, naming the file.
+    #[error(transparent)]
+    Read(hfic_io::ReadError),
     /// The URDF nests elements deeper than [`crate::limits::MAX_URDF_DEPTH`] (checked by a scan
     /// of the text before the XML parser, whose recursion would otherwise overflow the stack).
     #[error("URDF nests elements deeper than {limit} levels (line {line})")]
@@ -251,6 +272,17 @@ pub enum RbdError {
         /// Memory the workspace would need \[MiB\].
         mib: usize,
     },
+}
+
+impl From<hfic_io::ReadError> for RbdError {
+    /// A file that cannot be opened or read stays [`RbdError::Io`] (what callers match on for
+    /// "no such file"); every other refusal is [`RbdError::Read`].
+    fn from(e: hfic_io::ReadError) -> Self {
+        match e {
+            hfic_io::ReadError::Io { path, source, .. } => RbdError::Io { path, source },
+            other => RbdError::Read(other),
+        }
+    }
 }
 
 /// Shorthand for `Result<T, RbdError>`.

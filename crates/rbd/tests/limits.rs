@@ -76,8 +76,10 @@ fn depth_is_counted_past_comments_cdata_declarations_and_quotes() {
         let m = Model::from_urdf_str(&s).unwrap_or_else(|e| panic!("{f:.40}: {e}"));
         assert_eq!(m.nv(), 1);
     }
+    // a DOCTYPE is refused (a URDF needs none; see tests/hostile_urdf.rs)
     let s = format!("<?xml version=\"1.0\"?>\n<!DOCTYPE robot [ <!ENTITY e \"<a>\"> ]>\n{}", ok_robot());
-    Model::from_urdf_str(&s).unwrap();
+    let e = Model::from_urdf_str(&s).unwrap_err();
+    assert!(matches!(e, RbdError::UrdfDoctype { line: 2 }), "{e:?}");
     // a quoted '>' does not close a start tag early (so '/' before it does not make it self-closing)
     let s = nested(0).replace("<link name=\"a\"/>", &r#"<a x="/>">"#.repeat(deep));
     let e = Model::from_urdf_str(&s).unwrap_err();
@@ -98,7 +100,11 @@ fn oversized_text_is_refused() {
     std::fs::write(&path, &s).unwrap();
     let e = Model::from_urdf_file(&path).unwrap_err();
     std::fs::remove_file(&path).unwrap();
-    assert!(matches!(e, RbdError::UrdfTooLarge { bytes, .. } if bytes == s.len()), "{e:?}");
+    assert!(
+        matches!(&e, RbdError::Read(hfic_io::ReadError::TooLarge { bytes, limit, .. })
+            if *bytes == s.len() as u64 && *limit == MAX_URDF_BYTES as u64),
+        "{e:?}"
+    );
 }
 
 fn out_of_range(s: &str) -> (&'static str, String, &'static str, f64) {

@@ -21,9 +21,16 @@
 //!   positive semi-definite is an error naming the link; a triangle-inequality violation is a
 //!   [`ModelWarning::TriangleInequality`] (an error with [`LoadOptions::strict`]).
 //! - Joint order is depth first from the root, children in URDF order (`Model::joint_names`).
-//! - Bounds ([`crate::limits`]): the text is scanned before the XML parser sees it (at most
-//!   [`MAX_URDF_BYTES`] bytes and [`MAX_URDF_DEPTH`](crate::limits::MAX_URDF_DEPTH) levels of nesting, counted past comments,
-//!   CDATA, processing instructions, self-closing tags and quoted `>`); lengths `<=`
+//! - Bounds ([`crate::limits`]): the text is scanned by a streaming XML tokenizer before the
+//!   XML parser sees it: at most [`MAX_URDF_BYTES`] bytes, no NUL byte
+//!   ([`RbdError::UrdfNul`]), no `<!DOCTYPE>` (a URDF needs no DTD or entity declaration;
+//!   [`RbdError::UrdfDoctype`]), no processing instruction with `?` inside, and at most
+//!   [`MAX_URDF_DEPTH`](crate::limits::MAX_URDF_DEPTH) levels of element nesting
+//!   ([`RbdError::UrdfTooDeep`]; comments, CDATA, processing instructions, self-closing tags and
+//!   quoted `>` are no levels). `quat_xyzw` must be four finite numbers of length in
+//!   \[1e-12, 1e12\] (normalised; NaN or `0 0 0 0` is an error, not the identity). Limits written
+//!   as `inf`/`-inf` (or overflowing, `1e400`) are errors: a joint without position limits is
+//!   `continuous`. Lengths `<=`
 //!   [`MAX_LENGTH`], masses `<=` [`MAX_MASS`], inertia entries `<=` [`MAX_INERTIA`], no
 //!   subnormal mass or inertia entry ([`RbdError::OutOfRange`] naming the link or joint). An axis
 //!   is normalised with a scaled norm (so `1e300 1e300 0` is the unit diagonal); an axis shorter
@@ -38,6 +45,9 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use crate::build::build;
 use crate::error::{Num, RbdError, Result};
 use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_URDF_BYTES};
+
+// the file reader's limit is the text limit: a file that is read is never refused for its size
+const _: () = assert!(hfic_io::Input::Urdf.limit() == MAX_URDF_BYTES as u64);
 use crate::model::tree::{JointDesc, JointDescKind, LinkDesc, TreeDesc};
 use crate::model::{JointKind, JointLimits, LoadOptions, Model, ModelWarning};
 use crate::spatial::{Inertia, Se3};
@@ -54,24 +64,13 @@ impl Model {
         Self::from_urdf_file_with(path, LoadOptions::default())
     }
 
-    /// Load a model from a URDF file with options. A file larger than
-    /// [`crate::limits::MAX_URDF_BYTES`] is [`RbdError::UrdfTooLarge`] without being read whole.
+    /// Load a model from a URDF file with options. The file is read with
+    /// [`hfic_io::read_text`] (`Input::Urdf`): a regular file of at most
+    /// [`crate::limits::MAX_URDF_BYTES`] bytes of UTF-8 text. A missing file is
+    /// [`RbdError::Io`]; a device (`/dev/zero`), FIFO or folder, a larger file or one that is
+    /// not text is [`RbdError::Read`], without reading it (whole).
     pub fn from_urdf_file_with(path: impl AsRef<std::path::Path>, options: LoadOptions) -> Result<Self> {
-        use std::io::Read;
-        let path = path.as_ref();
-        let io = |source| RbdError::Io { path: path.display().to_string(), source };
-        let limit = MAX_URDF_BYTES;
-        let mut text = String::new();
-        std::fs::File::open(path)
-            .map_err(io)?
-            .take(limit as u64 + 1)
-            .read_to_string(&mut text)
-            .map_err(io)?;
-        if text.len() > limit {
-            let bytes = std::fs::metadata(path)
-                .map_or(text.len(), |m| usize::try_from(m.len()).unwrap_or(usize::MAX));
-            return Err(RbdError::UrdfTooLarge { bytes, limit });
-        }
+        let text = hfic_io::read_text(path.as_ref(), hfic_io::Input::Urdf)?;
         Self::from_urdf_str_with(&text, options)
     }
 
