@@ -1,7 +1,11 @@
 //! Seeded URDF mutation test: byte flips, truncation, element deletion and duplication,
-//! extreme numbers (1e300, 1e-320, NaN, inf, -0, …) and deep nesting, applied to the committed
-//! URDFs (tests/data and models/). Asserts that loading never panics, aborts or hangs, and that
-//! every model that loads gives finite results (or a typed error) on a few states.
+//! extreme numbers (1e300, 1e-320, NaN, inf, -0, …), markup (DOCTYPE with internal subsets,
+//! comments, processing instructions, CDATA, entity declarations and references, NUL) and deep
+//! nesting (also behind a DOCTYPE, comment, PI or CDATA that could hide it from a hand-written
+//! scan), applied to the committed URDFs (tests/data and models/). Asserts that loading never
+//! panics, aborts or hangs, and that every model that loads gives finite results (or a typed
+//! error) on a few states. The mutations run on threads with a 2 MB stack: a recursion the depth
+//! check missed overflows it and aborts the test binary (a failure, not hidden by a big stack).
 //!
 //! Budget: `RBD_MUTATIONS` inputs (default 20,000), in parallel on the available cores; the
 //! seed is `RBD_MUTATION_SEED` (default fixed), so a failure is reproducible from its index.
@@ -33,6 +37,45 @@ const BASES: [&str; 9] = [
 const EXTREMES: [&str; 22] = [
     "1e300", "-1e300", "1e-320", "-1e-320", "NaN", "nan", "inf", "-inf", "-0", "0", "1e160", "1.8e308",
     "1.7e308", "1e155", "1e-300", "1e6", "1e9", "1e12", "-1", "1e400", "4.9e-324", "",
+];
+
+/// Markup inserted at random places: DOCTYPEs (with internal subsets that fooled the old scan),
+/// comments, processing instructions, CDATA, entities, NUL, and their broken halves.
+const MARKUP: [&str; 24] = [
+    "<!DOCTYPE robot [ <!-- [ --> ]>",
+    "<!DOCTYPE robot [ <!ENTITY e \"<a>\"> ]>",
+    "<!DOCTYPE robot [ <?x [ ?> ]>",
+    "<!DOCTYPE robot>",
+    "<!ENTITY e \"x\">",
+    "<!-- x -->",
+    "<!-- [ ' \" -->",
+    "<!-- -- -->",
+    "<?pi [ ?>",
+    "<?pi ? > ?>",
+    "<?xml version=\"1.0\"?>",
+    "<![CDATA[ <a> ]]>",
+    "<![CDATA[ ]] > ]]>",
+    "&amp;",
+    "&e;",
+    "&#0;",
+    "&#x41;",
+    "\0",
+    "]]>",
+    "-->",
+    "<!--",
+    "<?",
+    "<![",
+    "]>",
+];
+
+/// Prefixes that a hand-written depth scan could be fooled by (then followed by deep nesting).
+const HIDERS: [&str; 6] = [
+    "<!DOCTYPE robot [ <!-- [ --> ]>",
+    "<!DOCTYPE robot [ <?x [ ?> ]>",
+    "<!DOCTYPE robot [ <!ENTITY e '\"]'> ]>",
+    "<!-- [ ' \" -->",
+    "<?x [ ?>",
+    "<![CDATA[ ' ]]>",
 ];
 
 /// Remove comments and the elements that carry no dynamics (`<visual>`, `<collision>`, …), so
@@ -109,7 +152,8 @@ fn numbers(b: &[u8]) -> Vec<(usize, usize)> {
 }
 
 /// One mutation of `text`; returns the mutated text and whether it nests deeper than the limit
-/// outside of comments for sure (then the only acceptable result is `UrdfTooDeep`).
+/// outside of comments for sure (then the only acceptable results are `UrdfTooDeep` and, when a DOCTYPE
+/// was put before it, `UrdfDoctype`).
 fn mutate(text: &str, rng: &mut ChaCha8Rng) -> (String, bool) {
     let mut b = text.as_bytes().to_vec();
     let mut too_deep = false;
@@ -119,8 +163,8 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> (String, bool) {
             break;
         }
         // deep nesting only on the intact base, as the one mutation: then its result is certain
-        let kind = rng.random_range(0..100);
-        if kind >= 90 && round > 0 {
+        let kind = rng.random_range(0..110);
+        if kind >= 100 && round > 0 {
             continue;
         }
         match kind {
@@ -160,7 +204,19 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> (String, bool) {
                     b.splice(x..y, v.bytes());
                 }
             }
-            // deep nesting right after the root's start tag (never inside a comment)
+            // markup: before a random '<' (between elements) or at a random byte
+            90..=99 => {
+                let m = MARKUP[rng.random_range(0..MARKUP.len())];
+                let at = if rng.random_bool(0.7) {
+                    let lts: Vec<usize> = (0..b.len()).filter(|&i| b[i] == b'<').collect();
+                    if lts.is_empty() { 0 } else { lts[rng.random_range(0..lts.len())] }
+                } else {
+                    rng.random_range(0..=b.len())
+                };
+                b.splice(at..at, m.bytes());
+            }
+            // deep nesting right after the root's start tag (never inside a comment), sometimes
+            // behind markup that could hide it from a hand-written scan
             _ => {
                 let k =
                     [10, 100, MAX_URDF_DEPTH - 8, MAX_URDF_DEPTH + 1, 1000, 20_000][rng.random_range(0..6)];
@@ -171,6 +227,12 @@ fn mutate(text: &str, rng: &mut ChaCha8Rng) -> (String, bool) {
                     let mut ins = "<foo>".repeat(k).into_bytes();
                     ins.extend("</foo>".repeat(k).bytes());
                     b.splice(at..at, ins);
+                    if rng.random_bool(0.4) {
+                        let h = HIDERS[rng.random_range(0..HIDERS.len())];
+                        // a DOCTYPE before the root, the others right before the nesting
+                        let at = if h.starts_with("<!DOCTYPE") { p } else { at };
+                        b.splice(at..at, h.bytes());
+                    }
                     too_deep |= k > MAX_URDF_DEPTH;
                 }
                 break;
@@ -262,39 +324,53 @@ fn mutated_urdfs_never_panic_and_never_give_non_finite_results() {
     let results: Vec<(usize, usize, Vec<String>)> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|_| {
-                s.spawn(|| {
-                    let (mut ok, mut err, mut failures) = (0, 0, Vec::new());
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= budget {
-                            break;
+                // 2 MB: where 4,000 levels of recursion overflow (explicit, not RUST_MIN_STACK's)
+                std::thread::Builder::new()
+                    .stack_size(2 << 20)
+                    .spawn_scoped(s, || {
+                        let (mut ok, mut err, mut failures) = (0, 0, Vec::new());
+                        loop {
+                            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                            if i >= budget {
+                                break;
+                            }
+                            let mut rng = ChaCha8Rng::seed_from_u64(
+                                seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+                            );
+                            let base = &bases[rng.random_range(0..bases.len())];
+                            let (text, too_deep) = mutate(base, &mut rng);
+                            let opts = LoadOptions {
+                                strict: rng.random_bool(0.2),
+                                mimic_as_independent: rng.random_bool(0.8),
+                            };
+                            let outcome =
+                                catch_unwind(AssertUnwindSafe(|| {
+                                    match Model::from_urdf_str_with(&text, opts) {
+                                        Ok(_) if too_deep => Err("nesting over the limit loaded".to_owned()),
+                                        Err(e)
+                                            if too_deep
+                                                && !matches!(
+                                                    e,
+                                                    RbdError::UrdfTooDeep { .. }
+                                                        | RbdError::UrdfDoctype { .. }
+                                                ) =>
+                                        {
+                                            Err(format!("nesting over the limit gave {e:?}"))
+                                        }
+                                        Ok(model) => exercise(&model, &mut rng).map(|()| true),
+                                        Err(_) => Ok(false),
+                                    }
+                                }));
+                            match outcome {
+                                Ok(Ok(true)) => ok += 1,
+                                Ok(Ok(false)) => err += 1,
+                                Ok(Err(msg)) => failures.push(format!("input {i}: {msg}")),
+                                Err(_) => failures.push(format!("input {i}: panicked")),
+                            }
                         }
-                        let mut rng =
-                            ChaCha8Rng::seed_from_u64(seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-                        let base = &bases[rng.random_range(0..bases.len())];
-                        let (text, too_deep) = mutate(base, &mut rng);
-                        let opts = LoadOptions {
-                            strict: rng.random_bool(0.2),
-                            mimic_as_independent: rng.random_bool(0.8),
-                        };
-                        let outcome =
-                            catch_unwind(AssertUnwindSafe(|| match Model::from_urdf_str_with(&text, opts) {
-                                Ok(_) if too_deep => Err("nesting over the limit loaded".to_owned()),
-                                Err(e) if too_deep && !matches!(e, RbdError::UrdfTooDeep { .. }) => {
-                                    Err(format!("nesting over the limit gave {e:?}"))
-                                }
-                                Ok(model) => exercise(&model, &mut rng).map(|()| true),
-                                Err(_) => Ok(false),
-                            }));
-                        match outcome {
-                            Ok(Ok(true)) => ok += 1,
-                            Ok(Ok(false)) => err += 1,
-                            Ok(Err(msg)) => failures.push(format!("input {i}: {msg}")),
-                            Err(_) => failures.push(format!("input {i}: panicked")),
-                        }
-                    }
-                    (ok, err, failures)
-                })
+                        (ok, err, failures)
+                    })
+                    .unwrap()
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
