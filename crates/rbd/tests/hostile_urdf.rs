@@ -169,3 +169,16 @@ fn devices_and_folders_are_refused_as_urdf_files() {
     let e = Model::from_urdf_file("/nonexistent/robot.urdf").unwrap_err();
     assert!(matches!(&e, RbdError::Io { path, .. } if path == "/nonexistent/robot.urdf"), "{e:?}");
 }
+
+#[test]
+fn a_hundred_thousand_roots_are_listed_on_one_short_line() {
+    let links: String = (0..100_000).map(|i| format!("<link name=\"l{i}\"/>")).collect();
+    let e = error(format!("<robot name=\"x\">{links}</robot>"));
+    assert!(matches!(e, RbdError::Topology { .. }), "{e:?}");
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("URDF kinematic tree: several root links (100000; a tree has one): l0, l1,"),
+        "{msg:.200}"
+    );
+    assert!(msg.ends_with("l19, … and 99980 more") && msg.len() < 300, "{msg:.300}");
+}

@@ -41,7 +41,7 @@ pub struct Body {
 }
 
 /// Names for an error message: the first 20, comma separated, then "… and N more".
-fn name_list<'a>(names: impl ExactSizeIterator<Item = &'a str>) -> String {
+pub(crate) fn name_list<'a>(names: impl ExactSizeIterator<Item = &'a str>) -> String {
     const SHOWN: usize = 20;
     let total = names.len();
     let mut s = names.take(SHOWN).collect::<Vec<_>>().join(", ");

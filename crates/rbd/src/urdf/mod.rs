@@ -233,8 +233,11 @@ fn parse(text: &str, options: LoadOptions) -> Result<TreeDesc> {
             });
         }
         many => {
-            let names: Vec<&str> = many.iter().map(|&l| links[l].name.as_str()).collect();
-            return Err(RbdError::Topology { message: format!("several root links: {}", names.join(", ")) });
+            // the first 20 names, then "… and N more": one short line for 100,000 roots
+            let names = crate::model::name_list(many.iter().map(|&l| links[l].name.as_str()));
+            return Err(RbdError::Topology {
+                message: format!("several root links ({}; a tree has one): {names}", many.len()),
+            });
         }
     };
     let mut seen = vec![false; links.len()];
