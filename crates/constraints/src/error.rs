@@ -66,6 +66,11 @@ pub enum ConstraintError {
         #[source]
         source: std::io::Error,
     },
+    /// A mesh file that was refused before reading: a device (`/dev/urandom`, `/dev/zero`),
+    /// FIFO or folder, or a file larger than `hfic_io::Input::Mesh`'s limit (256 MiB); the
+    /// message names the file. A missing or unreadable file is [`ConstraintError::MeshFileRead`].
+    #[error(transparent)]
+    MeshFileRefused(hfic_io::ReadError),
     /// A mesh file that is not a mesh this crate reads: unknown extension, not OBJ/STL syntax,
     /// no triangles, an invalid scale or weld tolerance.
     #[error("mesh file {path}: {what}")]
@@ -129,4 +134,15 @@ pub(crate) fn finite3(what: &'static str, v: &nalgebra::Vector3<f64>) -> Result<
         }
     }
     Ok(())
+}
+
+impl From<hfic_io::ReadError> for ConstraintError {
+    /// A file that cannot be opened or read stays [`ConstraintError::MeshFileRead`]; every
+    /// other refusal is [`ConstraintError::MeshFileRefused`].
+    fn from(e: hfic_io::ReadError) -> Self {
+        match e {
+            hfic_io::ReadError::Io { path, source, .. } => ConstraintError::MeshFileRead { path, source },
+            other => ConstraintError::MeshFileRefused(other),
+        }
+    }
 }

@@ -9,7 +9,7 @@ use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use rbd::Se3;
 
 use super::estimate::{area_weighted_normals, fitted_normals, shape_operators};
-use super::{Mesh, VertexNormals, bad, check_pose, corners};
+use super::{MAX_COORDINATE, Mesh, VertexNormals, bad, check_pose, corners};
 #[cfg(doc)]
 use crate::error::ConstraintError;
 use crate::error::Result;
@@ -32,7 +32,7 @@ impl Mesh {
     /// Build a mesh from `vertices` (mesh frame \[m\]) and `triangles` (vertex indices,
     /// counter-clockwise seen from the outside), placed in world by `pose`.
     ///
-    /// Validates the mesh — non-empty, finite vertices, indices in range, no degenerate
+    /// Validates the mesh — non-empty, finite vertices within [`MAX_COORDINATE`], indices in range, no degenerate
     /// (zero-area) triangle, manifold edges (at most two triangles per edge), consistent
     /// orientation (a shared edge runs in opposite directions in its two triangles) — and
     /// returns [`ConstraintError::BadMesh`] naming the vertex, triangle or edge otherwise. Open
@@ -64,6 +64,12 @@ impl Mesh {
         for (i, x) in vertices.iter().enumerate() {
             if !x.iter().all(|c| c.is_finite()) {
                 return Err(bad(format!("vertex {i} is not finite ({}, {}, {})", x.x, x.y, x.z)));
+            }
+            if let Some(c) = x.iter().find(|c| c.abs() > MAX_COORDINATE) {
+                return Err(bad(format!(
+                    "vertex {i} has a coordinate of {} m: beyond the bound |x| <= 1e6 m",
+                    rbd::Num(*c)
+                )));
             }
         }
 

@@ -48,9 +48,9 @@ use std::io::Write;
 use std::path::Path;
 
 use nalgebra::Vector3;
-use rbd::Se3;
+use rbd::{Num, Se3};
 
-use super::Mesh;
+use super::{MAX_COORDINATE, Mesh};
 use crate::error::{ConstraintError, Result};
 
 /// How a mesh file is read.
@@ -136,8 +136,8 @@ pub fn read(path: &Path, options: &MeshFileOptions) -> Result<MeshData> {
             format!("unknown mesh file extension {ext}: use a Wavefront .obj or an .stl file"),
         ));
     };
-    let bytes = std::fs::read(path)
-        .map_err(|source| ConstraintError::MeshFileRead { path: path.display().to_string(), source })?;
+    // a regular file of at most 256 MiB: /dev/urandom or a folder is refused before reading
+    let bytes = hfic_io::read_bytes(path, hfic_io::Input::Mesh)?;
     parse(&bytes, format, options, path)
 }
 
@@ -166,6 +166,16 @@ pub fn parse(bytes: &[u8], format: MeshFormat, options: &MeshFileOptions, name: 
         let x = p * scale;
         if !x.iter().all(|c| c.is_finite()) {
             return Err(format_error(name, format!("vertex {i} is not finite ({}, {}, {})", p.x, p.y, p.z)));
+        }
+        if let Some(c) = x.iter().find(|c| c.abs() > MAX_COORDINATE) {
+            return Err(format_error(
+                name,
+                format!(
+                    "vertex {i} has a coordinate of {} m (after scale {}): beyond the bound |x| <= 1e6 m",
+                    Num(*c),
+                    Num(scale)
+                ),
+            ));
         }
         scaled.push(x);
     }

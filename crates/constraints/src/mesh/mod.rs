@@ -141,6 +141,12 @@ mod generate;
 /// Surface kind for messages.
 const KIND: &str = "mesh";
 
+/// The largest vertex coordinate of a mesh \[m, mesh frame\]: `|x| <=` this, as rbd's
+/// [`rbd::limits::MAX_LENGTH`] for lengths of a model. Beyond it areas and curvatures
+/// overflow (a 1e154 m triangle has an infinite area); [`Mesh::new`] and the file reader refuse
+/// such vertices by name.
+pub const MAX_COORDINATE: f64 = rbd::limits::MAX_LENGTH;
+
 /// Above this |n · X| the tangent t_u is built from local +Y instead of +X.
 const FRAME_SWITCH: f64 = 0.99;
 
