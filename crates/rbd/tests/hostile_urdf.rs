@@ -24,7 +24,7 @@ fn load(text: String) -> Result<Model, RbdError> {
 
 /// The error, checked to be one line.
 fn error(text: String) -> RbdError {
-    let e = load(text).err().expect("loaded");
+    let e = load(text).expect_err("loaded");
     assert!(!e.to_string().contains('\n'), "{e}");
     e
 }
