@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use constraints::mesh::MAX_COORDINATE;
-use constraints::mesh::file::MeshFileOptions;
+use constraints::mesh::file::{self, MeshFileOptions};
 use constraints::{ConstraintError, Mesh};
 use nalgebra::Vector3;
 use rbd::Se3;
@@ -105,4 +105,58 @@ fn coordinates_beyond_the_bound_are_named_as_such() {
     let e = Mesh::new(verts, vec![[0, 2, 1]], Se3::identity()).unwrap_err();
     assert!(matches!(e, ConstraintError::BadMesh { .. }), "{e:?}");
     assert_eq!(e.to_string(), "mesh: vertex 1 has a coordinate of 2000000 m: beyond the bound |x| <= 1e6 m");
+}
+
+/// The definition of [`file::weld`]: each point merges into the first kept point within the
+/// tolerance, else is kept. O(n²), for small inputs.
+fn weld_by_definition(points: &[Vector3<f64>], tol: f64) -> (Vec<Vector3<f64>>, Vec<u32>) {
+    let (mut kept, mut remap) = (Vec::<Vector3<f64>>::new(), Vec::new());
+    for p in points {
+        let j = kept.iter().position(|k| (k - p).norm_squared() <= tol * tol).unwrap_or_else(|| {
+            kept.push(*p);
+            kept.len() - 1
+        });
+        remap.push(j as u32);
+    }
+    (kept, remap)
+}
+
+#[test]
+fn weld_with_repeated_points_matches_its_definition() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for _ in 0..50 {
+        let tol = 0.1;
+        let mut points: Vec<Vector3<f64>> = Vec::new();
+        for _ in 0..300 {
+            // many exact repeats (STL facets share corners), near misses and chains 0.8 tol apart
+            let p = match rng.random_range(0..4) {
+                0 if !points.is_empty() => points[rng.random_range(0..points.len())],
+                1 if !points.is_empty() => {
+                    points[rng.random_range(0..points.len())]
+                        + Vector3::new(0.08 * rng.random::<f64>(), 0.0, 0.0)
+                }
+                _ => Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.0),
+            };
+            points.push(p);
+        }
+        assert_eq!(file::weld(&points, tol), weld_by_definition(&points, tol));
+    }
+}
+
+#[test]
+fn a_fan_of_50k_triangles_loads_in_linear_time() {
+    // one centre vertex in every triangle (a CAD cap): its rim's full 2-rings made the normal
+    // fits O(k²) (20,000 triangles: 21 s, 80,000: 471 s)
+    let n = 50_000u32;
+    let mut v = vec![Vector3::zeros()];
+    v.extend((0..n).map(|k| {
+        let a = std::f64::consts::TAU * f64::from(k) / f64::from(n);
+        Vector3::new(a.cos(), a.sin(), 0.0)
+    }));
+    let t: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
+    let start = std::time::Instant::now();
+    let m = Mesh::new(v, t, Se3::identity()).unwrap();
+    assert_eq!(m.triangles().len(), n as usize);
+    assert!(start.elapsed().as_secs() < 10, "{:?}", start.elapsed());
 }

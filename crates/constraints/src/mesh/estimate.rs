@@ -135,12 +135,24 @@ fn neighbour_lists(nv: usize, triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     nb
 }
 
-/// The vertices within two edges of `i`, without `i`.
+/// Neighbours of valence above this add themselves but not their own neighbours to a 2-ring
+/// (see [`two_ring`]).
+pub(super) const MAX_EXPANDED_VALENCE: usize = 64;
+
+/// The vertices within two edges of `i`, without `i`; a neighbour `j` with more than
+/// [`MAX_EXPANDED_VALENCE`] neighbours adds itself only. Without that bound the rim of a fan
+/// (a CAD cap: one centre vertex in k triangles) has 2-rings of k vertices each, and the fits
+/// cost O(k²): 20,000 fan triangles took 21 s, 80,000 took 471 s. With it every 2-ring costs
+/// at most (valence of `i`) × 65 entries, so the fits are linear in the triangles. Meshes whose
+/// valences are all at most 64 (every regular or remeshed mesh) get exactly the full 2-ring.
 fn two_ring(i: usize, nb: &[Vec<u32>], ring: &mut Vec<u32>) {
     ring.clear();
     for &j in &nb[i] {
         ring.push(j);
-        ring.extend_from_slice(&nb[j as usize]);
+        let far = &nb[j as usize];
+        if far.len() <= MAX_EXPANDED_VALENCE {
+            ring.extend_from_slice(far);
+        }
     }
     ring.sort_unstable();
     ring.dedup();

@@ -232,7 +232,17 @@ pub fn weld(points: &[Vector3<f64>], tolerance: f64) -> (Vec<Vector3<f64>>, Vec<
         let cell = |x: f64| (x / tolerance).floor() as i64;
         let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(points.len());
         let tol2 = tolerance * tolerance;
+        // a point equal to an earlier one becomes what that one became (the kept points within
+        // the tolerance of it then are those of that time and later ones, of larger indices):
+        // the six facets around an STL vertex cost one grid search, not six
+        let bits = |x: f64| (x + 0.0).to_bits();
+        let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(points.len());
         for p in points {
+            let key = [bits(p.x), bits(p.y), bits(p.z)];
+            if let Some(&j) = seen.get(&key) {
+                remap.push(j);
+                continue;
+            }
             let k = [cell(p.x), cell(p.y), cell(p.z)];
             let mut found: Option<u32> = None;
             for dx in -1..=1 {
@@ -253,6 +263,7 @@ pub fn weld(points: &[Vector3<f64>], tolerance: f64) -> (Vec<Vector3<f64>>, Vec<
                 grid.entry(k).or_default().push(j);
                 j
             });
+            seen.insert(key, j);
             remap.push(j);
         }
     } else {

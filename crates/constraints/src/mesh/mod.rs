@@ -18,6 +18,9 @@
 //!   ζ = dξ + eη + aξ² + bξη + cη² fitted to the vertex's 2-ring, in the tangent frame of its
 //!   area-weighted normal (n ∝ n_v − d t₁ − e t₂). The fit is skipped (area-weighted normal
 //!   kept) with fewer than 5 neighbours, an ill-conditioned system, or a correction above 30°.
+//!   A neighbour of valence above 64 (the centre of a fan, as CAD exporters write caps) adds
+//!   itself but not its own neighbours to a 2-ring: the fits stay linear in the triangles
+//!   (the full 2-rings of a fan's rim cost O(k²): 80,000 fan triangles took 471 s).
 //!   [`VertexNormals::QuadricFit`] ([`Mesh::new_with_normals`]) uses the fit at every vertex:
 //!   the same accuracy on uniform grids, and the only choice that converges on irregular
 //!   meshes (second table).
