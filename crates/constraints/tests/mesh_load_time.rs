@@ -52,3 +52,22 @@ fn a_250k_triangle_mesh_loads_in_linearithmic_time() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+#[ignore = "a measurement: run with --ignored --nocapture (release)"]
+fn a_fan_loads_in_linear_time() {
+    use nalgebra::Vector3;
+    // sizes: MESH_FAN (comma separated; default 20000,250000)
+    let sizes = std::env::var("MESH_FAN").unwrap_or_else(|_| "20000,250000".into());
+    for n in sizes.split(',').map(|s| s.trim().parse::<u32>().unwrap()) {
+        let mut v = vec![Vector3::zeros()];
+        v.extend((0..n).map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / f64::from(n);
+            Vector3::new(a.cos(), a.sin(), 0.0)
+        }));
+        let t: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
+        let start = Instant::now();
+        let m = Mesh::new(v, t, Se3::identity()).unwrap();
+        eprintln!("fan of {} triangles: Mesh::new {:.2?}", m.triangles().len(), start.elapsed());
+    }
+}
