@@ -1,9 +1,14 @@
 //! The documented bounds of the crate: what a model and its inputs may contain so that no
 //! algorithm aborts, hangs or returns a non-finite result.
 //!
-//! - **URDF text** (checked by a linear scan before the XML parser sees it):
-//!   at most [`MAX_URDF_BYTES`] bytes and [`MAX_URDF_DEPTH`] levels of element nesting
-//!   ([`RbdError::UrdfTooLarge`], [`RbdError::UrdfTooDeep`]).
+//! - **URDF files**: regular files only, of at most [`MAX_URDF_BYTES`] bytes, read with
+//!   `hfic_io::read_text` (devices, FIFOs and folders refused before reading:
+//!   [`RbdError::Read`]).
+//! - **URDF text** (checked by a streaming XML tokenizer before the XML parser sees it):
+//!   at most [`MAX_URDF_BYTES`] bytes, no NUL byte, no `<!DOCTYPE>` and [`MAX_URDF_DEPTH`]
+//!   levels of element nesting ([`RbdError::UrdfTooLarge`], [`RbdError::UrdfNul`],
+//!   [`RbdError::UrdfDoctype`], [`RbdError::UrdfTooDeep`]); `quat_xyzw` finite and non-zero,
+//!   `<limit>` values finite.
 //! - **Model parameters** (at load and in every setter; [`RbdError::OutOfRange`] naming the link,
 //!   joint or frame and the value): every number finite; lengths (joint origins, CoM offsets,
 //!   frame offsets) `|x| <=` [`MAX_LENGTH`]; mass `<=` [`MAX_MASS`]; inertia entries
@@ -21,6 +26,9 @@
 //!
 //! [`RbdError::UrdfTooLarge`]: crate::RbdError::UrdfTooLarge
 //! [`RbdError::UrdfTooDeep`]: crate::RbdError::UrdfTooDeep
+//! [`RbdError::UrdfNul`]: crate::RbdError::UrdfNul
+//! [`RbdError::UrdfDoctype`]: crate::RbdError::UrdfDoctype
+//! [`RbdError::Read`]: crate::RbdError::Read
 //! [`RbdError::OutOfRange`]: crate::RbdError::OutOfRange
 //! [`RbdError::NotARotation`]: crate::RbdError::NotARotation
 //! [`RbdError::Overflow`]: crate::RbdError::Overflow

@@ -109,8 +109,10 @@ impl Mesh {
     /// [`MeshFileOptions`] (file in metres, weld tolerance 1 µm). See [`crate::mesh::file`].
     ///
     /// Errors: [`ConstraintError::MeshFileRead`] (the file cannot be read),
-    /// [`ConstraintError::MeshFileFormat`] (unknown extension, not OBJ/STL, no triangles, a
-    /// vertex that is not finite), [`ConstraintError::MeshFileGeometry`] (a degenerate,
+    /// [`ConstraintError::MeshFileRefused`] (a device, FIFO or folder, or a file over 256 MiB:
+    /// refused before reading), [`ConstraintError::MeshFileFormat`] (unknown extension, not
+    /// OBJ/STL, no triangles, a vertex that is not finite or has a coordinate beyond
+    /// [`MAX_COORDINATE`] after scaling), [`ConstraintError::MeshFileGeometry`] (a degenerate,
     /// collapsed or repeated triangle, a non-manifold edge, inconsistent orientation), each
     /// naming the file; [`ConstraintError::InvalidGeometry`] for an improper pose.
     pub fn from_file(path: impl AsRef<Path>, pose: Se3) -> Result<Mesh> {
