@@ -174,3 +174,40 @@ fn tick_steps_a_law_through_given_inputs() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_urdf_refuses_devices_folders_and_doctypes_and_prints_signed_infinities() {
+    let dir = std::env::temp_dir().join(format!("hfic-cli-hostile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let one_line = |o: &Output| {
+        assert_eq!(o.status.code(), Some(1), "{}", text(o));
+        let t = text(o);
+        assert_eq!(t.trim_end().lines().count(), 1, "{t}");
+        t
+    };
+    if Path::new("/dev/zero").exists() {
+        let t = one_line(&hfic(&dir, &["check-urdf", "/dev/zero"]));
+        assert!(t.contains("/dev/zero is a device, not a regular URDF file"), "{t}");
+    }
+    let t = one_line(&hfic(&dir, &["check-urdf", "."]));
+    assert!(t.contains("is a folder, not a regular URDF file"), "{t}");
+    // 20,000 levels behind a DOCTYPE whose internal subset holds a comment with '[': was SIGABRT
+    let n = 20_000;
+    let deep = format!(
+        "<!DOCTYPE robot [ <!-- [ --> ]>\n<robot name=\"x\"><link name=\"a\"/>{}{}</robot>",
+        "<a>".repeat(n),
+        "</a>".repeat(n)
+    );
+    std::fs::write(dir.join("deep.urdf"), deep).unwrap();
+    let t = one_line(&hfic(&dir, &["check-urdf", "deep.urdf"]));
+    assert!(t.contains("<!DOCTYPE …> is not accepted"), "{t}");
+    // a revolute joint without <limit>: "no limit" is −∞ … ∞, with its sign
+    let urdf = r#"<robot name="r"><link name="base"/>
+  <link name="arm"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/></joint></robot>"#;
+    std::fs::write(dir.join("free.urdf"), urdf).unwrap();
+    let o = hfic(&dir, &["check-urdf", "free.urdf"]);
+    assert!(text(&o).contains("| 0 | j | Revolute | arm | −∞ | ∞ |"), "{}", text(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
