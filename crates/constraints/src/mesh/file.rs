@@ -48,9 +48,9 @@ use std::io::Write;
 use std::path::Path;
 
 use nalgebra::Vector3;
-use rbd::Se3;
+use rbd::{Num, Se3};
 
-use super::Mesh;
+use super::{MAX_COORDINATE, Mesh};
 use crate::error::{ConstraintError, Result};
 
 /// How a mesh file is read.
@@ -109,8 +109,10 @@ impl Mesh {
     /// [`MeshFileOptions`] (file in metres, weld tolerance 1 µm). See [`crate::mesh::file`].
     ///
     /// Errors: [`ConstraintError::MeshFileRead`] (the file cannot be read),
-    /// [`ConstraintError::MeshFileFormat`] (unknown extension, not OBJ/STL, no triangles, a
-    /// vertex that is not finite), [`ConstraintError::MeshFileGeometry`] (a degenerate,
+    /// [`ConstraintError::MeshFileRefused`] (a device, FIFO or folder, or a file over 256 MiB:
+    /// refused before reading), [`ConstraintError::MeshFileFormat`] (unknown extension, not
+    /// OBJ/STL, no triangles, a vertex that is not finite or has a coordinate beyond
+    /// [`MAX_COORDINATE`] after scaling), [`ConstraintError::MeshFileGeometry`] (a degenerate,
     /// collapsed or repeated triangle, a non-manifold edge, inconsistent orientation), each
     /// naming the file; [`ConstraintError::InvalidGeometry`] for an improper pose.
     pub fn from_file(path: impl AsRef<Path>, pose: Se3) -> Result<Mesh> {
@@ -136,8 +138,8 @@ pub fn read(path: &Path, options: &MeshFileOptions) -> Result<MeshData> {
             format!("unknown mesh file extension {ext}: use a Wavefront .obj or an .stl file"),
         ));
     };
-    let bytes = std::fs::read(path)
-        .map_err(|source| ConstraintError::MeshFileRead { path: path.display().to_string(), source })?;
+    // a regular file of at most 256 MiB: /dev/urandom or a folder is refused before reading
+    let bytes = hfic_io::read_bytes(path, hfic_io::Input::Mesh)?;
     parse(&bytes, format, options, path)
 }
 
@@ -166,6 +168,16 @@ pub fn parse(bytes: &[u8], format: MeshFormat, options: &MeshFileOptions, name: 
         let x = p * scale;
         if !x.iter().all(|c| c.is_finite()) {
             return Err(format_error(name, format!("vertex {i} is not finite ({}, {}, {})", p.x, p.y, p.z)));
+        }
+        if let Some(c) = x.iter().find(|c| c.abs() > MAX_COORDINATE) {
+            return Err(format_error(
+                name,
+                format!(
+                    "vertex {i} has a coordinate of {} m (after scale {}): beyond the bound |x| <= 1e6 m",
+                    Num(*c),
+                    Num(scale)
+                ),
+            ));
         }
         scaled.push(x);
     }
@@ -222,7 +234,17 @@ pub fn weld(points: &[Vector3<f64>], tolerance: f64) -> (Vec<Vector3<f64>>, Vec<
         let cell = |x: f64| (x / tolerance).floor() as i64;
         let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(points.len());
         let tol2 = tolerance * tolerance;
+        // a point equal to an earlier one becomes what that one became (the kept points within
+        // the tolerance of it then are those of that time and later ones, of larger indices):
+        // the six facets around an STL vertex cost one grid search, not six
+        let bits = |x: f64| (x + 0.0).to_bits();
+        let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(points.len());
         for p in points {
+            let key = [bits(p.x), bits(p.y), bits(p.z)];
+            if let Some(&j) = seen.get(&key) {
+                remap.push(j);
+                continue;
+            }
             let k = [cell(p.x), cell(p.y), cell(p.z)];
             let mut found: Option<u32> = None;
             for dx in -1..=1 {
@@ -243,6 +265,7 @@ pub fn weld(points: &[Vector3<f64>], tolerance: f64) -> (Vec<Vector3<f64>>, Vec<
                 grid.entry(k).or_default().push(j);
                 j
             });
+            seen.insert(key, j);
             remap.push(j);
         }
     } else {
