@@ -194,6 +194,15 @@ fn sweep_target(out: &Option<PathBuf>, s: &Scenario, what: &str) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("results").join(format!("{}_{what}", reproduce::file_stem(&s.name))))
 }
 
+/// A URDF loading error as one line naming the file once (a read error names it already).
+fn urdf_error(path: &Path, e: &hfic::rbd::RbdError) -> String {
+    use hfic::rbd::RbdError as E;
+    match e {
+        E::Io { .. } | E::Read(_) => e.to_string(),
+        _ => format!("{}: {e}", path.display()),
+    }
+}
+
 fn lock_list(s: &Option<String>) -> Vec<String> {
     s.as_deref()
         .map(|s| s.split(',').map(str::trim).filter(|x| !x.is_empty()).map(str::to_owned).collect())
@@ -212,7 +221,7 @@ fn lock(model: Model, names: &[String]) -> Result<Model, String> {
 pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
     let opts = LoadOptions { strict: a.strict, mimic_as_independent: a.mimic_as_independent };
     let model =
-        Model::from_urdf_file_with(&a.file, opts).map_err(|e| format!("{}: {e}", a.file.display()))?;
+        Model::from_urdf_file_with(&a.file, opts).map_err(|e| urdf_error(&a.file, &e))?;
     let model = lock(model, &lock_list(&a.lock))?;
     // "no limit" is ±∞ with its sign: a lower bound of −∞ is not printed as ∞
     let inf = |x: f64| if x < 0.0 { "−∞" } else { "∞" }.to_owned();
@@ -277,7 +286,7 @@ pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
 pub(crate) fn dump(a: &DumpArgs) -> Result<bool, String> {
     let opts = LoadOptions { strict: a.strict, mimic_as_independent: !a.reject_mimic };
     let model =
-        Model::from_urdf_file_with(&a.urdf, opts).map_err(|e| format!("{}: {e}", a.urdf.display()))?;
+        Model::from_urdf_file_with(&a.urdf, opts).map_err(|e| urdf_error(&a.urdf, &e))?;
     let input = read_oracle(&a.states)?;
     let model = lock(model, &lock_or_meta(&a.lock, &input))?;
     for w in model.warnings() {
@@ -328,7 +337,7 @@ pub(crate) fn conformance(a: &ConformanceArgs) -> Result<bool, String> {
         (Some(oracle), Some(urdf)) => {
             let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
             let model =
-                Model::from_urdf_file_with(urdf, opts).map_err(|e| format!("{}: {e}", urdf.display()))?;
+                Model::from_urdf_file_with(urdf, opts).map_err(|e| urdf_error(urdf, &e))?;
             let input = read_oracle(oracle)?;
             let model = lock(model, &lock_or_meta(&a.lock, &input))?;
             let tip = tip_or_meta(&a.tip, &input)?;

@@ -37,7 +37,7 @@ use errors::{
 /// An error of model loading: a missing file is `ModelFileError`, everything else `ModelError`.
 pub(crate) fn load_err(e: RbdError) -> PyErr {
     match e {
-        RbdError::Io { .. } => ModelFileError::new_err(e.to_string()),
+        RbdError::Io { .. } | RbdError::Read(_) => ModelFileError::new_err(e.to_string()),
         _ => ModelError::new_err(e.to_string()),
     }
 }
@@ -65,7 +65,7 @@ pub(crate) fn constraint_err(e: constraints::ConstraintError) -> PyErr {
     let msg = e.to_string();
     match e {
         E::Rbd(r) => call_err(r),
-        E::MeshFileRead { .. } => ModelFileError::new_err(msg),
+        E::MeshFileRead { .. } | E::MeshFileRefused(_) => ModelFileError::new_err(msg),
         E::BadMesh { .. } | E::MeshFileFormat { .. } | E::MeshFileGeometry { .. } => ModelError::new_err(msg),
         E::WorkspaceMismatch { .. } => HficError::new_err(msg),
         _ => InputError::new_err(msg),
@@ -95,7 +95,7 @@ pub(crate) fn scenario_err(e: repro::scenario::ScenarioError) -> PyErr {
     let msg = e.to_string();
     match e {
         E::Read(_) => ScenarioFileError::new_err(msg),
-        E::Urdf { source: RbdError::Io { .. }, .. } => ModelFileError::new_err(msg),
+        E::Urdf { source: RbdError::Io { .. } | RbdError::Read(_), .. } => ModelFileError::new_err(msg),
         E::Urdf { .. } | E::Model { .. } => ModelError::new_err(msg),
         _ => ScenarioError::new_err(msg),
     }
