@@ -220,8 +220,7 @@ fn lock(model: Model, names: &[String]) -> Result<Model, String> {
 /// `hfic check-urdf`.
 pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
     let opts = LoadOptions { strict: a.strict, mimic_as_independent: a.mimic_as_independent };
-    let model =
-        Model::from_urdf_file_with(&a.file, opts).map_err(|e| urdf_error(&a.file, &e))?;
+    let model = Model::from_urdf_file_with(&a.file, opts).map_err(|e| urdf_error(&a.file, &e))?;
     let model = lock(model, &lock_list(&a.lock))?;
     // "no limit" is ±∞ with its sign: a lower bound of −∞ is not printed as ∞
     let inf = |x: f64| if x < 0.0 { "−∞" } else { "∞" }.to_owned();
@@ -285,8 +284,7 @@ pub(crate) fn check_urdf(a: &CheckUrdfArgs) -> Result<bool, String> {
 /// `hfic dump`.
 pub(crate) fn dump(a: &DumpArgs) -> Result<bool, String> {
     let opts = LoadOptions { strict: a.strict, mimic_as_independent: !a.reject_mimic };
-    let model =
-        Model::from_urdf_file_with(&a.urdf, opts).map_err(|e| urdf_error(&a.urdf, &e))?;
+    let model = Model::from_urdf_file_with(&a.urdf, opts).map_err(|e| urdf_error(&a.urdf, &e))?;
     let input = read_oracle(&a.states)?;
     let model = lock(model, &lock_or_meta(&a.lock, &input))?;
     for w in model.warnings() {
@@ -336,8 +334,7 @@ pub(crate) fn conformance(a: &ConformanceArgs) -> Result<bool, String> {
     let (reports, source) = match (&a.oracle, &a.urdf) {
         (Some(oracle), Some(urdf)) => {
             let opts = LoadOptions { mimic_as_independent: true, ..Default::default() };
-            let model =
-                Model::from_urdf_file_with(urdf, opts).map_err(|e| urdf_error(urdf, &e))?;
+            let model = Model::from_urdf_file_with(urdf, opts).map_err(|e| urdf_error(urdf, &e))?;
             let input = read_oracle(oracle)?;
             let model = lock(model, &lock_or_meta(&a.lock, &input))?;
             let tip = tip_or_meta(&a.tip, &input)?;

@@ -95,7 +95,9 @@ pub(crate) fn scenario_err(e: repro::scenario::ScenarioError) -> PyErr {
     let msg = e.to_string();
     match e {
         E::Read(_) => ScenarioFileError::new_err(msg),
-        E::Urdf { source: RbdError::Io { .. } | RbdError::Read(_), .. } => ModelFileError::new_err(msg),
+        E::Urdf { source, .. } if matches!(*source, RbdError::Io { .. } | RbdError::Read(_)) => {
+            ModelFileError::new_err(msg)
+        }
         E::Urdf { .. } | E::Model { .. } => ModelError::new_err(msg),
         _ => ScenarioError::new_err(msg),
     }

@@ -50,7 +50,7 @@ impl Scenario {
         let mut model = Model::from_urdf_file_with(&urdf, opts).map_err(|source| ScenarioError::Urdf {
             path: path.clone(),
             urdf: urdf.display().to_string(),
-            source,
+            source: Box::new(source),
         })?;
         if !self.model.locked.is_empty() {
             let names: Vec<&str> = self.model.locked.iter().map(|l| l.name.as_str()).collect();

@@ -74,9 +74,9 @@ pub enum ScenarioError {
         path: String,
         /// The URDF file, resolved against the scenario's folder.
         urdf: String,
-        /// Cause.
+        /// Cause (boxed: it keeps `ScenarioError` small).
         #[source]
-        source: rbd::RbdError,
+        source: Box<rbd::RbdError>,
     },
     /// The robot model failed to accept the set-up (locked joints, frames, armature).
     #[error("{path}: model: {source}")]
