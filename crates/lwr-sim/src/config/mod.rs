@@ -356,7 +356,7 @@ pub struct CompliantContact {
     /// Default 0.005.
     pub v_s: f64,
     /// The pad's range: the deepest penetration δ = −Φ it represents \[m\]. A start deeper
-    /// inside the surface is [`SimError::PadPenetration`](crate::SimError::PadPenetration) (the
+    /// inside the surface is [`SimError::PadPenetration`] (the
     /// spring law has no meaning there). Default 0.02 m **\[U\]**: the ≈ 20 mm pile height of
     /// the pad under [`CompliantContact::stiffness`].
     pub depth: f64,
