@@ -2,16 +2,12 @@
 //! read bounded (devices refused before a byte is read), every output written whole or not at
 //! all, never into a folder the tool did not write, and every error one line naming the file.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
 
-fn hfic(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hfic")).current_dir(dir).args(args).output().expect("run hfic")
-}
+use common::{hfic, repo, user_folder as folder};
 
 /// The error line of a failed command (exit 1, one line on stderr, no panic).
 fn error_line(o: &Output) -> String {
@@ -21,20 +17,6 @@ fn error_line(o: &Output) -> String {
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "one line: {err}");
     lines[0].to_owned()
-}
-
-fn folder(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hfic-files-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::copy(repo().join("models/lwr4plus.urdf"), dir.join("lwr4plus.urdf")).unwrap();
-    let s = std::fs::read_to_string(repo().join("scenarios/sim1_circle.toml"))
-        .unwrap()
-        .replace("urdf = \"../models/lwr4plus.urdf\"", "urdf = \"lwr4plus.urdf\"")
-        .replace("duration = 4.0", "duration = 0.3")
-        .replace("from = 0.2", "from = 0.1");
-    std::fs::write(dir.join("scenario.toml"), s).unwrap();
-    dir
 }
 
 #[test]
