@@ -5,7 +5,6 @@
 //! on a robot the true force is not known (franka-sim's contact force is logged by its
 //! launcher, `scripts/franka_sim/launch.py`).
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::{Result, RobotError};
@@ -101,35 +100,36 @@ pub fn headers() -> Vec<String> {
     h
 }
 
-/// Write `rows` as CSV to `path`.
+/// Write `rows` as CSV to `path`, atomically ([`hfic_io::write_atomic_with`]).
 pub fn write_csv(path: &Path, rows: &[RobotRow]) -> Result<()> {
-    let io = |source| RobotError::Io { path: path.to_owned(), source };
-    let file = std::fs::File::create(path).map_err(io)?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "{}", headers().join(",")).map_err(io)?;
-    let mut cells: Vec<String> = Vec::with_capacity(headers().len());
-    for r in rows {
-        cells.clear();
-        cells.push(float(r.t));
-        cells.push(float(r.robot_time));
-        for a in [&r.q, &r.qd, &r.tau_d, &r.tau_cmd, &r.tau_j] {
-            cells.extend(a.iter().map(|x| float(*x)));
+    let io = |e: hfic_io::WriteError| RobotError::Io { path: path.to_owned(), source: e.source };
+    hfic_io::write_atomic_with(path, |w| {
+        writeln!(w, "{}", headers().join(","))?;
+        let mut cells: Vec<String> = Vec::with_capacity(headers().len());
+        for r in rows {
+            cells.clear();
+            cells.push(float(r.t));
+            cells.push(float(r.robot_time));
+            for a in [&r.q, &r.qd, &r.tau_d, &r.tau_cmd, &r.tau_j] {
+                cells.extend(a.iter().map(|x| float(*x)));
+            }
+            cells.extend([r.f_meas, r.f_des, r.f_phi_ctrl, r.activation].iter().map(|x| float(*x)));
+            for a in [&r.p_des, &r.tool_p, &r.tool_v] {
+                cells.extend(a.iter().map(|x| float(*x)));
+            }
+            cells.push(float(r.phi));
+            cells.extend(r.f_phi_terms.iter().map(|x| float(*x)));
+            cells.push(u8::from(r.rate_limited).to_string());
+            cells.push(float(r.tick));
+            cells.push(float(r.success_rate));
+            cells.push(r.phase.to_string());
+            cells.push(r.guard_flags.to_string());
+            cells.push(float(r.path_time));
+            writeln!(w, "{}", cells.join(","))?;
         }
-        cells.extend([r.f_meas, r.f_des, r.f_phi_ctrl, r.activation].iter().map(|x| float(*x)));
-        for a in [&r.p_des, &r.tool_p, &r.tool_v] {
-            cells.extend(a.iter().map(|x| float(*x)));
-        }
-        cells.push(float(r.phi));
-        cells.extend(r.f_phi_terms.iter().map(|x| float(*x)));
-        cells.push(u8::from(r.rate_limited).to_string());
-        cells.push(float(r.tick));
-        cells.push(float(r.success_rate));
-        cells.push(r.phase.to_string());
-        cells.push(r.guard_flags.to_string());
-        cells.push(float(r.path_time));
-        writeln!(w, "{}", cells.join(",")).map_err(io)?;
-    }
-    w.flush().map_err(io)
+        Ok(())
+    })
+    .map_err(io)
 }
 
 /// The p-quantile (0 ≤ p ≤ 1, nearest rank) of `sorted` (ascending); NaN when empty.

@@ -203,7 +203,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    std::fs::write(path, bytes).map_err(|source| RobotError::Io { path: path.to_owned(), source })
+    hfic_io::write_atomic(path, bytes).map_err(|e| RobotError::Io { path: path.to_owned(), source: e.source })
 }
 
 /// Move to `q0` in joint position control (the robot's joint impedance): a quintic blend whose

@@ -14,4 +14,4 @@ mod read;
 mod write;
 
 pub use read::{Input, ReadError, read_bytes, read_text};
-pub use write::{WriteError, remove_stale, temp_name, write_atomic};
+pub use write::{WriteError, remove_stale, temp_name, write_atomic, write_atomic_with};

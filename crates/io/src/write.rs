@@ -27,14 +27,25 @@ pub fn temp_name(target: &Path) -> PathBuf {
 /// On any error the temporary is removed and `path` keeps its previous contents (or stays
 /// absent); stale temporaries of dead processes beside `path` are removed first.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// [`write_atomic`] for output produced piecewise: `fill` writes into a buffered writer on the
+/// temporary (a large CSV log needs no copy in memory); the file appears at `path` only when
+/// `fill` succeeded and the data is synced.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
     let err = |source| WriteError { path: path.display().to_string(), source };
     let tmp = temp_name(path);
     if let (Some(dir), Some(name)) = (tmp.parent(), path.file_name()) {
         remove_stale(dir, &format!(".{}.tmp-", name.to_string_lossy()));
     }
     let written = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        fill(&mut w)?;
+        let f = w.into_inner().map_err(std::io::IntoInnerError::into_error)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
@@ -118,6 +129,22 @@ mod tests {
             msg.starts_with(&format!("cannot write {}: ", f.display())) && !msg.contains(".tmp-"),
             "{msg}"
         );
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_failing_writer_leaves_the_old_file() {
+        let d = scratch("with");
+        let f = d.join("log.csv");
+        write_atomic_with(&f, |w| writeln!(w, "t,q")).unwrap();
+        let e = write_atomic_with(&f, |w| {
+            writeln!(w, "half")?;
+            Err(std::io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), "t,q\n");
+        assert!(e.to_string().ends_with("log.csv: disk full"), "{e}");
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
         std::fs::remove_dir_all(&d).unwrap();
     }
 

@@ -164,6 +164,9 @@ pub enum SimError {
     /// An I/O error (CSV file).
     #[error(transparent)]
     Io(#[from] std::io::Error),
+    /// A file could not be written (the message names it and the cause).
+    #[error(transparent)]
+    Write(#[from] hfic_io::WriteError),
 }
 
 impl SimError {

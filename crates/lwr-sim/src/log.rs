@@ -19,7 +19,7 @@ use std::io::Write;
 use control::Diagnostics;
 use nalgebra::{DVector, Vector3};
 
-use crate::error::Result;
+use crate::error::{Result, SimError};
 use crate::plant::ContactSample;
 
 /// One inelastic impact of the rigid contact.
@@ -373,10 +373,17 @@ impl Log {
         Ok(())
     }
 
-    /// Write the log as a CSV file at `path`.
+    /// Write the log as a CSV file at `path`, atomically ([`hfic_io::write_atomic_with`]): a
+    /// failed write (a full disk) leaves the previous file, never a truncated log.
     pub fn write_csv_file(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        let f = std::fs::File::create(path)?;
-        self.write_csv(std::io::BufWriter::new(f))
+        hfic_io::write_atomic_with(path.as_ref(), |w| {
+            self.write_csv(w).map_err(|e| match e {
+                SimError::Io(e) => e,
+                SimError::Csv(e) => e.into(),
+                e => std::io::Error::other(e.to_string()),
+            })
+        })?;
+        Ok(())
     }
 }
 

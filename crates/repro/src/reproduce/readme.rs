@@ -22,7 +22,7 @@ const GENERATED: &str =
 pub fn update_readme(root: &Path, out: &Path, run: &Outcome) -> Result<(), ReproduceError> {
     let docs = root.join("docs").join("results");
     let readme = root.join("README.md");
-    let text = std::fs::read_to_string(&readme).map_err(|e| {
+    let text = hfic_io::read_text(&readme, hfic_io::Input::Markdown).map_err(|e| {
         ReproduceError::output(
             &readme,
             format!("{e} (--update-readme runs from the root of a checkout of this repository)"),
@@ -43,7 +43,9 @@ pub fn update_readme(root: &Path, out: &Path, run: &Outcome) -> Result<(), Repro
             // a key figure: copied beside this file and linked; the others stay in the report
             if f.readme {
                 let src = out.join(&f.file);
-                std::fs::copy(&src, docs.join(&f.file)).map_err(|e| ReproduceError::output(&src, e))?;
+                let bytes = std::fs::read(&src).map_err(|e| ReproduceError::output(&src, e))?;
+                let dst = docs.join(&f.file);
+                hfic_io::write_atomic(&dst, &bytes).map_err(|e| ReproduceError::output(&dst, e.source))?;
                 full.push_str(&format!("![{}]({})\n", f.alt, f.file));
             }
             continue;
@@ -55,9 +57,10 @@ pub fn update_readme(root: &Path, out: &Path, run: &Outcome) -> Result<(), Repro
         full.push('\n');
     }
     let full_path = docs.join("README.md");
-    std::fs::write(&full_path, full).map_err(|e| ReproduceError::output(&full_path, e))?;
+    hfic_io::write_atomic(&full_path, full.as_bytes())
+        .map_err(|e| ReproduceError::output(&full_path, e.source))?;
     let new = format!("{}{BEGIN}\n{GENERATED}\n{}{}", &text[..i], summary_rows(&run.summary), &text[j..]);
-    std::fs::write(&readme, new).map_err(|e| ReproduceError::output(&readme, e))
+    hfic_io::write_atomic(&readme, new.as_bytes()).map_err(|e| ReproduceError::output(&readme, e.source))
 }
 
 /// One row per case of `summary.json`: the case (linked to its section of
