@@ -32,14 +32,34 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 
 /// [`write_atomic`] for output produced piecewise: `fill` writes into a buffered writer on the
 /// temporary (a large CSV log needs no copy in memory); the file appears at `path` only when
-/// `fill` succeeded and the data is synced.
+/// `fill` succeeded and the data is synced. A `path` that is a device or FIFO (`/dev/stdout`)
+/// is written in place; through a symbolic link the linked file is replaced and the link kept;
+/// a folder is an error.
 pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), WriteError> {
     let err = |source| WriteError { path: path.display().to_string(), source };
-    let tmp = temp_name(path);
-    if let (Some(dir), Some(name)) = (tmp.parent(), path.file_name()) {
+    // a device or FIFO (`/dev/stdout`, `/dev/null`) is written in place: there is nothing to
+    // swap, and a rename would replace the device node by a regular file
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => {
+            return Err(err(std::io::Error::new(std::io::ErrorKind::IsADirectory, "it is a folder")));
+        }
+        Ok(m) if !m.is_file() => {
+            let mut w =
+                std::io::BufWriter::new(std::fs::OpenOptions::new().write(true).open(path).map_err(err)?);
+            return fill(&mut w).and_then(|()| w.flush()).map_err(err);
+        }
+        _ => {}
+    }
+    // through a symbolic link: the file it names is replaced, the link kept
+    let resolved = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).map_err(err)?,
+        _ => path.to_path_buf(),
+    };
+    let tmp = temp_name(&resolved);
+    if let (Some(dir), Some(name)) = (tmp.parent(), resolved.file_name()) {
         remove_stale(dir, &format!(".{}.tmp-", name.to_string_lossy()));
     }
     let written = (|| {
@@ -47,7 +67,7 @@ pub fn write_atomic_with(
         fill(&mut w)?;
         let f = w.into_inner().map_err(std::io::IntoInnerError::into_error)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, &resolved)
     })();
     if let Err(e) = written {
         let _ = std::fs::remove_file(&tmp);
@@ -146,6 +166,26 @@ mod tests {
         assert!(e.to_string().ends_with("log.csv: disk full"), "{e}");
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
         std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn devices_are_written_in_place_and_links_kept() {
+        // `--out /dev/null` (or /dev/stdout) writes to the device; the node stays a device
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            write_atomic(Path::new("/dev/null"), b"x").unwrap();
+            assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+            let d = scratch("link");
+            std::fs::write(d.join("real.json"), "old").unwrap();
+            std::os::unix::fs::symlink(d.join("real.json"), d.join("link.json")).unwrap();
+            write_atomic(&d.join("link.json"), b"new").unwrap();
+            assert!(std::fs::symlink_metadata(d.join("link.json")).unwrap().file_type().is_symlink());
+            assert_eq!(std::fs::read_to_string(d.join("real.json")).unwrap(), "new");
+            let e = write_atomic(&d, b"x").unwrap_err();
+            assert!(e.to_string().contains("it is a folder"), "{e}");
+            std::fs::remove_dir_all(&d).unwrap();
+        }
     }
 
     #[test]
