@@ -4,6 +4,7 @@
     python3 scripts/bench_compare.py                  # everything
     python3 scripts/bench_compare.py --filter lwr4plus/rnea
     python3 scripts/bench_compare.py --skip-rust      # reuse the criterion results on disk
+    python3 scripts/bench_compare.py --rounds 5       # 5 interleaved rounds (default 3)
 
 Needs python3 (with venv and pip), a C++17 compiler (g++, or $CXX) and the Rust toolchain; no
 Pinocchio install. All of it happens under cargo's target directory, as `cargo metadata` reports
@@ -19,8 +20,12 @@ it (so $CARGO_TARGET_DIR and build.target-dir in .cargo/config.toml are honoured
    workspace package in benches/; the first build takes ~10 min on 2 cores), then the Pinocchio
    binary on each robot, back to back on the same machine. Criterion writes its results to
    criterion/ under the target directory ($CRITERION_HOME instead, when set).
-4. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio), printed and
-   written to bench/compare.md. Ratios below 1 mean rbd is faster; `—` marks a missing result.
+   Steps 3 run in interleaved rounds (criterion, then Pinocchio, then criterion again, …): this
+   VM's speed drifts between processes by up to 1.5×, so one run's ratio cannot decide a row.
+4. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio | range),
+   printed and written to bench/compare.md: the medians over the rounds of each side's median,
+   the median of the per-round ratios and their range. Ratios below 1 mean rbd is faster; `—`
+   marks a missing result.
 
 A developer tool, not part of CI. Exit status 0, or 1 with a one-line message if a step fails
 (no compiler, no cargo, no criterion results, a failed build or benchmark, ...).
@@ -326,10 +331,13 @@ def run_criterion(filter_, target):
     run_step("cargo bench", cmd, cwd=ROOT, env=env)
 
 
-def criterion_median(results, group, bench_id):
-    """Median [ns] of criterion's last run of group/bench_id (under the folder `results`), or None."""
+def criterion_median(results, group, bench_id, since=None):
+    """Median [ns] of criterion's last run of group/bench_id (under the folder `results`), or None
+    (also when `since` is given and the result was written before it: a stale id of a filter)."""
     path = os.path.join(results, group, bench_id, "new", "estimates.json")
     try:
+        if since is not None and os.path.getmtime(path) < since:
+            return None
         with open(path) as f:
             return float(json.load(f)["median"]["point_estimate"])
     except (OSError, ValueError, KeyError, TypeError):
@@ -385,16 +393,38 @@ def require_criterion_results(results, hint):
                       f"(e.g. {example}){hint}")
 
 
-def table(results, pin):
-    fmt = lambda v: "—" if v is None else f"{v:.0f}"
-    lines = ["| robot | algorithm | rbd median [ns] | Pinocchio median [ns] | ratio |",
-             "|---|---|---|---|---|"]
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return None if n == 0 else (v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2]))
+
+
+def collect_round(results, pin, since):
+    """One round's medians [ns]: {(group, ours): (rbd, Pinocchio)} (None where missing or, with
+    `since`, not measured in this round)."""
+    out = {}
     for group, *_ in ROBOTS:
         for ours, theirs in PAIRS:
-            m = criterion_median(results, group, ours)
-            p = pinocchio_value(pin.get(group, {}), theirs)
-            ratio = "—" if m is None or p is None or p <= 0 else f"{m / p:.2f}"
-            lines.append(f"| {group} | {ours} / {theirs} | {fmt(m)} | {fmt(p)} | {ratio} |")
+            out[(group, ours)] = (criterion_median(results, group, ours, since),
+                                  pinocchio_value(pin.get(group, {}), theirs))
+    return out
+
+
+def table(rounds):
+    """The markdown table over interleaved rounds: medians of each side, the median of the
+    per-round ratios and their range."""
+    fmt = lambda v: "—" if v is None else f"{v:.0f}"
+    lines = [f"| robot | algorithm | rbd median [ns] | Pinocchio median [ns] | ratio (median of {len(rounds)} rounds) | range |",
+             "|---|---|---|---|---|---|"]
+    for group, *_ in ROBOTS:
+        for ours, theirs in PAIRS:
+            pairs = [r[(group, ours)] for r in rounds]
+            m = median([a for a, _ in pairs if a is not None])
+            p = median([b for _, b in pairs if b is not None])
+            ratios = [a / b for a, b in pairs if a is not None and b is not None and b > 0]
+            ratio = "—" if not ratios else f"{median(ratios):.2f}"
+            spread = "—" if not ratios else f"{min(ratios):.2f}–{max(ratios):.2f}"
+            lines.append(f"| {group} | {ours} / {theirs} | {fmt(m)} | {fmt(p)} | {ratio} | {spread} |")
     return "\n".join(lines)
 
 
@@ -412,7 +442,11 @@ def main():
                     help="use this Pinocchio benchmark binary instead of setting up the venv and building one")
     ap.add_argument("--venv", metavar="DIR", help="Python venv for Pinocchio (default <target>/pinocchio-venv)")
     ap.add_argument("--rebuild", action="store_true", help="rebuild the Pinocchio benchmark even if up to date")
+    ap.add_argument("--rounds", type=int, default=3, metavar="N",
+                    help="interleaved rounds of criterion and Pinocchio (default 3; 1 with --skip-rust)")
     a = ap.parse_args()
+    if a.rounds < 1:
+        raise Failure(f"--rounds {a.rounds}: at least 1")
 
     meta = cargo_metadata()
     if meta is None and not a.skip_rust:
@@ -433,16 +467,22 @@ def main():
         prefix = ensure_venv(os.path.abspath(a.venv or os.path.join(target, "pinocchio-venv")))
         binary = build_bench(prefix, os.path.join(target, "pinocchio-bench"), a.rebuild)
 
-    # ours first, then Pinocchio, back to back on the same machine
-    if not a.skip_rust:
-        run_criterion(a.filter, target)
-        require_criterion_results(results, f" after `{' '.join(CARGO_BENCH)}`" +
-                                  (f" (does --filter {a.filter} match any id?)" if a.filter else ""))
+    # ours, then Pinocchio, back to back on the same machine, in interleaved rounds (criterion
+    # overwrites its `new` estimates each run: a round's medians are read before the next)
     out_dir = os.path.join(target, "bench")
     os.makedirs(out_dir, exist_ok=True)
-    pin = {g: run_pinocchio(binary, g, urdf, tip, lock, out_dir) for g, urdf, tip, lock in ROBOTS}
+    rounds = []
+    for k in range(1 if a.skip_rust else a.rounds):
+        since = None if a.skip_rust else time.time()
+        if not a.skip_rust:
+            log(f"round {k + 1} of {a.rounds}")
+            run_criterion(a.filter, target)
+            require_criterion_results(results, f" after `{' '.join(CARGO_BENCH)}`" +
+                                      (f" (does --filter {a.filter} match any id?)" if a.filter else ""))
+        pin = {g: run_pinocchio(binary, g, urdf, tip, lock, out_dir) for g, urdf, tip, lock in ROBOTS}
+        rounds.append(collect_round(results, pin, since))
 
-    md = table(results, pin)
+    md = table(rounds)
     print(md)
     path = os.path.join(out_dir, "compare.md")
     with open(path, "w", encoding="utf-8") as f:
