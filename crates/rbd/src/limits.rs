@@ -34,8 +34,9 @@
 //! [`RbdError::Overflow`]: crate::RbdError::Overflow
 //! [`RbdError::ModelTooLarge`]: crate::RbdError::ModelTooLarge
 
-/// Largest URDF text accepted \[bytes\] (64 MiB).
-pub const MAX_URDF_BYTES: usize = 64 << 20;
+/// Largest URDF text accepted \[bytes\] (64 MiB): the file reader's limit for URDFs
+/// (`hfic_io::Input::Urdf.limit()`), one number for the file and the text.
+pub const MAX_URDF_BYTES: usize = hfic_io::Input::Urdf.limit() as usize;
 /// Deepest element nesting accepted in a URDF (a real URDF nests about 5 levels).
 pub const MAX_URDF_DEPTH: usize = 256;
 /// Largest length accepted in a model: joint origins, CoM offsets, frame offsets \[m\].

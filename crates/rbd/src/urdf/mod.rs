@@ -22,7 +22,7 @@
 //!   [`ModelWarning::TriangleInequality`] (an error with [`LoadOptions::strict`]).
 //! - Joint order is depth first from the root, children in URDF order (`Model::joint_names`).
 //! - Bounds ([`crate::limits`]): the text is scanned by a streaming XML tokenizer before the
-//!   XML parser sees it: at most [`MAX_URDF_BYTES`] bytes, no NUL byte
+//!   XML parser sees it: at most [`MAX_URDF_BYTES`](crate::limits::MAX_URDF_BYTES) bytes, no NUL byte
 //!   ([`RbdError::UrdfNul`]), no `<!DOCTYPE>` (a URDF needs no DTD or entity declaration;
 //!   [`RbdError::UrdfDoctype`]), no processing instruction with `?` inside, and at most
 //!   [`MAX_URDF_DEPTH`](crate::limits::MAX_URDF_DEPTH) levels of element nesting
@@ -44,10 +44,8 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::build::build;
 use crate::error::{Num, RbdError, Result};
-use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_URDF_BYTES};
+use crate::limits::{MAX_INERTIA, MAX_LENGTH, MAX_MASS};
 
-// the file reader's limit is the text limit: a file that is read is never refused for its size
-const _: () = assert!(hfic_io::Input::Urdf.limit() == MAX_URDF_BYTES as u64);
 use crate::model::tree::{JointDesc, JointDescKind, LinkDesc, TreeDesc};
 use crate::model::{JointKind, JointLimits, LoadOptions, Model, ModelWarning};
 use crate::spatial::{Inertia, Se3};
