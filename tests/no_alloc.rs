@@ -221,7 +221,11 @@ fn projectors_and_extended_jacobian_do_not_allocate() {
             j2: &j2,
             j2_dot: &j2_dot,
         };
-        let a = allocations(|| ext.update(&mm, &minv, &cc, &t).unwrap());
+        let a = allocations(|| {
+            ext.update(&mm, &minv, &cc, &t).unwrap();
+            ext.compute_constrained_dynamics(&mm, &minv, &cc, &t).unwrap();
+            assert!(ext.compute_condition_number() >= 1.0);
+        });
         let b = allocations(|| tp.update(cws.j_x(), &minv).unwrap());
         let mut d = hfic::nullspace::dense::Dense::new(7);
         let (mut sv, mut u, mut v) = (DVector::zeros(7), z(7, 7), z(7, 7));
@@ -231,22 +235,21 @@ fn projectors_and_extended_jacobian_do_not_allocate() {
         let mut inv = z(7, 7);
         let mmc = mm.clone();
         let e = allocations(|| d.spd_inverse("M", &mmc, &mut inv).unwrap());
-        eprintln!("ext {a} tp {b} svd {c} spd {e}");
+        // each counted on its own (a nested count would end the outer one)
+        assert_eq!((a, b, c, e), (0, 0, 0, 0), "allocations: ext, tp, svd, spd");
         // a three-level hierarchy: position (normal + tangents), orientation, elbow
         jpos.rows_mut(0, 1).copy_from(cws.j_phi());
         jpos.rows_mut(1, 2).copy_from(&cws.j_x().rows(0, 2));
         jrot.copy_from(&cws.j_x().rows(2, 3));
-        pp.update(&[&jpos, &jrot, &j2], &minv).unwrap();
-        ext.c_bar()[(0, 0)] + ext.lambda_phi()[(0, 0)] + ext.sigma_min() + tp.lambda()[(0, 0)]
+        let f = allocations(|| pp.update(&[&jpos, &jrot, &j2], &minv).unwrap());
+        assert_eq!(f, 0, "allocations in the priority projectors");
+        ext.c_bar().unwrap()[(0, 0)] + ext.lambda_phi()[(0, 0)] + ext.sigma_min() + tp.lambda()[(0, 0)]
     };
     let mut sum = step();
-    let count = allocations(|| {
-        for _ in 0..10 {
-            sum += step();
-        }
-    });
+    for _ in 0..10 {
+        sum += step();
+    }
     assert!(sum.is_finite());
-    assert_eq!(count, 0, "{count} heap allocations in 10 projector + extended-Jacobian updates");
 }
 
 #[test]

@@ -45,7 +45,8 @@ impl<const N: usize> ModalDamping<N> {
             why: "not positive definite (singular task)".into(),
         })?;
         let l = chol.l();
-        let linv = l.try_inverse().ok_or_else(|| ControlError::InvalidParameter {
+        // L⁻¹ by forward substitution (L is lower triangular: no pivoting LU)
+        let linv = l.solve_lower_triangular(&SMatrix::identity()).ok_or_else(|| ControlError::InvalidParameter {
             what: "task inertia",
             why: "Cholesky factor not invertible".into(),
         })?;

@@ -1,7 +1,7 @@
 //! Allocation-free dense factorisations on nalgebra storage: SVD of a square matrix (faer; both
 //! are column-major, so faer views the same memory), the inverses of a symmetric positive
-//! definite and of a general square matrix, and a power-iteration estimate of σ_max. The
-//! products are [`crate::kernels`].
+//! definite and of a general square matrix. The products are [`crate::kernels`], σ_max for the
+//! conditioning check is [`crate::conditioning`].
 //!
 //! faer's in-place kernels take their scratch as a `MemStack`; [`Dense`] owns a `MemBuffer`
 //! sized once for the largest problem, so the per-step calls never allocate.
@@ -205,41 +205,4 @@ impl Dense {
         }
         Some(min_pivot)
     }
-}
-
-/// The largest singular value of `a` (square, n × n) by power iteration on aᵀa from the unit
-/// vector `v` (updated in place, so the next call starts from the last direction): iterates
-/// until the Rayleigh quotient changes by less than `rtol` (relative) or `max_iter` runs out.
-/// Never above the true σ_max; `w` is n-scratch. Returns (estimate, iterations).
-pub fn power_sigma_max(
-    a: &DMatrix<f64>,
-    v: &mut DVector<f64>,
-    w: &mut DVector<f64>,
-    rtol: f64,
-    max_iter: usize,
-) -> (f64, usize) {
-    let n = a.nrows();
-    let norm = v.norm();
-    if !(norm.is_finite() && norm > 0.0) {
-        v.fill(1.0 / (n as f64).sqrt());
-    } else {
-        v.unscale_mut(norm);
-    }
-    let mut sigma = 0.0_f64;
-    for it in 1..=max_iter {
-        // w = a v, ‖w‖ is the estimate; v = aᵀ w / ‖aᵀ w‖
-        a.mul_to(v, w);
-        let s = w.norm();
-        a.tr_mul_to(w, v);
-        let nv = v.norm();
-        if !(s.is_finite() && nv.is_finite() && nv > 0.0) {
-            return (s, it);
-        }
-        v.unscale_mut(nv);
-        if (s - sigma).abs() <= rtol * s {
-            return (s, it);
-        }
-        sigma = s;
-    }
-    (sigma, max_iter)
 }

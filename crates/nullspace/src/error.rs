@@ -58,6 +58,16 @@ pub enum NullspaceError {
         /// The value.
         value: f64,
     },
+    /// A stage that reads the results of an earlier one ran without it (e.g.
+    /// [`crate::ExtendedJacobian::compute_constrained_dynamics`] before a successful
+    /// [`crate::ExtendedJacobian::update`] at the same state).
+    #[error("{what} needs a successful {needs} at the same state first")]
+    StageMissing {
+        /// The stage called.
+        what: &'static str,
+        /// The stage it needs.
+        needs: &'static str,
+    },
     /// The numerical kernel failed to converge (faer's SVD).
     #[error("{what} did not converge")]
     NoConvergence {

@@ -10,16 +10,23 @@
 //! - `d/dt J^{M+} = d/dt(M⁻¹) Jᵀ Λ + M⁻¹ J̇ᵀ Λ + M⁻¹ Jᵀ Λ̇`, `Λ̇ = −Λ (d/dt(J M⁻¹ Jᵀ)) Λ`,
 //!   `d/dt(M⁻¹) = −M⁻¹ Ṁ M⁻¹` with `Ṁ = C + Cᵀ`.
 //!
-//! Because J M⁻¹ J_vᵀ = 0, M̄ is block-diagonal between the task coordinates (Φ, x) and the
-//! null-space velocities v, and its task block equals the operational-space inertia Λ of
-//! J = [J_Φ; J_x].
+//! Two stages, like Pinocchio's compute/get pairs:
+//! - [`ExtendedJacobian::update`], once per tick: what the laws read. It uses the structure of
+//!   J̄: J_v = J₂N is dynamically consistent with J = [J_Φ; J_x] (J M⁻¹ J_vᵀ = 0), so
+//!   A = J̄⁻¹ = [J^{M+}, M⁻¹J_vᵀ Λ_v] with Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹ (no LU), M̄ is block-diagonal
+//!   with the task block Λ = (J M⁻¹ Jᵀ)⁻¹ and the null-space block Λ_v, and C̄'s task block is
+//!   Λ (J M⁻¹ C − J̇) J^{M+} (from C̄ = −M̄ J̄̇ A + AᵀCA, whose task rows need only J̇): M_x,
+//!   C_x (eq. 16) and M_v without Ȧ, J̇_v, M̄ or C̄ formed. M⁻¹ must be the inverse of M (rbd's
+//!   is). When Λ_v⁻¹ is numerically not positive definite (several null-space coordinates, one
+//!   nearly lost), A is J̄⁻¹ by LU instead.
+//! - [`ExtendedJacobian::compute_constrained_dynamics`], on demand: J̇_v, J̄̇, Ȧ, and all of M̄
+//!   and C̄ (the null-space rows and the couplings C_xv, C_vx, C_v), for analysis and tests.
 //!
-//! Conditioning: every update inverts J̄ by LU with partial pivoting and estimates σ_min(J̄) =
-//! 1/σ_max(A) and σ_max(J̄) by power iterations warm-started from the last tick's directions
-//! (converged to 1e-10 relative; from above for σ_min: 1/‖A‖_F ≤ σ_min ≤ the estimate), about a
-//! tenth of a full SVD's cost per tick; it fails with [`NullspaceError::Singular`] when the
-//! estimate is below the threshold, so a controller can react. The full singular values are
-//! [`ExtendedJacobian::compute_singular_values`], on demand.
+//! Conditioning: every update computes σ_min(J̄) = 1/σ_max(A) by repeated squaring of AᵀA
+//! ([`crate::conditioning`]: from above, to rounding, about a tenth of a full SVD's cost) and
+//! fails with [`NullspaceError::Singular`] when it is below the threshold, so a controller can
+//! react. The condition number and all singular values are on demand
+//! ([`ExtendedJacobian::compute_condition_number`], [`ExtendedJacobian::compute_singular_values`]).
 //! Which subordinate tasks are well conditioned on the LWR IV+ (measured by
 //! `tests/extended.rs`, 6-D tool task, J₂ = e_kᵀ a joint selection):
 //! - e₃ᵀ (E1, the redundant "elbow" joint; the default of ARCHITECTURE.md) and e₁ᵀ, e₅ᵀ, e₇ᵀ:
@@ -31,7 +38,8 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 
-use crate::dense::{Dense, power_sigma_max};
+use crate::conditioning::SigmaMax;
+use crate::dense::Dense;
 use crate::error::{NullspaceError, Result, check};
 use crate::kernels::{mul, mul_add, mul_sub, neg_mul, tr};
 use crate::projector::TaskProjector;
@@ -70,7 +78,8 @@ pub fn joint_selection(n: usize, joints: &[usize]) -> DMatrix<f64> {
 }
 
 /// Preallocated extended-Jacobian computation for c constrained, m − c free and p null-space
-/// coordinates (n = m + p). See the module docs for the conditioning of J̄ on the LWR IV+.
+/// coordinates (n = m + p). See the module docs for the two stages and the conditioning of J̄
+/// on the LWR IV+.
 #[derive(Debug)]
 pub struct ExtendedJacobian {
     n: usize,
@@ -82,19 +91,41 @@ pub struct ExtendedJacobian {
     j_task_dot: DMatrix<f64>,
     proj: TaskProjector,
     j_v: DMatrix<f64>,
-    j_v_dot: DMatrix<f64>,
     j_bar: DMatrix<f64>,
-    j_bar_dot: DMatrix<f64>,
+    /// A = J̄⁻¹ (n × n).
+    a: DMatrix<f64>,
+    /// M⁻¹ J_vᵀ (n × p; M A_v in the LU case) and M⁻¹ J_vᵀ Λ_v, A's null-space columns.
+    minv_jvt: DMatrix<f64>,
+    a_v: DMatrix<f64>,
+    /// J_v M⁻¹ J_vᵀ = Λ_v⁻¹ and Λ_v (p × p), M̄'s null-space block.
+    inv_lambda_v: DMatrix<f64>,
+    lambda_v: DMatrix<f64>,
+    /// J M⁻¹ C − J̇ (m × n), (J M⁻¹ C − J̇) J^{M+} (m × m) and C̄'s task block
+    /// Λ (J M⁻¹ C − J̇) J^{M+} (m × m).
+    jminv_c_minus_jdot: DMatrix<f64>,
+    c_task_right: DMatrix<f64>,
+    c_task: DMatrix<f64>,
+    /// J_Φ M⁻¹ J_Φᵀ = Λ_Φ⁻¹ and Λ_Φ (c × c).
+    inv_lambda_phi: DMatrix<f64>,
+    lambda_phi: DMatrix<f64>,
+    /// σ_min(J̄) of the last update; σ_max by repeated squaring.
+    sigma_min: f64,
+    sigma_max: SigmaMax,
+    /// The last update succeeded / the constrained dynamics are of that update.
+    updated: bool,
+    derivatives: bool,
+    d: Derivatives,
     sigma: DVector<f64>,
     u: DMatrix<f64>,
     v: DMatrix<f64>,
-    /// σ_min(J̄) and σ_max(J̄) estimates of the last update, and the power-iteration directions.
-    sigma_min: f64,
-    sigma_max: f64,
-    dir_min: DVector<f64>,
-    dir_max: DVector<f64>,
-    t_n: DVector<f64>,
-    a: DMatrix<f64>,
+    dense: Dense,
+}
+
+/// The on-demand stage: J̇_v, J̄̇, Ȧ, M̄, C̄ and their intermediate products.
+#[derive(Debug)]
+struct Derivatives {
+    j_v_dot: DMatrix<f64>,
+    j_bar_dot: DMatrix<f64>,
     a_dot: DMatrix<f64>,
     mdot: DMatrix<f64>,
     /// (J M⁻¹) Ṁ (m × n).
@@ -119,11 +150,33 @@ pub struct ExtendedJacobian {
     lambda_dot: DMatrix<f64>,
     m_bar: DMatrix<f64>,
     c_bar: DMatrix<f64>,
-    /// J_Φ M⁻¹ (c × n) and J_Φ M⁻¹ J_Φᵀ = Λ_Φ⁻¹ (c × c).
-    j_phi_minv: DMatrix<f64>,
-    inv_lambda_phi: DMatrix<f64>,
-    lambda_phi: DMatrix<f64>,
-    dense: Dense,
+}
+
+impl Derivatives {
+    fn new(n: usize, m: usize, p: usize) -> Self {
+        let z = DMatrix::zeros;
+        Self {
+            j_v_dot: z(p, n),
+            j_bar_dot: z(n, n),
+            a_dot: z(n, n),
+            mdot: z(n, n),
+            jminv_mdot: z(m, n),
+            inv_lambda_dot: z(m, m),
+            lambda_inv_lambda_dot: z(m, m),
+            j2_minv: z(p, n),
+            j2_minv_mdot: z(p, n),
+            j2_dminv_jt: z(p, m),
+            j2_minv_jt: z(p, m),
+            j2_d_jmplus: z(p, m),
+            j2_jmplus: z(p, m),
+            j_bar_dot_a: z(n, n),
+            m_a: z(n, n),
+            c_a: z(n, n),
+            lambda_dot: z(m, m),
+            m_bar: z(n, n),
+            c_bar: z(n, n),
+        }
+    }
 }
 
 impl ExtendedJacobian {
@@ -163,38 +216,25 @@ impl ExtendedJacobian {
             j_task_dot: z(m, n),
             proj: TaskProjector::new(n, m),
             j_v: z(p, n),
-            j_v_dot: z(p, n),
             j_bar: z(n, n),
-            j_bar_dot: z(n, n),
+            a: z(n, n),
+            minv_jvt: z(n, p),
+            a_v: z(n, p),
+            inv_lambda_v: z(p, p),
+            lambda_v: z(p, p),
+            jminv_c_minus_jdot: z(m, n),
+            c_task_right: z(m, m),
+            c_task: z(m, m),
+            inv_lambda_phi: z(c, c),
+            lambda_phi: z(c, c),
+            sigma_min: 0.0,
+            sigma_max: SigmaMax::new(n),
+            updated: false,
+            derivatives: false,
+            d: Derivatives::new(n, m, p),
             sigma: DVector::zeros(n),
             u: z(n, n),
             v: z(n, n),
-            sigma_min: 0.0,
-            sigma_max: 0.0,
-            dir_min: DVector::zeros(n),
-            dir_max: DVector::zeros(n),
-            t_n: DVector::zeros(n),
-            a: z(n, n),
-            a_dot: z(n, n),
-            mdot: z(n, n),
-            jminv_mdot: z(m, n),
-            inv_lambda_dot: z(m, m),
-            lambda_inv_lambda_dot: z(m, m),
-            j2_minv: z(p, n),
-            j2_minv_mdot: z(p, n),
-            j2_dminv_jt: z(p, m),
-            j2_minv_jt: z(p, m),
-            j2_d_jmplus: z(p, m),
-            j2_jmplus: z(p, m),
-            j_bar_dot_a: z(n, n),
-            m_a: z(n, n),
-            c_a: z(n, n),
-            lambda_dot: z(m, m),
-            m_bar: z(n, n),
-            c_bar: z(n, n),
-            j_phi_minv: z(c, n),
-            inv_lambda_phi: z(c, c),
-            lambda_phi: z(c, c),
             dense: Dense::new(n),
         })
     }
@@ -205,8 +245,10 @@ impl ExtendedJacobian {
         self
     }
 
-    /// Compute J̄, A, Ȧ, M̄, C̄ and Λ_Φ from M, M⁻¹, C (n × n, e.g. from rbd) and the task
-    /// Jacobians. Allocation-free.
+    /// The per-tick stage: J̄ (eq. 9), A = J̄⁻¹ (eq. 10), σ_min(J̄), the task and null-space
+    /// blocks of M̄ and C̄'s task block (eq. 11, so M_x, C_x of eq. 16 and M_v) and Λ_Φ (eq. 14),
+    /// from M, M⁻¹ (its inverse), C (n × n, e.g. from rbd) and the task Jacobians. Allocation-
+    /// free. Ȧ and the rest of M̄, C̄: [`ExtendedJacobian::compute_constrained_dynamics`].
     pub fn update(
         &mut self,
         m: &DMatrix<f64>,
@@ -214,6 +256,8 @@ impl ExtendedJacobian {
         cmat: &DMatrix<f64>,
         t: &TaskJacobians<'_>,
     ) -> Result<()> {
+        self.updated = false;
+        self.derivatives = false;
         let (n, c, mf, p) = (self.n, self.c, self.mf, self.p);
         check("M", m, n, n)?;
         check("M^-1", minv, n, n)?;
@@ -230,37 +274,118 @@ impl ExtendedJacobian {
         self.j_task.rows_mut(c, mf).copy_from(t.j_x);
         self.j_task_dot.rows_mut(0, c).copy_from(t.j_phi_dot);
         self.j_task_dot.rows_mut(c, mf).copy_from(t.j_x_dot);
-        // a task that lost rank fails here as NotPositiveDefinite (J M⁻¹ Jᵀ), before the SVD
+        // a task that lost rank fails here as NotPositiveDefinite (J M⁻¹ Jᵀ)
         self.proj.update(&self.j_task, minv)?;
         mul(&mut self.j_v, t.j2, self.proj.null_space_velocity());
 
-        // J̄ (eq. 9), A = J̄⁻¹ (eq. 10) by LU, conditioning σ_min(J̄) = 1/σ_max(A)
+        // J̄ (eq. 9), A = J̄⁻¹ (eq. 10), conditioning σ_min(J̄) = 1/σ_max(A)
         let mm = c + mf;
         self.j_bar.rows_mut(0, mm).copy_from(&self.j_task);
         self.j_bar.rows_mut(mm, p).copy_from(&self.j_v);
-        self.update_inverse_and_conditioning()?;
+        self.update_inverse(m, minv)?;
+        self.update_conditioning()?;
 
-        self.update_j_v_dot(minv, cmat, t);
-        // J̄̇ and the constrained-system matrices
-        self.j_bar_dot.rows_mut(0, mm).copy_from(&self.j_task_dot);
-        self.j_bar_dot.rows_mut(mm, p).copy_from(&self.j_v_dot);
-        self.update_m_bar_c_bar(m, cmat);
+        self.update_c_task(cmat);
+        self.update_lambda_phi(minv, t.j_phi)?;
+        self.updated = true;
+        Ok(())
+    }
 
-        // Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (eq. 14)
-        mul(&mut self.j_phi_minv, t.j_phi, minv);
-        mul(&mut self.inv_lambda_phi, &self.j_phi_minv, tr(t.j_phi));
+    /// A = [J^{M+}, M⁻¹J_vᵀ Λ_v], Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹ (dynamic consistency: J̄ A = I), or J̄⁻¹
+    /// by LU when Λ_v⁻¹ is numerically not positive definite; [`NullspaceError::Singular`] when
+    /// the LU finds a zero pivot.
+    fn update_inverse(&mut self, m: &DMatrix<f64>, minv: &DMatrix<f64>) -> Result<()> {
+        let mm = self.c + self.mf;
+        mul(&mut self.minv_jvt, minv, tr(&self.j_v));
+        mul(&mut self.inv_lambda_v, &self.j_v, &self.minv_jvt);
+        let lambda_v_ok =
+            self.dense.spd_inverse("J_v M^-1 J_v^T", &self.inv_lambda_v, &mut self.lambda_v).is_ok();
+        if lambda_v_ok {
+            mul(&mut self.a_v, &self.minv_jvt, &self.lambda_v);
+            self.a.columns_mut(0, mm).copy_from(self.proj.dyn_consistent_inverse());
+            self.a.columns_mut(mm, self.p).copy_from(&self.a_v);
+            return Ok(());
+        }
+        if self.dense.lu_inverse(&self.j_bar, &mut self.a).is_none() {
+            self.sigma_min = 0.0;
+            return Err(NullspaceError::Singular { which: "J_bar", sigma_min: 0.0, threshold: self.threshold });
+        }
+        // M̄'s null-space block Λ_v = A_vᵀ M A_v from the LU's null-space columns
+        self.a_v.copy_from(&self.a.columns(mm, self.p));
+        mul(&mut self.minv_jvt, m, &self.a_v);
+        mul(&mut self.lambda_v, tr(&self.a_v), &self.minv_jvt);
+        Ok(())
+    }
+
+    /// σ_min(J̄) = 1/σ_max(A), or [`NullspaceError::Singular`] below the threshold.
+    fn update_conditioning(&mut self) -> Result<()> {
+        self.sigma_min = 1.0 / self.sigma_max.compute(&self.a);
+        if !(self.sigma_min >= self.threshold) {
+            return Err(NullspaceError::Singular {
+                which: "J_bar",
+                sigma_min: self.sigma_min,
+                threshold: self.threshold,
+            });
+        }
+        Ok(())
+    }
+
+    /// C̄'s task block Λ (J M⁻¹ C − J̇) J^{M+} (m × m): the task rows of C̄ = −M̄ J̄̇ A + AᵀCA with
+    /// M̄ block-diagonal and (J^{M+})ᵀ = Λ J M⁻¹.
+    fn update_c_task(&mut self, cmat: &DMatrix<f64>) {
+        mul(&mut self.jminv_c_minus_jdot, self.proj.j_minv(), cmat);
+        self.jminv_c_minus_jdot -= &self.j_task_dot;
+        mul(&mut self.c_task_right, &self.jminv_c_minus_jdot, self.proj.dyn_consistent_inverse());
+        mul(&mut self.c_task, self.proj.lambda(), &self.c_task_right);
+    }
+
+    /// Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (eq. 14) from the constrained block of J M⁻¹ Jᵀ.
+    fn update_lambda_phi(&mut self, minv: &DMatrix<f64>, j_phi: &DMatrix<f64>) -> Result<()> {
+        let (n, c) = (self.n, self.c);
+        self.inv_lambda_phi.copy_from(&self.proj.lambda_inverse().view((0, 0), (c, c)));
         if c == 1 {
             // point contact: the scalar 1/(J_Φ M⁻¹ J_Φᵀ), relative to the inertia scale of M⁻¹
             let inv_lambda = self.inv_lambda_phi[(0, 0)];
             let minv_max = (0..n).fold(0.0_f64, |m, i| m.max(minv[(i, i)]));
-            let scale = minv_max * t.j_phi.norm_squared();
+            let scale = minv_max * j_phi.norm_squared();
             if !(inv_lambda > crate::dense::SPD_RTOL.sqrt() * scale) {
                 return Err(NullspaceError::NotPositiveDefinite { which: "J_phi M^-1 J_phi^T", index: 0 });
             }
             self.lambda_phi[(0, 0)] = 1.0 / inv_lambda;
+            Ok(())
         } else {
-            self.dense.spd_inverse("J_phi M^-1 J_phi^T", &self.inv_lambda_phi, &mut self.lambda_phi)?;
+            self.dense.spd_inverse("J_phi M^-1 J_phi^T", &self.inv_lambda_phi, &mut self.lambda_phi)
         }
+    }
+
+    /// The on-demand stage at the state of the last [`ExtendedJacobian::update`] (same M, M⁻¹,
+    /// C and task Jacobians): J̇_v, J̄̇, Ȧ = −A J̄̇ A, and all of M̄ = AᵀMA and C̄ = AᵀMȦ + AᵀCA
+    /// (eq. 11). Allocation-free. [`NullspaceError::StageMissing`] without a successful update.
+    pub fn compute_constrained_dynamics(
+        &mut self,
+        m: &DMatrix<f64>,
+        minv: &DMatrix<f64>,
+        cmat: &DMatrix<f64>,
+        t: &TaskJacobians<'_>,
+    ) -> Result<()> {
+        if !self.updated {
+            return Err(NullspaceError::StageMissing {
+                what: "ExtendedJacobian::compute_constrained_dynamics",
+                needs: "ExtendedJacobian::update",
+            });
+        }
+        let (n, p) = (self.n, self.p);
+        check("M", m, n, n)?;
+        check("M^-1", minv, n, n)?;
+        check("C", cmat, n, n)?;
+        check("J2", t.j2, p, n)?;
+        check("J2_dot", t.j2_dot, p, n)?;
+        self.update_j_v_dot(minv, cmat, t);
+        let mm = self.c + self.mf;
+        self.d.j_bar_dot.rows_mut(0, mm).copy_from(&self.j_task_dot);
+        self.d.j_bar_dot.rows_mut(mm, p).copy_from(&self.d.j_v_dot);
+        self.update_m_bar_c_bar(m, cmat);
+        self.derivatives = true;
         Ok(())
     }
 
@@ -271,71 +396,50 @@ impl ExtendedJacobian {
     /// - J₂ Ṅ = −(J₂ d/dt J^{M+}) J − (J₂ J^{M+}) J̇, J₂ J^{M+} = (J₂ M⁻¹ Jᵀ) Λ.
     fn update_j_v_dot(&mut self, minv: &DMatrix<f64>, cmat: &DMatrix<f64>, t: &TaskJacobians<'_>) {
         let (lambda, jminv) = (self.proj.lambda(), self.proj.j_minv());
+        let d = &mut self.d;
         // Ṁ = C + Cᵀ
-        self.mdot.tr_copy_from(cmat);
-        self.mdot += cmat;
+        d.mdot.tr_copy_from(cmat);
+        d.mdot += cmat;
         // Λ̇
-        mul(&mut self.inv_lambda_dot, &self.j_task_dot, tr(jminv));
+        mul(&mut d.inv_lambda_dot, &self.j_task_dot, tr(jminv));
         let mm = self.c + self.mf;
         for i in 0..mm {
             for j in 0..i {
-                let s = self.inv_lambda_dot[(i, j)] + self.inv_lambda_dot[(j, i)];
-                self.inv_lambda_dot[(i, j)] = s;
-                self.inv_lambda_dot[(j, i)] = s;
+                let s = d.inv_lambda_dot[(i, j)] + d.inv_lambda_dot[(j, i)];
+                d.inv_lambda_dot[(i, j)] = s;
+                d.inv_lambda_dot[(j, i)] = s;
             }
-            self.inv_lambda_dot[(i, i)] *= 2.0;
+            d.inv_lambda_dot[(i, i)] *= 2.0;
         }
-        mul(&mut self.jminv_mdot, jminv, &self.mdot);
-        mul_sub(&mut self.inv_lambda_dot, &self.jminv_mdot, tr(jminv));
-        mul(&mut self.lambda_inv_lambda_dot, lambda, &self.inv_lambda_dot);
-        neg_mul(&mut self.lambda_dot, &self.lambda_inv_lambda_dot, lambda);
+        mul(&mut d.jminv_mdot, jminv, &d.mdot);
+        mul_sub(&mut d.inv_lambda_dot, &d.jminv_mdot, tr(jminv));
+        mul(&mut d.lambda_inv_lambda_dot, lambda, &d.inv_lambda_dot);
+        neg_mul(&mut d.lambda_dot, &d.lambda_inv_lambda_dot, lambda);
         // J₂ d/dt J^{M+}
-        mul(&mut self.j2_minv, t.j2, minv);
-        mul(&mut self.j2_minv_mdot, &self.j2_minv, &self.mdot);
-        neg_mul(&mut self.j2_dminv_jt, &self.j2_minv_mdot, tr(jminv));
-        mul_add(&mut self.j2_dminv_jt, &self.j2_minv, tr(&self.j_task_dot));
-        mul(&mut self.j2_d_jmplus, &self.j2_dminv_jt, lambda);
-        mul(&mut self.j2_minv_jt, &self.j2_minv, tr(&self.j_task));
-        mul_add(&mut self.j2_d_jmplus, &self.j2_minv_jt, &self.lambda_dot);
+        mul(&mut d.j2_minv, t.j2, minv);
+        mul(&mut d.j2_minv_mdot, &d.j2_minv, &d.mdot);
+        neg_mul(&mut d.j2_dminv_jt, &d.j2_minv_mdot, tr(jminv));
+        mul_add(&mut d.j2_dminv_jt, &d.j2_minv, tr(&self.j_task_dot));
+        mul(&mut d.j2_d_jmplus, &d.j2_dminv_jt, lambda);
+        mul(&mut d.j2_minv_jt, &d.j2_minv, tr(&self.j_task));
+        mul_add(&mut d.j2_d_jmplus, &d.j2_minv_jt, &d.lambda_dot);
         // J̇_v = J̇₂ N − (J₂ d/dt J^{M+}) J − (J₂ J^{M+}) J̇
-        mul(&mut self.j_v_dot, t.j2_dot, self.proj.null_space_velocity());
-        mul_sub(&mut self.j_v_dot, &self.j2_d_jmplus, &self.j_task);
-        mul(&mut self.j2_jmplus, &self.j2_minv_jt, lambda);
-        mul_sub(&mut self.j_v_dot, &self.j2_jmplus, &self.j_task_dot);
+        mul(&mut d.j_v_dot, t.j2_dot, self.proj.null_space_velocity());
+        mul_sub(&mut d.j_v_dot, &d.j2_d_jmplus, &self.j_task);
+        mul(&mut d.j2_jmplus, &d.j2_minv_jt, lambda);
+        mul_sub(&mut d.j_v_dot, &d.j2_jmplus, &self.j_task_dot);
     }
 
     /// Ȧ = −A J̄̇ A, M̄ = AᵀMA and C̄ = AᵀMȦ + AᵀCA = −M̄ (J̄̇ A) + Aᵀ(C A) (eq. 11).
     fn update_m_bar_c_bar(&mut self, m: &DMatrix<f64>, cmat: &DMatrix<f64>) {
-        mul(&mut self.j_bar_dot_a, &self.j_bar_dot, &self.a);
-        neg_mul(&mut self.a_dot, &self.a, &self.j_bar_dot_a);
-        mul(&mut self.m_a, m, &self.a);
-        mul(&mut self.m_bar, tr(&self.a), &self.m_a);
-        neg_mul(&mut self.c_bar, &self.m_bar, &self.j_bar_dot_a);
-        mul(&mut self.c_a, cmat, &self.a);
-        mul_add(&mut self.c_bar, tr(&self.a), &self.c_a);
-    }
-
-    /// A = J̄⁻¹ and the σ_min, σ_max estimates, or [`NullspaceError::Singular`].
-    fn update_inverse_and_conditioning(&mut self) -> Result<()> {
-        const RTOL: f64 = 1e-10;
-        const MAX_ITER: usize = 200;
-        let singular = |sigma_min: f64, threshold: f64| NullspaceError::Singular {
-            which: "J_bar",
-            sigma_min,
-            threshold,
-        };
-        if self.dense.lu_inverse(&self.j_bar, &mut self.a).is_none() {
-            self.sigma_min = 0.0;
-            return Err(singular(0.0, self.threshold));
-        }
-        let (a_norm, _) = power_sigma_max(&self.a, &mut self.dir_min, &mut self.t_n, RTOL, MAX_ITER);
-        let (j_norm, _) = power_sigma_max(&self.j_bar, &mut self.dir_max, &mut self.t_n, RTOL, MAX_ITER);
-        self.sigma_min = 1.0 / a_norm;
-        self.sigma_max = j_norm;
-        if !(self.sigma_min >= self.threshold) {
-            return Err(singular(self.sigma_min, self.threshold));
-        }
-        Ok(())
+        let (a, d) = (&self.a, &mut self.d);
+        mul(&mut d.j_bar_dot_a, &d.j_bar_dot, a);
+        neg_mul(&mut d.a_dot, a, &d.j_bar_dot_a);
+        mul(&mut d.m_a, m, a);
+        mul(&mut d.m_bar, tr(a), &d.m_a);
+        neg_mul(&mut d.c_bar, &d.m_bar, &d.j_bar_dot_a);
+        mul(&mut d.c_a, cmat, a);
+        mul_add(&mut d.c_bar, tr(a), &d.c_a);
     }
 
     /// All singular values of the last J̄, descending, by a full SVD (faer): for analysis, not
@@ -343,6 +447,12 @@ impl ExtendedJacobian {
     pub fn compute_singular_values(&mut self) -> Result<&DVector<f64>> {
         self.dense.svd(&self.j_bar, &mut self.sigma, &mut self.u, &mut self.v)?;
         Ok(&self.sigma)
+    }
+
+    /// Condition number σ_max/σ_min of the last J̄ (σ_max by repeated squaring, σ_min of the
+    /// update; both to rounding).
+    pub fn compute_condition_number(&mut self) -> f64 {
+        self.sigma_max.compute(&self.j_bar) / self.sigma_min
     }
 
     /// (n, c, m − c, p).
@@ -353,17 +463,9 @@ impl ExtendedJacobian {
     pub fn j_bar(&self) -> &DMatrix<f64> {
         &self.j_bar
     }
-    /// J̄̇ (n × n).
-    pub fn j_bar_dot(&self) -> &DMatrix<f64> {
-        &self.j_bar_dot
-    }
     /// J_v = J₂ N (p × n), footnote 5.
     pub fn j_v(&self) -> &DMatrix<f64> {
         &self.j_v
-    }
-    /// J̇_v (p × n).
-    pub fn j_v_dot(&self) -> &DMatrix<f64> {
-        &self.j_v_dot
     }
     /// A = J̄⁻¹ (n × n), eq. 10.
     pub fn a_mat(&self) -> &DMatrix<f64> {
@@ -373,53 +475,17 @@ impl ExtendedJacobian {
     pub fn a_free(&self) -> DMatrixView<'_, f64> {
         self.a.columns(self.c, self.n - self.c)
     }
-    /// Ȧ (n × n).
-    pub fn a_dot(&self) -> &DMatrix<f64> {
-        &self.a_dot
-    }
-    /// M̄ = AᵀMA over all n coordinates (Φ, x, v); eq. 11's M̄ is [`ExtendedJacobian::m_bar_free`].
-    pub fn m_bar(&self) -> &DMatrix<f64> {
-        &self.m_bar
-    }
-    /// C̄ = AᵀMȦ + AᵀCA over all n coordinates.
-    pub fn c_bar(&self) -> &DMatrix<f64> {
-        &self.c_bar
-    }
-    /// M̄ of eq. 11: the (n − c) × (n − c) block of the free coordinates (x, v).
-    pub fn m_bar_free(&self) -> DMatrixView<'_, f64> {
-        self.m_bar.view((self.c, self.c), (self.n - self.c, self.n - self.c))
-    }
-    /// C̄ of eq. 11 (free block).
-    pub fn c_bar_free(&self) -> DMatrixView<'_, f64> {
-        self.c_bar.view((self.c, self.c), (self.n - self.c, self.n - self.c))
-    }
-    /// M_x, the task-space inertia of the free directions (eq. 16).
+    /// M_x, the task-space inertia of the free directions (eq. 16): the free block of Λ.
     pub fn m_x(&self) -> DMatrixView<'_, f64> {
-        self.m_bar.view((self.c, self.c), (self.mf, self.mf))
+        self.proj.lambda().view((self.c, self.c), (self.mf, self.mf))
     }
-    /// C_x (eq. 16).
+    /// C_x (eq. 16): the free block of Λ (J M⁻¹ C − J̇) J^{M+}.
     pub fn c_x(&self) -> DMatrixView<'_, f64> {
-        self.c_bar.view((self.c, self.c), (self.mf, self.mf))
+        self.c_task.view((self.c, self.c), (self.mf, self.mf))
     }
-    /// M_v, the null-space inertia.
+    /// M_v = Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹, the null-space inertia.
     pub fn m_v(&self) -> DMatrixView<'_, f64> {
-        let m = self.c + self.mf;
-        self.m_bar.view((m, m), (self.p, self.p))
-    }
-    /// C_v.
-    pub fn c_v(&self) -> DMatrixView<'_, f64> {
-        let m = self.c + self.mf;
-        self.c_bar.view((m, m), (self.p, self.p))
-    }
-    /// C_xv, the Coriolis coupling from null-space velocities into the free directions.
-    pub fn c_xv(&self) -> DMatrixView<'_, f64> {
-        let m = self.c + self.mf;
-        self.c_bar.view((self.c, m), (self.mf, self.p))
-    }
-    /// C_vx.
-    pub fn c_vx(&self) -> DMatrixView<'_, f64> {
-        let m = self.c + self.mf;
-        self.c_bar.view((m, self.c), (self.p, self.mf))
+        self.lambda_v.view((0, 0), (self.p, self.p))
     }
     /// Λ_Φ = (J_Φ M⁻¹ J_Φᵀ)⁻¹ (c × c), eq. 14.
     pub fn lambda_phi(&self) -> &DMatrix<f64> {
@@ -429,7 +495,7 @@ impl ExtendedJacobian {
     pub fn task_projector(&self) -> &TaskProjector {
         &self.proj
     }
-    /// σ_min(J̄) of the last update (power-iteration estimate, see the module docs).
+    /// σ_min(J̄) of the last update (see the module docs).
     pub fn sigma_min(&self) -> f64 {
         self.sigma_min
     }
@@ -437,8 +503,57 @@ impl ExtendedJacobian {
     pub fn sigma_min_lower_bound(&self) -> f64 {
         1.0 / self.a.norm()
     }
-    /// Condition number σ_max/σ_min of J̄ (estimates of the last update).
-    pub fn condition_number(&self) -> f64 {
-        self.sigma_max / self.sigma_min
+
+    /// The on-demand quantities, when [`ExtendedJacobian::compute_constrained_dynamics`] ran
+    /// after the last update.
+    fn derived(&self) -> Option<&Derivatives> {
+        self.derivatives.then_some(&self.d)
+    }
+    /// J̄̇ (n × n), from [`ExtendedJacobian::compute_constrained_dynamics`].
+    pub fn j_bar_dot(&self) -> Option<&DMatrix<f64>> {
+        self.derived().map(|d| &d.j_bar_dot)
+    }
+    /// J̇_v (p × n), from [`ExtendedJacobian::compute_constrained_dynamics`].
+    pub fn j_v_dot(&self) -> Option<&DMatrix<f64>> {
+        self.derived().map(|d| &d.j_v_dot)
+    }
+    /// Ȧ (n × n), from [`ExtendedJacobian::compute_constrained_dynamics`].
+    pub fn a_dot(&self) -> Option<&DMatrix<f64>> {
+        self.derived().map(|d| &d.a_dot)
+    }
+    /// M̄ = AᵀMA over all n coordinates (Φ, x, v); eq. 11's M̄ is
+    /// [`ExtendedJacobian::m_bar_free`]. From [`ExtendedJacobian::compute_constrained_dynamics`].
+    pub fn m_bar(&self) -> Option<&DMatrix<f64>> {
+        self.derived().map(|d| &d.m_bar)
+    }
+    /// C̄ = AᵀMȦ + AᵀCA over all n coordinates, from
+    /// [`ExtendedJacobian::compute_constrained_dynamics`].
+    pub fn c_bar(&self) -> Option<&DMatrix<f64>> {
+        self.derived().map(|d| &d.c_bar)
+    }
+    /// M̄ of eq. 11: the (n − c) × (n − c) block of the free coordinates (x, v).
+    pub fn m_bar_free(&self) -> Option<DMatrixView<'_, f64>> {
+        let k = self.n - self.c;
+        self.derived().map(|d| d.m_bar.view((self.c, self.c), (k, k)))
+    }
+    /// C̄ of eq. 11 (free block).
+    pub fn c_bar_free(&self) -> Option<DMatrixView<'_, f64>> {
+        let k = self.n - self.c;
+        self.derived().map(|d| d.c_bar.view((self.c, self.c), (k, k)))
+    }
+    /// C_v, the null-space block of C̄.
+    pub fn c_v(&self) -> Option<DMatrixView<'_, f64>> {
+        let m = self.c + self.mf;
+        self.derived().map(|d| d.c_bar.view((m, m), (self.p, self.p)))
+    }
+    /// C_xv, the Coriolis coupling from null-space velocities into the free directions.
+    pub fn c_xv(&self) -> Option<DMatrixView<'_, f64>> {
+        let m = self.c + self.mf;
+        self.derived().map(|d| d.c_bar.view((self.c, m), (self.mf, self.p)))
+    }
+    /// C_vx.
+    pub fn c_vx(&self) -> Option<DMatrixView<'_, f64>> {
+        let m = self.c + self.mf;
+        self.derived().map(|d| d.c_bar.view((m, self.c), (self.p, self.mf)))
     }
 }

@@ -15,7 +15,9 @@
 //! Why not nalgebra's own `mul_to`/`gemm`: for dynamic sizes they hand every product with all
 //! dimensions above 5 to `matrixmultiply`, which allocates a packing buffer per call. A result
 //! that is a single row or column is computed by plain dot products instead, cheaper than faer's
-//! dispatch (J₂-sized tasks, c = 1 contacts).
+//! dispatch (J₂-sized tasks, c = 1 contacts). Plain loops for the other robot-sized products
+//! (column axpys, n = 7) were measured at twice the time of faer's size-specialised
+//! micro-kernels in the proposed law's tick, so those stay on faer.
 //!
 //! Shapes: with a factor `op(a)` of m × k and `op(b)` of k × n, `dst` is m × n; a mismatch
 //! panics.
@@ -148,6 +150,19 @@ fn product(dst: &mut DMatrix<f64>, beta: f64, a: Operand<'_>, b: Operand<'_>, al
         Accum::Add
     };
     faer::linalg::matmul::matmul(view_mut(dst), accum, a.view(), b.view(), alpha, Par::Seq);
+}
+
+/// x · y with four partial sums (independent add chains).
+pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (cx, cy) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = cx.remainder().iter().zip(cy.remainder()).map(|(a, b)| a * b).sum();
+    for (a, b) in cx.zip(cy) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// [`product`] when the result is a row or a column: plain dot products.

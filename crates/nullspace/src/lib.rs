@@ -34,6 +34,7 @@ pub struct ReadmeDoctests;
 // The linear-algebra crate of the API, at the version the types are built with.
 pub use nalgebra;
 
+pub mod conditioning;
 pub mod dense;
 pub mod error;
 pub mod extended;

@@ -32,21 +32,19 @@ fn cases() -> Vec<(Model, FrameId)> {
     vec![lwr(), panda()]
 }
 
+/// Both stages: the per-tick update and the on-demand constrained dynamics.
 fn update(e: &mut ExtendedJacobian, t: &Tasks, j2: &DMatrix<f64>) -> Result<(), NullspaceError> {
     let z = j2 * 0.0;
-    e.update(
-        &t.m,
-        &t.minv,
-        &t.c,
-        &TaskJacobians {
-            j_phi: &t.j_phi,
-            j_phi_dot: &t.j_phi_dot,
-            j_x: &t.j_x,
-            j_x_dot: &t.j_x_dot,
-            j2,
-            j2_dot: &z,
-        },
-    )
+    let tj = TaskJacobians {
+        j_phi: &t.j_phi,
+        j_phi_dot: &t.j_phi_dot,
+        j_x: &t.j_x,
+        j_x_dot: &t.j_x_dot,
+        j2,
+        j2_dot: &z,
+    };
+    e.update(&t.m, &t.minv, &t.c, &tj)?;
+    e.compute_constrained_dynamics(&t.m, &t.minv, &t.c, &tj)
 }
 
 #[test]
@@ -168,7 +166,7 @@ fn extended_jacobian_identities() {
             let cross = &jminv * e.j_v().transpose();
             assert!(cross.amax() < 1e-12 * jminv.amax() * e.j_v().amax(), "J M⁻¹ J_vᵀ = {}", cross.amax());
             // M̄ block-diagonal between task (6) and null space (p); task block = Λ of [J_Φ; J_x]
-            let mb = e.m_bar();
+            let mb = e.m_bar().unwrap();
             let off = mb.view((0, 6), (6, p)).amax().max(mb.view((6, 0), (p, 6)).amax());
             assert!(off < 1e-12 * mb.amax(), "M̄ coupling {off:e} vs {}", mb.amax());
             let lam = e.task_projector().lambda();
@@ -181,8 +179,18 @@ fn extended_jacobian_identities() {
             assert!((e.lambda_phi()[(0, 0)] * s - 1.0).abs() < 1e-12);
             // free columns: q̇ = A S (ẋ, v) keeps Φ̇ = 0
             assert!((&t.j_phi * e.a_free()).amax() < 1e-12);
-            assert!(e.sigma_min() > 1e-3 && e.condition_number() >= 1.0);
-            assert_eq!((e.m_x().shape(), e.m_v().shape(), e.c_xv().shape()), ((5, 5), (p, p), (5, p)));
+            assert!(e.sigma_min() > 1e-3 && e.compute_condition_number() >= 1.0);
+            let sv = e.compute_singular_values().unwrap().clone();
+            assert!((e.sigma_min() - sv[n - 1]).abs() < 1e-12 * sv[n - 1], "σ_min {} vs SVD {}", e.sigma_min(), sv[n - 1]);
+            assert!((e.compute_condition_number() - sv[0] / sv[n - 1]).abs() < 1e-10 * sv[0] / sv[n - 1]);
+            assert_eq!((e.m_x().shape(), e.m_v().shape(), e.c_xv().unwrap().shape()), ((5, 5), (p, p), (5, p)));
+            // the per-tick blocks (from the dynamically consistent structure) equal the blocks of
+            // the full M̄ = AᵀMA and C̄ = AᵀMȦ + AᵀCA
+            let (mb, cb) = (e.m_bar().unwrap(), e.c_bar().unwrap());
+            let block = |x: &DMatrix<f64>, at: usize, k: usize| x.view((at, at), (k, k)).clone_owned();
+            assert!(rel(e.m_x().clone_owned().as_slice(), block(mb, 1, 5).as_slice()) < 1e-10, "M_x");
+            assert!(rel(e.m_v().clone_owned().as_slice(), block(mb, 6, p).as_slice()) < 1e-10, "M_v");
+            assert!(rel(e.c_x().clone_owned().as_slice(), block(cb, 1, 5).as_slice()) < 1e-10, "C_x");
         }
     }
 }
@@ -205,13 +213,13 @@ fn a_dot_and_m_bar_dot_against_finite_differences() {
             update(&mut ep, &tasks(&m, tool, &(&q + &qd * h), &qd), &j2).unwrap();
             update(&mut em, &tasks(&m, tool, &(&q - &qd * h), &qd), &j2).unwrap();
             let a_fd = (ep.a_mat() - em.a_mat()) / (2.0 * h);
-            let err = rel(e0.a_dot().as_slice(), a_fd.as_slice());
+            let err = rel(e0.a_dot().unwrap().as_slice(), a_fd.as_slice());
             assert!(err < 1e-6, "Ȧ vs FD: {err:e}");
             let jd_fd = (ep.j_bar() - em.j_bar()) / (2.0 * h);
-            let err = rel(e0.j_bar_dot().as_slice(), jd_fd.as_slice());
+            let err = rel(e0.j_bar_dot().unwrap().as_slice(), jd_fd.as_slice());
             assert!(err < 1e-6, "J̄̇ vs FD: {err:e}");
-            let mb_fd = (ep.m_bar() - em.m_bar()) / (2.0 * h);
-            let cc = e0.c_bar() + e0.c_bar().transpose();
+            let mb_fd = (ep.m_bar().unwrap() - em.m_bar().unwrap()) / (2.0 * h);
+            let cc = e0.c_bar().unwrap() + e0.c_bar().unwrap().transpose();
             let err = rel(cc.as_slice(), mb_fd.as_slice());
             assert!(err < 1e-6, "dM̄/dt vs C̄ + C̄ᵀ: {err:e}");
         }
@@ -264,4 +272,34 @@ fn bad_inputs_are_typed_errors() {
     let mut p = TaskProjector::new(7, 2);
     let j = DMatrix::from_fn(2, 7, |_, k| t.j6[(0, k)]);
     assert!(matches!(p.update(&j, &t.minv).unwrap_err(), NullspaceError::NotPositiveDefinite { .. }));
+}
+
+#[test]
+fn constrained_dynamics_need_an_update_at_the_state() {
+    let (m, tool) = lwr();
+    let q = DVector::from_vec(vec![0.1, 0.5, 0.2, -1.2, 0.1, 0.6, 0.0]);
+    let t = tasks(&m, tool, &q, &DVector::from_element(7, 0.3));
+    let (j2, z) = (joint_selection(7, &[2]), DMatrix::zeros(1, 7));
+    let tj = |j2_dot| TaskJacobians {
+        j_phi: &t.j_phi,
+        j_phi_dot: &t.j_phi_dot,
+        j_x: &t.j_x,
+        j_x_dot: &t.j_x_dot,
+        j2: &j2,
+        j2_dot,
+    };
+    let mut e = ExtendedJacobian::new(7, 1, 5).unwrap();
+    let err = e.compute_constrained_dynamics(&t.m, &t.minv, &t.c, &tj(&z)).unwrap_err();
+    assert!(matches!(err, NullspaceError::StageMissing { .. }), "{err}");
+    assert!(e.m_bar().is_none() && e.a_dot().is_none());
+    e.update(&t.m, &t.minv, &t.c, &tj(&z)).unwrap();
+    assert!(e.c_bar().is_none(), "C̄ before the on-demand stage");
+    e.compute_constrained_dynamics(&t.m, &t.minv, &t.c, &tj(&z)).unwrap();
+    assert!(e.c_bar().is_some());
+    // a new update (even a failed one) invalidates them
+    let mut bad = t.c.clone();
+    bad[(0, 0)] = f64::NAN;
+    assert!(e.update(&t.m, &t.minv, &bad, &tj(&z)).is_err());
+    assert!(e.c_bar().is_none());
+    assert!(e.compute_constrained_dynamics(&t.m, &t.minv, &t.c, &tj(&z)).is_err());
 }

@@ -101,6 +101,24 @@ proptest! {
         prop_assert!(e < 1e-12, "gemm {}x{}x{} ta={} tb={} β={}: {:e}", r, k, c, ta, tb, beta, e);
     }
 
+    /// The same above [`kernels::SMALL`] (faer's matmul).
+    #[test]
+    fn large_gemm_matches_nalgebra(
+        r in 15..=20usize, k in 15..=20usize, c in 15..=20usize,
+        ta in any::<bool>(), tb in any::<bool>(), alpha in -2.0..2.0f64,
+    ) {
+        let f = |i: usize, j: usize| ((i * 7 + j * 3) % 11) as f64 * 0.1 - 0.5;
+        let a = if ta { DMatrix::from_fn(k, r, f) } else { DMatrix::from_fn(r, k, f) };
+        let b = if tb { DMatrix::from_fn(c, k, f) } else { DMatrix::from_fn(k, c, f) };
+        let c0 = DMatrix::from_fn(r, c, |i, j| f(j, i));
+        let (oa, ob) = (if ta { a.transpose() } else { a.clone() }, if tb { b.transpose() } else { b.clone() });
+        let expect = alpha * oa * ob + 0.5 * &c0;
+        let mut out = c0.clone();
+        gemm(&mut out, alpha, factor(&a, ta), factor(&b, tb), 0.5);
+        let e = rel(out.as_slice(), expect.as_slice());
+        prop_assert!(e < 1e-12, "gemm {}x{}x{} ta={} tb={}: {:e}", r, k, c, ta, tb, e);
+    }
+
     /// The named products are gemm with their coefficients, to the bit: mul (α = 1, β = 0),
     /// mul_add (1, 1), mul_sub (−1, 1), neg_mul (−1, 0), for every transpose pair.
     #[test]
