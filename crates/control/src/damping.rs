@@ -6,7 +6,8 @@
 //! Λ = QᵀQ and K = Qᵀ K₀ Q (K₀ diagonal) and set D = 2 Qᵀ diag(ζ √k₀ᵢ) Q, so that every modal
 //! coordinate of the linearised closed loop Λ ẍ + D ẋ + K x = 0 has damping ratio ζ for the
 //! current configuration. With Λ = L Lᵀ and L⁻¹ K L⁻ᵀ = V K₀ Vᵀ: Q = Vᵀ Lᵀ and
-//! D = 2 L V diag(ζ√k₀) Vᵀ Lᵀ. Fixed-size (stack) matrices: no allocation. The laws keep a
+//! D = 2 L V diag(ζ√k₀) Vᵀ Lᵀ, with diag(√k₀) the square root of the swept, nearly diagonal
+//! Vᵀ (L⁻¹ K L⁻ᵀ) V to first order. Fixed-size (stack) matrices: no allocation. The laws keep a
 //! [`ModalDamping`] per design so each tick's eigensolve starts from the last tick's V.
 
 use nalgebra::{Matrix6, SMatrix};
@@ -31,6 +32,10 @@ impl<const N: usize> Default for ModalDamping<N> {
 impl<const N: usize> ModalDamping<N> {
     /// Most Jacobi sweeps per call (a cold start converges in about six at N ≤ 6).
     const MAX_SWEEPS: usize = 30;
+    /// The sweeps stop when the off-diagonal norm of B = Vᵀ A V is below this fraction of ‖A‖;
+    /// the first-order term of B^{1/2} leaves an error of its square (τ within 1.3e-13 of the
+    /// design swept to 1e-15 on the benchmark's random states, often a sweep fewer).
+    const OFF_RTOL: f64 = 1e-10;
 
     /// Modal damping matrix D for inertia `lambda`, stiffness `k` and damping ratio `zeta`.
     pub fn compute(
@@ -57,14 +62,14 @@ impl<const N: usize> ModalDamping<N> {
                 why: "L⁻¹ K L⁻ᵀ is not finite".into(),
             });
         }
-        // A = V K₀ Vᵀ by cyclic Jacobi from the last V
+        // A = V K₀ Vᵀ by cyclic Jacobi from the last V, until B = Vᵀ A V is diagonal to OFF_RTOL
         self.orthonormalize();
         let mut b = self.v.transpose() * a * self.v;
         let scale = a.norm().max(f64::MIN_POSITIVE);
         for _ in 0..Self::MAX_SWEEPS {
             let off: f64 =
                 (0..N).flat_map(|i| (0..i).map(move |j| (i, j))).map(|(i, j)| b[(i, j)].powi(2)).sum();
-            if off.sqrt() <= 1e-15 * scale {
+            if off.sqrt() <= Self::OFF_RTOL * scale {
                 break;
             }
             for p in 0..N {
@@ -73,7 +78,9 @@ impl<const N: usize> ModalDamping<N> {
                 }
             }
         }
-        let mut d0 = SMatrix::<f64, N, N>::zeros();
+        // B^{1/2}: diag(√k₀ᵢ) and, for the off-diagonal rest ε of B, the first-order term
+        // εᵢⱼ / (√k₀ᵢ + √k₀ⱼ) (from (diag + E)² = B), exact to O(ε²)
+        let mut root = SMatrix::<f64, N, N>::zeros();
         for i in 0..N {
             let k0 = b[(i, i)];
             if k0.is_nan() || k0 < -1e-12 * scale {
@@ -82,10 +89,19 @@ impl<const N: usize> ModalDamping<N> {
                     why: format!("not positive semi-definite (modal stiffness {k0})"),
                 });
             }
-            d0[(i, i)] = 2.0 * zeta * k0.max(0.0).sqrt();
+            root[(i, i)] = k0.max(0.0).sqrt();
         }
+        for i in 0..N {
+            for j in 0..i {
+                let sum = root[(i, i)] + root[(j, j)];
+                let e = if sum > 0.0 { 0.5 * (b[(i, j)] + b[(j, i)]) / sum } else { 0.0 };
+                root[(i, j)] = e;
+                root[(j, i)] = e;
+            }
+        }
+        // D = 2ζ L V B^{1/2} Vᵀ Lᵀ
         let lv = l * self.v;
-        Ok(sym(&(lv * d0 * lv.transpose())))
+        Ok(sym(&(lv * root * lv.transpose())) * (2.0 * zeta))
     }
 
     /// One Jacobi rotation zeroing b[p][q] (sym.schur2), applied to b and accumulated into V.

@@ -7,7 +7,7 @@
 //! B^m / tr(B^m), so it is never above λ₁ (σ_min(J̄) = 1/√ρ(AᵀA) is approached from above, the
 //! safe side for a singularity threshold) and converges at the rate (λ₂/λ₁)^m, m = 2^s: the
 //! squaring stops when ρ changes by less than [`RTOL`] (relative), which leaves an error of
-//! about RTOL² — rounding level. Why not the power iteration: its n-vector mat-vecs are a chain
+//! about RTOL² (1e-14). Why not the power iteration: its n-vector mat-vecs are a chain
 //! of dependent dot products (latency-bound, 40 iterations per tick on random states, about a
 //! third of the proposed law's tick); a squaring is n² independent axpys of length n
 //! (vectorised), and five to eight of them converge. It needs no warm start, so the result depends on the
@@ -21,8 +21,10 @@ use nalgebra::DMatrix;
 
 use crate::kernels::dot;
 
-/// Relative change of ρ below which the squaring stops.
-pub const RTOL: f64 = 1e-12;
+/// Relative change of ρ below which the squaring stops. The error of ρ roughly squares with
+/// every squaring (e(2m) ≤ e(m)²/(n − 1) relative), and the change is about the error of the
+/// previous ρ, so the returned ρ is accurate to about RTOL², rounding level.
+pub const RTOL: f64 = 1e-7;
 
 /// Most squarings (2³⁰ power steps; reached only for a nearly double λ₁, where ρ is within
 /// λ₁ − λ₂ of λ₁ anyway).
@@ -106,19 +108,22 @@ fn gram(a: &[f64], out: &mut [f64], n: usize) {
     }
 }
 
-/// [`gram`] for n = N known at compile time.
+/// [`gram`] for n = N known at compile time, one output column at a time (it stays in
+/// registers): out[:, j] = Σ_k a[:, k] a[j, k].
 fn gram_fixed<const N: usize>(a: &[f64], out: &mut [f64]) {
     let (cols, _) = a.as_chunks::<N>();
     let (out_cols, _) = out.as_chunks_mut::<N>();
-    let mut acc = [[0.0; N]; N];
-    for col_k in &cols[..N] {
-        for (acc_j, &a_jk) in acc.iter_mut().zip(col_k) {
-            for (o, x) in acc_j.iter_mut().zip(col_k) {
+    let cols = &cols[..N];
+    for (j, out_j) in out_cols[..N].iter_mut().enumerate() {
+        let mut acc = [0.0; N];
+        for col_k in cols {
+            let a_jk = col_k[j];
+            for (o, x) in acc.iter_mut().zip(col_k) {
                 *o += x * a_jk;
             }
         }
+        *out_j = acc;
     }
-    out_cols[..N].copy_from_slice(&acc);
 }
 
 /// [`gram`] for any n.
