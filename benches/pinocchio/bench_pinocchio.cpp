@@ -1,13 +1,18 @@
 // Pinocchio timings for the items that `scripts/bench_compare.py` puts next to our criterion ids.
 //
 //   bench_pinocchio URDF [--tip FRAME] [--lock J1,J2,...] [--batches 11] [--batch-ms 20]
-//                        [--warmup-ms 50] [--stats]
+//                        [--warmup-ms 50] [--stats] [--control PARAMS]
 //
 // Output: lines starting with '#' (model, build, self-checks), then one line per item,
 // `name median_ns` (with --stats also: min_ns max_ns calls_per_batch). The figure is the median
 // over the batches of the mean time of one call. Every call takes the next of 64 seeded random
 // states (q inside the joint limits, qd inside the velocity limits, qdd in [-5, 5], tau inside
 // the effort limits). Exit codes: 0 ok, 1 a self-check failed, 2 bad arguments or model.
+//
+// --control PARAMS (a parameter file that scripts/bench_compare.py writes from a scenario TOML,
+// see control_tick.hpp): also the full control ticks of the proposed law (full and lean) and of
+// the conventional law, checked against the τ of `hfic tick` on every tick of each state set in
+// the file before any timing, then timed as hybrid_tick[_lean][_traj], conventional_tick[_traj].
 //
 // Built by scripts/bench_compare.py against the Pinocchio wheel from PyPI (see README.md there).
 #include <pinocchio/algorithm/aba.hpp>
@@ -26,12 +31,15 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "control_tick.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -53,6 +61,7 @@ struct Options
   std::string urdf;
   std::string tip;
   std::vector<std::string> locked;
+  std::string control;
   int batches = 11;
   double batch_ms = 20.0;
   double warmup_ms = 50.0;
@@ -135,7 +144,7 @@ void usage(const char * argv0)
 {
   std::fprintf(stderr,
                "usage: %s URDF [--tip FRAME] [--lock J1,J2,...] [--batches 11] [--batch-ms 20]\n"
-               "       [--warmup-ms 50] [--stats]\n",
+               "       [--warmup-ms 50] [--stats] [--control PARAMS]\n",
                argv0);
 }
 
@@ -157,6 +166,7 @@ bool parse(int argc, char ** argv, Options & o)
     if (a == "--stats") o.stats = true;
     else if (a == "--tip") { if (!(v = value("--tip"))) return false; o.tip = v; }
     else if (a == "--lock") { if (!(v = value("--lock"))) return false; o.locked = split_commas(v); }
+    else if (a == "--control") { if (!(v = value("--control"))) return false; o.control = v; }
     else if (a == "--batches") { if (!(v = value("--batches"))) return false; o.batches = std::max(1, std::atoi(v)); }
     else if (a == "--batch-ms") { if (!(v = value("--batch-ms"))) return false; o.batch_ms = std::max(0.1, std::atof(v)); }
     else if (a == "--warmup-ms") { if (!(v = value("--warmup-ms"))) return false; o.warmup_ms = std::max(0.0, std::atof(v)); }
@@ -242,6 +252,132 @@ void time_fixed_llt(const Timer & timer, const MatrixXd & M)
   });
 }
 
+// ---- the control ticks of control_tick.hpp: checked against `hfic tick`, then timed ----
+
+class ControlBench
+{
+public:
+  virtual ~ControlBench() = default;
+  // every law on every state set from a fresh controller, tick by tick; false if a τ is off
+  virtual bool check() = 0;
+  virtual void time(const Timer & timer) = 0;
+};
+
+constexpr double kTauRtol = 1e-9;  // max_k ‖τ_k − τ_ref,k‖_∞ / ‖τ_ref,k‖_∞ must stay below
+
+template<int N>
+class ControlBenchN : public ControlBench
+{
+  using VecN = Eigen::Matrix<double, N, 1>;
+  struct Set
+  {
+    std::string name;
+    std::vector<double> t, f;
+    std::vector<VecN> q, qd, tau_ref[2];
+  };
+
+public:
+  ControlBenchN(const hfic::Params & prm, const pin::Model & model)
+  : prm_(prm), model_(model), hyb_(prm.law("hybrid")), conv_(prm.law("conventional"))
+  {
+    for (const hfic::StateSet & s : prm.sets)
+    {
+      Set d;
+      d.name = s.name;
+      d.t = s.t;
+      d.f = s.f_meas;
+      for (std::size_t k = 0; k < s.t.size(); ++k)
+      {
+        d.q.push_back(s.q[k]);
+        d.qd.push_back(s.qd[k]);
+        d.tau_ref[0].push_back(s.tau_ref[0][k]);
+        d.tau_ref[1].push_back(s.tau_ref[1][k]);
+      }
+      sets_.push_back(std::move(d));
+    }
+  }
+
+  bool check() override
+  {
+    bool ok = true;
+    for (const Set & s : sets_)
+    {
+      hfic::Proposed<N> full(model_, prm_, hyb_, false), lean(model_, prm_, hyb_, true);
+      hfic::Conventional<N> conv(model_, prm_, conv_);
+      ok = report(item("hybrid_tick", s), s, worst(full, s, 0)) && ok;
+      ok = report(item("hybrid_tick_lean", s), s, worst(lean, s, 0)) && ok;
+      ok = report(item("conventional_tick", s), s, worst(conv, s, 1)) && ok;
+    }
+    return ok;
+  }
+
+  void time(const Timer & timer) override
+  {
+    for (const Set & s : sets_)
+    {
+      for (bool lean : {false, true})
+      {
+        auto law = std::make_unique<hfic::Proposed<N>>(model_, prm_, hyb_, lean);
+        time_law(timer, item(lean ? "hybrid_tick_lean" : "hybrid_tick", s), *law, s);
+      }
+    }
+    for (const Set & s : sets_)
+    {
+      auto law = std::make_unique<hfic::Conventional<N>>(model_, prm_, conv_);
+      time_law(timer, item("conventional_tick", s), *law, s);
+    }
+  }
+
+private:
+  // the item of a state set: `random` times as NAME, any other set as NAME_SET (hybrid_tick_traj)
+  static std::string item(const char * name, const Set & s)
+  {
+    return s.name == "random" ? std::string(name) : std::string(name) + "_" + s.name;
+  }
+
+  template<typename Law>
+  static double worst(Law & law, const Set & s, int ref)
+  {
+    VecN tau;
+    double w = 0.0;
+    for (std::size_t k = 0; k < s.t.size(); ++k)
+    {
+      if (!law.step(s.t[k], s.q[k], s.qd[k], s.f[k], tau)) return INFINITY;
+      const VecN & r = s.tau_ref[ref][k];
+      const double e = (tau - r).template lpNorm<Eigen::Infinity>() / r.template lpNorm<Eigen::Infinity>();
+      w = std::max(w, std::isfinite(e) ? e : INFINITY);
+    }
+    return w;
+  }
+
+  static bool report(const std::string & name, const Set & s, double e)
+  {
+    const bool pass = e < kTauRtol;
+    std::printf("# check tau %-22s %-6s %4zu ticks: max_k |dtau|_inf/|tau_ref|_inf %.1e %s\n", name.c_str(),
+                s.name.c_str(), s.t.size(), e, pass ? "ok" : "FAILED");
+    return pass;
+  }
+
+  template<typename Law>
+  static void time_law(const Timer & timer, const std::string & name, Law & law, const Set & s)
+  {
+    VecN tau = VecN::Zero();
+    const std::size_t count = s.t.size();
+    timer.run(name.c_str(), [&](std::size_t i) {
+      const std::size_t k = i % count;
+      const bool ok = law.step(s.t[k], s.q[k], s.qd[k], s.f[k], tau);
+      consume(ok);
+      consume(tau);
+    });
+  }
+
+  const hfic::Params & prm_;
+  const pin::Model & model_;
+  const hfic::LawParams & hyb_;
+  const hfic::LawParams & conv_;
+  std::vector<Set> sets_;
+};
+
 int run(const Options & opt)
 {
   pin::Model urdf_model, model;
@@ -288,6 +424,26 @@ int run(const Options & opt)
               EIGEN_MAX_ALIGN_BYTES);
   std::printf("# timing: %zu states, warm-up %.0f ms, median of %d batches of ~%.0f ms\n", kPool,
               opt.warmup_ms, opt.batches, opt.batch_ms);
+
+  // ---- the control ticks' scenario (--control): its own model, locked joints at their values ----
+  hfic::Params control;
+  pin::Model control_model;
+  std::unique_ptr<ControlBench> ticks;
+  if (!opt.control.empty())
+  {
+    control = hfic::read_params(opt.control);
+    control_model = hfic::scenario_model(control);
+    if (control_model.nv != 7 || control_model.nq != 7)
+    {
+      std::fprintf(stderr, "--control: the control ticks are built for 7 joints (nq=%d nv=%d)\n",
+                   control_model.nq, control_model.nv);
+      return 2;
+    }
+    ticks = std::make_unique<ControlBenchN<7>>(control, control_model);
+    std::printf("# control ticks: %s, tool %s, null joint %s, %zu state set(s)\n", control.urdf.c_str(),
+                control.tool.c_str(), control.null_joints.empty() ? "-" : control.null_joints[0].c_str(),
+                control.sets.size());
+  }
 
   // ---- hybrid_step set-up (not timed): the model terms of one force-impedance control tick ----
   pin::Data::Matrix6x J = pin::Data::Matrix6x::Zero(6, n);
@@ -380,6 +536,7 @@ int run(const Options & opt)
     ok = ok && pass;
     std::printf("# check %-34s worst rel. error %.1e %s\n", c->what, c->worst, pass ? "ok" : "FAILED");
   }
+  if (ticks && !ticks->check()) ok = false;
   if (!ok)
   {
     std::printf("# self-checks failed: not timing anything\n");
@@ -461,6 +618,9 @@ int run(const Options & opt)
     });
   else
     std::printf("# hybrid_step skipped: nv=%d < 6\n", n);
+
+  // ---- the full control ticks, each through its state set tick by tick, warm starts carried ----
+  if (ticks) ticks->time(timer);
   return 0;
 }
 
