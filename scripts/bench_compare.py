@@ -6,7 +6,7 @@
     python3 scripts/bench_compare.py --skip-rust      # reuse the criterion results on disk
     python3 scripts/bench_compare.py --rounds 5       # 5 interleaved rounds (default 3)
 
-Needs python3 (with venv and pip), a C++17 compiler (g++, or $CXX) and the Rust toolchain; no
+Needs python3 ≥ 3.11 (with venv and pip), a C++17 compiler (g++, or $CXX) and the Rust toolchain; no
 Pinocchio install. All of it happens under cargo's target directory, as `cargo metadata` reports
 it (so $CARGO_TARGET_DIR and build.target-dir in .cargo/config.toml are honoured; default
 <repo>/target):
@@ -16,19 +16,30 @@ it (so $CARGO_TARGET_DIR and build.target-dir in .cargo/config.toml are honoured
    urdfdom headers it was built against. Created on the first run (about 420 MB).
 2. pinocchio-bench/bench_pinocchio: benches/pinocchio/bench_pinocchio.cpp compiled natively
    (3-5 min of g++; skipped while the source, the flags and the venv are unchanged).
-3. `cargo bench -p hfic-benches --bench dynamics [-- FILTER]` (the criterion benchmarks of the
+3. control-<robot>/ under <target>/bench: the inputs of the C++ control ticks (hybrid_tick,
+   hybrid_tick_lean, conventional_tick and their *_traj; benches/pinocchio/README.md). From each
+   robot's scenario TOML (ROBOTS; tomllib, python ≥ 3.11) the law parameters as params.txt, and
+   two state sets: 64 seeded random states near q0 and 256 consecutive ticks of the proposed
+   law's log of `hfic run <scenario>`, each with the reference τ of both laws from
+   `hfic tick <scenario> --law proposed|conventional`. The hfic binary is $HFIC_BIN, else
+   `cargo build --release --bin hfic` (<target>/release/hfic). Done once, before the rounds.
+4. `cargo bench -p hfic-benches --bench dynamics [-- FILTER]` (the criterion benchmarks of the
    workspace package in benches/; the first build takes ~10 min on 2 cores), then the Pinocchio
-   binary on each robot, back to back on the same machine. Criterion writes its results to
-   criterion/ under the target directory ($CRITERION_HOME instead, when set).
-   Steps 3 run in interleaved rounds (criterion, then Pinocchio, then criterion again, …): this
+   binary on each robot (with --control params.txt: it checks its ticks' τ against hfic's on
+   every tick to 1e-9 relative, ‖Δτ‖_∞/‖τ‖_∞, before timing anything), back to back on the same
+   machine. Criterion writes its results to criterion/ under the target directory
+   ($CRITERION_HOME instead, when set).
+   Step 4 runs in interleaved rounds (criterion, then Pinocchio, then criterion again, …): this
    VM's speed drifts between processes by up to 1.5×, so one run's ratio cannot decide a row.
-4. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio | range),
+5. A markdown table (robot | algorithm | rbd median | Pinocchio median | ratio | range; one row
+   per PAIRS entry, so an id compared with several Pinocchio items has several rows),
    printed and written to bench/compare.md: the medians over the rounds of each side's median,
    the median of the per-round ratios and their range. Ratios below 1 mean rbd is faster; `—`
    marks a missing result.
 
 A developer tool, not part of CI. Exit status 0, or 1 with a one-line message if a step fails
-(no compiler, no cargo, no criterion results, a failed build or benchmark, ...).
+(no compiler, no cargo, no criterion results, a failed build or benchmark, a control tick whose τ
+differs from hfic's, ...).
 """
 import argparse
 import hashlib
@@ -37,23 +48,28 @@ import os
 import re
 import shutil
 import signal
+import random
 import subprocess
 import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BENCH_SOURCE = os.path.join(ROOT, "benches", "pinocchio", "bench_pinocchio.cpp")
+# what BENCH_SOURCE includes from its folder (part of the up-to-date stamp)
+BENCH_HEADERS = [os.path.join(ROOT, "benches", "pinocchio", "control_tick.hpp")]
 # The criterion benchmarks: the one place that names their package and bench target.
 CARGO_BENCH = ["cargo", "bench", "-p", "hfic-benches", "--bench", "dynamics"]
 
 ROBOTS = [
-    # (our criterion group, URDF, tip, Pinocchio --lock)
-    ("lwr4plus", "models/lwr4plus.urdf", "lwr_tool_tip", ""),
-    ("panda", "tests/data/panda.urdf", "panda_hand_tcp", "panda_finger_joint1,panda_finger_joint2"),
+    # (our criterion group, URDF, tip, Pinocchio --lock, the scenario of the control ticks)
+    ("lwr4plus", "models/lwr4plus.urdf", "lwr_tool_tip", "", "scenarios/sim1_circle.toml"),
+    ("panda", "tests/data/panda.urdf", "panda_hand_tcp", "panda_finger_joint1,panda_finger_joint2",
+     "benches/pinocchio/panda_circle.toml"),
 ]
 # our criterion id (the CARGO_BENCH target) -> Pinocchio item (benches/pinocchio/bench_pinocchio.cpp);
 # `NxN` in an item stands for the matrix size the binary prints (llt_eigen_fixed7x7). An id that
-# has no result (not written yet, or filtered out) shows as `—`.
+# has no result (not written yet, or filtered out) shows as `—`. An id may have several rows, one
+# per Pinocchio item (control_step_hybrid: the partial `hybrid_step`, the full and the lean tick).
 PAIRS = [
     ("fk", "fk_q"),
     ("frame_jacobian", "computeFrameJacobian"),
@@ -67,8 +83,29 @@ PAIRS = [
     ("cholesky", "pin_cholesky_decompose"),
     ("cholesky_nalgebra_fixed", "llt_eigen_fixedNxN"),
     ("control_step_hybrid", "hybrid_step"),
+    ("control_step_hybrid", "hybrid_tick"),
+    ("control_step_hybrid", "hybrid_tick_lean"),
+    ("control_step_hybrid_traj", "hybrid_tick_traj"),
+    ("control_step_hybrid_traj", "hybrid_tick_lean_traj"),
     ("control_step_conventional", "hybrid_step"),
+    ("control_step_conventional", "conventional_tick"),
+    ("control_step_conventional_traj", "conventional_tick_traj"),
 ]
+# The control ticks' inputs (benches/pinocchio/README.md): the two laws of each robot's scenario
+# (by name), the random states near q0 like benches/dynamics.rs's fixture, and the logged
+# trajectory's window from a `hfic run` of the scenario.
+CONTROL_LAWS = {"proposed": "hybrid", "conventional": "conventional"}
+RANDOM_STATES = {"count": 64, "seed": 20251213, "dq": 0.1, "qd": 1.0, "t0": 1.0, "dt": 1e-3, "f_meas": 9.0}
+TRAJ_STATES = {"from": 1.0, "count": 256}
+# ImpedanceGains presets and serde defaults of crates/control/src/gains.rs (k_trans, k_rot, zeta,
+# k_null, d_null; ForceGains' i_limit). A change there without one here fails the binary's τ
+# checks against `hfic tick` instead of passing unnoticed.
+GAIN_PRESETS = {
+    "paper_simulation": (5000.0, 500.0, 0.7, 20.0, 4.0),
+    "paper_experiments": (1500.0, 300.0, 0.7, 20.0, 4.0),
+}
+GAIN_DEFAULTS = {"k_null": 20.0, "d_null": 4.0}
+I_LIMIT_DEFAULT = 20.0
 
 # What the venv gets from PyPI. libpinocchio ships headers and shared libraries under
 # site-packages/cmeel.prefix but not its build-time dependencies: Eigen and urdfdom_headers
@@ -288,8 +325,11 @@ def build_bench(prefix, out_dir, force):
               "-isystem", os.path.join(inc, "urdfdom_headers"),
               f'-DHFIC_BENCH_BUILD="{" ".join(flags)}"', BENCH_SOURCE, "-o", out + ".tmp",
               "-L" + lib, "-Wl,-rpath," + lib, "-lpinocchio_parsers", "-lpinocchio_default"])
-    with open(BENCH_SOURCE, "rb") as f:
-        source_hash = hashlib.sha256(f.read()).hexdigest()
+    h = hashlib.sha256()
+    for path in [BENCH_SOURCE] + BENCH_HEADERS:
+        with open(path, "rb") as f:
+            h.update(f.read())
+    source_hash = h.hexdigest()
     stamp = {"cmd": cmd, "source": source_hash, "cpu": cpu_signature(),
              "libpinocchio": os.path.getmtime(os.path.join(lib, "libpinocchio_default.so"))}
     stamp_file = out + ".stamp.json"
@@ -320,6 +360,202 @@ def build_bench(prefix, out_dir, force):
     return out
 
 
+# ------------------------------------------------------------------- control-tick inputs
+
+def hfic_binary(meta, target):
+    """$HFIC_BIN, else `cargo build --release --bin hfic` and <target>/release/hfic."""
+    env_bin = os.environ.get("HFIC_BIN")
+    if env_bin:
+        if not os.access(env_bin, os.X_OK):
+            raise Failure(f"$HFIC_BIN {env_bin}: not an executable file")
+        return os.path.abspath(env_bin)
+    if meta is None:
+        raise Failure("cargo not found: set $HFIC_BIN to an hfic binary (the control ticks' reference)")
+    log("cargo build --release --bin hfic (the reference τ of the control ticks)")
+    run_step("cargo build --bin hfic", ["cargo", "build", "--release", "--bin", "hfic"], cwd=ROOT,
+             env=dict(os.environ, CARGO_TARGET_DIR=target))
+    return os.path.join(target, "release", "hfic")
+
+
+def load_toml(path):
+    try:
+        import tomllib
+    except ImportError:
+        raise Failure(f"reading {path} needs python ≥ 3.11 (tomllib)")
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def spec_line(key, spec, fields):
+    """`key kind v1 v2 ...` of a tagged TOML table, its numbers in the order of `fields[kind]`
+    (a list entry flattens; a missing optional entry is its serde default 0)."""
+    kind = spec.get("kind")
+    if kind not in fields:
+        raise Failure(f"{key} kind {kind!r}: the C++ control ticks support {', '.join(fields)}")
+    out = []
+    for name in fields[kind]:
+        v = spec.get(name, 0.0)
+        out += [float(x) for x in v] if isinstance(v, list) else [float(v)]
+    return f"{key} {kind} " + " ".join(repr(x) for x in out)
+
+
+def law_line(scn_path, law, kind):
+    g = law.get("gains", "paper_experiments")
+    if isinstance(g, str):
+        if g not in GAIN_PRESETS:
+            raise Failure(f"{scn_path}: gains preset {g!r} unknown here (GAIN_PRESETS)")
+        gains = GAIN_PRESETS[g]
+    else:
+        gains = (g["k_trans"], g["k_rot"], g["zeta"], g.get("k_null", GAIN_DEFAULTS["k_null"]),
+                 g.get("d_null", GAIN_DEFAULTS["d_null"]))
+    ff = law.get("force_feedback", {})
+    fb = (ff.get("kp", 0.0), ff.get("ki", 0.0), ff.get("kd", 0.0), ff.get("i_limit", I_LIMIT_DEFAULT))
+    for key in ("activation",):
+        if law.get(key) is not None:
+            raise Failure(f"{scn_path}: law {law['name']!r} has `{key}`, which the C++ ticks do not port")
+    return f"law {kind} {kind} " + " ".join(repr(float(x)) for x in gains + fb)
+
+
+def control_params(scn_path):
+    """The parameter lines of control_tick.hpp from a scenario TOML, and the scenario."""
+    scn = load_toml(scn_path)
+    here = os.path.dirname(scn_path)
+    m = scn["model"]
+    unsupported = [k for k, ok in (("tool_offset", m.get("tool_offset", [0, 0, 0]) == [0, 0, 0]),
+                                   ("controller_inertia_scale", m.get("controller_inertia_scale", 1.0) == 1.0),
+                                   ("armature", m.get("armature") is None),
+                                   ("controller_armature", m.get("controller_armature") is None),
+                                   ("supervisor", scn.get("supervisor") is None)) if not ok]
+    if unsupported:
+        raise Failure(f"{scn_path}: {', '.join(unsupported)} not supported by the C++ control ticks")
+    urdf = os.path.normpath(os.path.join(here, m["urdf"]))
+    with open(urdf, encoding="utf-8", errors="replace") as f:
+        if "<mimic" in f.read() and not m.get("mimic_as_independent", False):
+            raise Failure(f"{scn_path}: the C++ ticks load mimic joints as independent joints "
+                          "(set mimic_as_independent = true)")
+    surf = scn["surface"]
+    if surf.get("kind") != "plane":
+        raise Failure(f"{scn_path}: surface {surf.get('kind')!r}; the C++ control ticks support planes only")
+    ref = scn["reference"]
+    lines = [f"urdf {urdf}", f"tool {m['tool_frame']}"]
+    lines += [f"lock {l['name']} {float(l['value'])!r}" for l in m.get("locked", [])]
+    lines += [f"null {j}" for j in m["null_joints"]]
+    lines.append("q0 " + " ".join(repr(float(x)) for x in scn["q0"]))
+    lines.append(f"plane {surf.get('placement', 'tool_start')} "
+                 + " ".join(repr(float(x)) for x in list(surf.get("origin", [0.0] * 3)) + list(surf.get("rpy", [0.0] * 3))))
+    lines.append(f"yaw {float(ref.get('yaw', 0.0))!r}")
+    lines.append("speed 1.0")
+    traj = ref["trajectory"]
+    lines.append(spec_line("path", traj["path"], {
+        "circle": ["center", "radius", "phase"], "arc": ["center", "radius", "phase"],
+        "eight": ["center", "a", "b"], "lissajous": ["center", "a", "b", "ratio", "phase"],
+        "line": ["from", "to"]}))
+    lines.append(spec_line("timing", traj["timing"], {
+        "cruise": ["t0", "ramp", "rate"], "quintic": ["t0", "duration", "s0", "s1"],
+        "oscillate": ["t0", "ramp", "amplitude", "period"]}))
+    force = ref["force"]
+    if force.get("kind") == "steps":
+        pairs = [x for tl in zip(force["times"], force["levels"]) for x in tl]
+        lines.append("force steps " + " ".join(repr(float(x)) for x in [force["transition"]] + pairs))
+    else:
+        lines.append(spec_line("force", force, {
+            "constant": ["value"], "ramp": ["t0", "duration", "from", "to"],
+            "sine": ["mean", "amplitude", "period"]}))
+    laws = {l["name"]: l for l in scn.get("laws", [])}
+    for name, kind in CONTROL_LAWS.items():
+        law = laws.get(name)
+        if law is None or law.get("kind") != kind:
+            raise Failure(f"{scn_path}: needs a law named {name!r} of kind {kind!r}")
+        lines.append(law_line(scn_path, law, kind))
+    return lines, scn
+
+
+def random_states(q0):
+    """RANDOM_STATES: q0 ± dq, q̇ in ±qd, consecutive ticks from t0, a measured force."""
+    r = RANDOM_STATES
+    rng = random.Random(r["seed"])
+    ticks = []
+    for k in range(r["count"]):
+        q = [x + rng.uniform(-r["dq"], r["dq"]) for x in q0]
+        qd = [rng.uniform(-r["qd"], r["qd"]) for _ in q0]
+        ticks.append({"t": r["t0"] + k * r["dt"], "q": q, "qd": qd, "f_meas": r["f_meas"]})
+    return ticks
+
+
+def logged_states(hfic, scn_path, scn, work):
+    """TRAJ_STATES: consecutive ticks of the proposed law's log of `hfic run <scenario>`."""
+    runs = os.path.join(work, "run")
+    run_step(f"hfic run {scn_path}", [hfic, "run", "-q", "--out", runs, scn_path],
+             capture_output=True, text=True)
+    index = [l["name"] for l in scn["laws"]].index("proposed")
+    folder = os.path.join(runs, scn["name"])
+    logs = [f for f in sorted(os.listdir(folder)) if f.startswith(f"{scn['name']}_{index}_") and f.endswith(".csv")]
+    if not logs:
+        raise Failure(f"no log of the law 'proposed' in {folder}")
+    n = len(scn["q0"])
+    with open(os.path.join(folder, logs[0]), encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+        col = {h: i for i, h in enumerate(header)}
+        want = (["t [s]"] + [f"q{i} [rad]" for i in range(n)] + [f"qd{i} [rad/s]" for i in range(n)]
+                + ["f_meas [N]"])
+        missing = [w for w in want if w not in col]
+        if missing:
+            raise Failure(f"{logs[0]}: no column {missing[0]!r}")
+        ticks = []
+        for line in f:
+            v = line.strip().split(",")
+            t = float(v[col["t [s]"]])
+            if t < TRAJ_STATES["from"] - 1e-9:
+                continue
+            ticks.append({"t": t, "q": [float(v[col[f"q{i} [rad]"]]) for i in range(n)],
+                          "qd": [float(v[col[f"qd{i} [rad/s]"]]) for i in range(n)],
+                          "f_meas": float(v[col["f_meas [N]"]])})
+            if len(ticks) == TRAJ_STATES["count"]:
+                break
+    if len(ticks) < TRAJ_STATES["count"]:
+        raise Failure(f"{logs[0]}: fewer than {TRAJ_STATES['count']} ticks from t = {TRAJ_STATES['from']} s")
+    return ticks
+
+
+def reference_tau(hfic, scn_path, law, ticks, work, set_name):
+    """τ of `hfic tick` for `ticks`, a fresh controller stepped tick by tick."""
+    inp = os.path.join(work, f"{set_name}-inputs.json")
+    out = os.path.join(work, f"{set_name}-{law}.json")
+    with open(inp, "w") as f:
+        json.dump({"speed": 1.0, "ticks": ticks}, f)
+    run_step(f"hfic tick --law {law}", [hfic, "tick", scn_path, "--law", law, "--inputs", inp, "--out", out],
+             capture_output=True, text=True)
+    with open(out) as f:
+        res = json.load(f)["ticks"]
+    if len(res) != len(ticks):
+        raise Failure(f"hfic tick --law {law}: {len(res)} ticks for {len(ticks)} inputs")
+    return [r["tau"] for r in res]
+
+
+def prepare_control(hfic, group, scenario, out_dir):
+    """The --control parameter file of `group`: the scenario's law parameters and both state
+    sets with the reference τ of both laws."""
+    scn_path = os.path.join(ROOT, scenario)
+    work = os.path.join(out_dir, f"control-{group}")
+    os.makedirs(work, exist_ok=True)
+    lines, scn = control_params(scn_path)
+    n = len(scn["q0"])
+    for set_name, ticks in (("random", random_states(scn["q0"])), ("traj", logged_states(hfic, scn_path, scn, work))):
+        taus = {law: reference_tau(hfic, scn_path, law, ticks, work, set_name) for law in CONTROL_LAWS}
+        path = os.path.join(work, f"states-{set_name}.txt")
+        with open(path, "w") as f:
+            f.write(f"# t q[{n}] qd[{n}] f_meas tau_proposed[{n}] tau_conventional[{n}] (hfic tick)\n")
+            for k, tk in enumerate(ticks):
+                row = [tk["t"]] + tk["q"] + tk["qd"] + [tk["f_meas"]] + taus["proposed"][k] + taus["conventional"][k]
+                f.write(" ".join(repr(float(x)) for x in row) + "\n")
+        lines.append(f"states {set_name} {path} {n}")
+    params = os.path.join(work, "params.txt")
+    with open(params, "w") as f:
+        f.write(f"# from {scenario} by scripts/bench_compare.py\n" + "\n".join(lines) + "\n")
+    log(f"control ticks of {group}: {os.path.relpath(params, out_dir)} from {scenario}")
+    return params
+
+
 # ------------------------------------------------------------------------------- measurements
 
 def run_criterion(filter_, target):
@@ -344,8 +580,9 @@ def criterion_median(results, group, bench_id, since=None):
         return None
 
 
-def run_pinocchio(binary, group, urdf, tip, lock, raw_dir):
-    cmd = [binary, os.path.join(ROOT, urdf), "--tip", tip] + (["--lock", lock] if lock else [])
+def run_pinocchio(binary, group, urdf, tip, lock, control, raw_dir):
+    cmd = ([binary, os.path.join(ROOT, urdf), "--tip", tip] + (["--lock", lock] if lock else [])
+           + (["--control", control] if control else []))
     log(f"Pinocchio on {group}: {' '.join(cmd)}")
     try:
         p = subprocess.run(cmd, capture_output=True, text=True)
@@ -364,7 +601,7 @@ def run_pinocchio(binary, group, urdf, tip, lock, raw_dir):
     res = {}
     for line in p.stdout.splitlines():
         if line.startswith("#"):
-            if "check" in line or "model" in line:
+            if "check" in line or "model" in line or "control" in line:
                 log("  " + line)
             continue
         parts = line.split()
@@ -400,13 +637,13 @@ def median(values):
 
 
 def collect_round(results, pin, since):
-    """One round's medians [ns]: {(group, ours): (rbd, Pinocchio)} (None where missing or, with
+    """One round's medians [ns]: {(group, ours, theirs): (rbd, Pinocchio)} (None where missing or, with
     `since`, not measured in this round)."""
     out = {}
     for group, *_ in ROBOTS:
         for ours, theirs in PAIRS:
-            out[(group, ours)] = (criterion_median(results, group, ours, since),
-                                  pinocchio_value(pin.get(group, {}), theirs))
+            out[(group, ours, theirs)] = (criterion_median(results, group, ours, since),
+                                          pinocchio_value(pin.get(group, {}), theirs))
     return out
 
 
@@ -418,7 +655,7 @@ def table(rounds):
              "|---|---|---|---|---|---|"]
     for group, *_ in ROBOTS:
         for ours, theirs in PAIRS:
-            pairs = [r[(group, ours)] for r in rounds]
+            pairs = [r[(group, ours, theirs)] for r in rounds]
             m = median([a for a, _ in pairs if a is not None])
             p = median([b for _, b in pairs if b is not None])
             ratios = [a / b for a, b in pairs if a is not None and b is not None and b > 0]
@@ -471,6 +708,9 @@ def main():
     # overwrites its `new` estimates each run: a round's medians are read before the next)
     out_dir = os.path.join(target, "bench")
     os.makedirs(out_dir, exist_ok=True)
+    # the control ticks' parameters and states with their reference τ, once for all rounds
+    hfic = hfic_binary(meta, target)
+    controls = {g: prepare_control(hfic, g, scenario, out_dir) for g, *_, scenario in ROBOTS}
     rounds = []
     for k in range(1 if a.skip_rust else a.rounds):
         since = None if a.skip_rust else time.time()
@@ -479,7 +719,8 @@ def main():
             run_criterion(a.filter, target)
             require_criterion_results(results, f" after `{' '.join(CARGO_BENCH)}`" +
                                       (f" (does --filter {a.filter} match any id?)" if a.filter else ""))
-        pin = {g: run_pinocchio(binary, g, urdf, tip, lock, out_dir) for g, urdf, tip, lock in ROBOTS}
+        pin = {g: run_pinocchio(binary, g, urdf, tip, lock, controls[g], out_dir)
+               for g, urdf, tip, lock, _ in ROBOTS}
         rounds.append(collect_round(results, pin, since))
 
     md = table(rounds)
