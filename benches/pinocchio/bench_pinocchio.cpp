@@ -307,6 +307,7 @@ public:
       ok = report(item("hybrid_tick", s), s, worst(full, s, 0)) && ok;
       ok = report(item("hybrid_tick_lean", s), s, worst(lean, s, 0)) && ok;
       ok = report(item("conventional_tick", s), s, worst(conv, s, 1)) && ok;
+      work(item("hybrid_tick", s), s, full);
     }
     return ok;
   }
@@ -348,6 +349,25 @@ private:
       w = std::max(w, std::isfinite(e) ? e : INFINITY);
     }
     return w;
+  }
+
+  // the mean iterations of the warm-started loops over a pass through the set (what the
+  // timings depend on besides the dynamics)
+  static void work(const std::string & name, const Set & s, hfic::Proposed<N> & law)
+  {
+    VecN tau;
+    double pmin = 0, pmax = 0, sweeps = 0;
+    for (std::size_t k = 0; k < s.t.size(); ++k)
+    {
+      law.step(s.t[k], s.q[k], s.qd[k], s.f[k], tau);
+      pmin += law.iters_min;
+      pmax += law.iters_max;
+      sweeps += law.damping.sweeps;
+    }
+    const double c = double(s.t.size());
+    std::printf("# control %-22s %-6s mean per tick (2nd pass): power iterations sigma_min %.1f, "
+                "sigma_max %.1f; Jacobi sweeps %.1f\n", name.c_str(), s.name.c_str(), pmin / c, pmax / c,
+                sweeps / c);
   }
 
   static bool report(const std::string & name, const Set & s, double e)

@@ -386,6 +386,7 @@ struct ModalDamping
 {
   using Mat = Eigen::Matrix<double, K, K>;
   Mat V = Mat::Identity();
+  int sweeps = 0;  // Jacobi sweeps of the last call (a diagnostic)
 
   bool compute(const Mat & lambda, const Mat & stiff, double zeta, Mat & D)
   {
@@ -400,7 +401,7 @@ struct ModalDamping
     orthonormalize();
     Mat b = V.transpose() * a * V;
     const double scale = std::max(a.norm(), DBL_MIN);
-    for (int sweep = 0; sweep < kJacobiMaxSweeps; ++sweep)
+    for (sweeps = 0; sweeps < kJacobiMaxSweeps; ++sweeps)
     {
       double off = 0.0;
       for (int i = 0; i < K; ++i)
@@ -468,10 +469,11 @@ struct ModalDamping
 
 // ------------------------------------------------------------------ dense helpers (dense.rs)
 
-// σ_max(a) by power iteration on aᵀa from the unit vector v (kept for the next call).
+// σ_max(a) by power iteration on aᵀa from the unit vector v (kept for the next call); the
+// iterations it took into `iters` (a diagnostic).
 template<int N>
 double power_sigma_max(const Eigen::Matrix<double, N, N> & a, Eigen::Matrix<double, N, 1> & v,
-                       Eigen::Matrix<double, N, 1> & w)
+                       Eigen::Matrix<double, N, 1> & w, int & iters)
 {
   const double norm = v.norm();
   if (!(std::isfinite(norm) && norm > 0.0)) v.setConstant(1.0 / std::sqrt(double(N)));
@@ -479,6 +481,7 @@ double power_sigma_max(const Eigen::Matrix<double, N, N> & a, Eigen::Matrix<doub
   double sigma = 0.0;
   for (int it = 1; it <= kPowerMaxIter; ++it)
   {
+    iters = it;
     w.noalias() = a * v;
     const double s = w.norm();
     v.noalias() = a.transpose() * w;
@@ -721,6 +724,7 @@ struct Proposed
   Eigen::PartialPivLU<MatN> lu;
   VecN dir_min, dir_max, t_n;
   double sigma_min = 0, sigma_max = 0, lambda_phi = 0;
+  int iters_min = 0, iters_max = 0;  // power iterations of the last tick (a diagnostic)
   // lean only
   MatNP Minv_Jvt;
   MatP S;
@@ -774,8 +778,8 @@ struct Proposed
     lu.compute(Jbar);
     A = lu.inverse();
     if (!A.allFinite()) return false;
-    sigma_min = 1.0 / power_sigma_max<N>(A, dir_min, t_n);
-    sigma_max = power_sigma_max<N>(Jbar, dir_max, t_n);
+    sigma_min = 1.0 / power_sigma_max<N>(A, dir_min, t_n, iters_min);
+    sigma_max = power_sigma_max<N>(Jbar, dir_max, t_n, iters_max);
     if (!(sigma_min >= kSigmaThreshold)) return false;
     // J̇_v = J̇₂ N + J₂ Ṅ (J̇₂ = 0 for a joint selection)
     Mdot = C + C.transpose();
@@ -834,8 +838,8 @@ struct Proposed
     A.template rightCols<P>().noalias() = Minv_Jvt * S.inverse();
     Jbar.template topRows<6>() = Jt;
     Jbar.template bottomRows<P>() = J_v;
-    sigma_min = 1.0 / power_sigma_max<N>(A, dir_min, t_n);
-    sigma_max = power_sigma_max<N>(Jbar, dir_max, t_n);
+    sigma_min = 1.0 / power_sigma_max<N>(A, dir_min, t_n, iters_min);
+    sigma_max = power_sigma_max<N>(Jbar, dir_max, t_n, iters_max);
     if (!(sigma_min >= kSigmaThreshold)) return false;
     if (!set_lambda_phi(JMinvJt(0, 0))) return false;
     // M_x = free block of Λ; C_x = free block of Λ (J M⁻¹ C − J̇) J^{M+}
