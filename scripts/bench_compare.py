@@ -399,7 +399,7 @@ def spec_line(key, spec, fields):
     return f"{key} {kind} " + " ".join(repr(x) for x in out)
 
 
-def law_line(scn_path, law, kind):
+def law_line(scn_path, name, law, kind):
     g = law.get("gains", "paper_experiments")
     if isinstance(g, str):
         if g not in GAIN_PRESETS:
@@ -413,7 +413,7 @@ def law_line(scn_path, law, kind):
     for key in ("activation",):
         if law.get(key) is not None:
             raise Failure(f"{scn_path}: law {law['name']!r} has `{key}`, which the C++ ticks do not port")
-    return f"law {kind} {kind} " + " ".join(repr(float(x)) for x in gains + fb)
+    return f"law {name} {kind} " + " ".join(repr(float(x)) for x in gains + fb)
 
 
 def control_params(scn_path):
@@ -466,7 +466,7 @@ def control_params(scn_path):
         law = laws.get(name)
         if law is None or law.get("kind") != kind:
             raise Failure(f"{scn_path}: needs a law named {name!r} of kind {kind!r}")
-        lines.append(law_line(scn_path, law, kind))
+        lines.append(law_line(scn_path, name, law, kind))
     return lines, scn
 
 
