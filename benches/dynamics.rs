@@ -1,7 +1,10 @@
 //! Criterion benchmarks of the 1 kHz pipeline, one id per algorithm (named after its module),
 //! on the LWR IV+ and the Panda (fingers locked, 7 DoF), like Pinocchio's `benchmark/timings.cpp`:
 //! a fixture holds model, workspace and 64 seeded states prepared outside the timed closure;
-//! each iteration takes the next state.
+//! each iteration takes the next state. The control ticks (`control_step_*`) are the laws of a
+//! scenario per robot ([`TICK_SCENARIOS`]) on random states and along a logged trajectory
+//! (`*_traj`); `sim_step` / `sim_plant` are the simulator's 1 ms period with and without the
+//! controller's share.
 //!
 //! ```text
 //! cargo bench -p hfic-benches --bench dynamics            # all
@@ -11,12 +14,8 @@
 
 use std::hint::black_box;
 
-use constraints::{ConstraintWorkspace, ContactConstraint, Plane, Surface};
-use control::reference::{ForceProfile, Path, SurfaceTrajectory, TimeScaling};
-use control::{
-    ContactTask, ControlInput, Controller, ConventionalController, ForceGains, HybridController,
-    HybridOptions, ImpedanceGains,
-};
+use constraints::{ConstraintWorkspace, ContactConstraint, Plane};
+use control::{ControlInput, Controller};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector};
 use nullspace::{ExtendedJacobian, TaskJacobians, joint_selection};
@@ -214,54 +213,6 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
             ext.update(&mm, &minv, &cc, &t).map(|_| ext.sigma_min())
         })
     });
-    // complete control ticks
-    let traj = SurfaceTrajectory {
-        path: Path::Circle { center: [0.0, 0.0], radius: 0.03, phase: 0.0 },
-        timing: TimeScaling::Cruise { t0: 0.0, ramp: 0.3, rate: 4.0 },
-    };
-    let task =
-        || ContactTask::new(m, tip, Box::new(plane_under(f)) as Box<dyn Surface>, &f.null).expect("task");
-    let gains = ImpedanceGains::paper_simulation();
-    let mut laws: Vec<(&str, Box<dyn Controller>)> = vec![
-        (
-            "control_step_hybrid",
-            Box::new(
-                HybridController::new(
-                    task(),
-                    gains,
-                    traj,
-                    ForceProfile::constant(10.0),
-                    HybridOptions::default(),
-                )
-                .expect("law"),
-            ),
-        ),
-        (
-            "control_step_conventional",
-            Box::new(
-                ConventionalController::new(
-                    task(),
-                    gains,
-                    traj,
-                    ForceProfile::constant(10.0),
-                    ForceGains::pi(0.5, 5.0),
-                )
-                .expect("law"),
-            ),
-        ),
-    ];
-    let mut tau = DVector::zeros(n);
-    for (id, law) in &mut laws {
-        let mut t = 0.0;
-        g.bench_function(*id, |b| {
-            b.iter(|| {
-                let k = next();
-                t += 1e-3;
-                let inp = ControlInput::new(t, &f.q[k], &f.qd[k]).with_f_phi_ext(9.0);
-                law.step(&inp, &mut tau).map(|_| tau[0])
-            })
-        });
-    }
     g.finish();
 }
 
@@ -290,6 +241,153 @@ impl control::Controller for Timed {
     fn name(&self) -> &str {
         self.inner.name()
     }
+}
+
+/// The scenarios whose laws the control-tick benchmarks time, per criterion group: the one
+/// place that names them (scripts/bench_compare.py reads this list for the C++ peer).
+const TICK_SCENARIOS: [(&str, &str); 2] =
+    [("lwr4plus", "scenarios/sim1_circle.toml"), ("panda", "benches/pinocchio/panda_circle.toml")];
+/// Criterion id → the scenario's law it times.
+const TICK_LAWS: [(&str, &str); 2] =
+    [("control_step_hybrid", "proposed"), ("control_step_conventional", "conventional")];
+/// Ticks of the logged trajectory, from this time on [s].
+const TRAJ_TICKS: usize = 256;
+const TRAJ_FROM: f64 = 1.0;
+
+/// One tick's input, owned (a state of the random pool or of the logged trajectory).
+struct TickInput {
+    t: f64,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    f_phi_ext: Option<f64>,
+}
+
+impl TickInput {
+    fn input(&self) -> ControlInput<'_> {
+        let mut inp = ControlInput::new(self.t, &self.q, &self.qd);
+        inp.f_phi_ext = self.f_phi_ext;
+        inp
+    }
+}
+
+/// A controller that records the inputs its inner controller sees from `from` on.
+struct Recorder {
+    inner: Box<dyn Controller>,
+    from: f64,
+    inputs: Vec<TickInput>,
+}
+
+impl Controller for Recorder {
+    fn nv(&self) -> usize {
+        self.inner.nv()
+    }
+    fn step(&mut self, input: &ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
+        if input.t >= self.from - 1e-9 && self.inputs.len() < TRAJ_TICKS {
+            self.inputs.push(TickInput {
+                t: input.t,
+                q: input.q.clone(),
+                qd: input.qd.clone(),
+                f_phi_ext: input.f_phi_ext,
+            });
+        }
+        self.inner.step(input, tau)
+    }
+    fn diagnostics(&self) -> control::Diagnostics {
+        self.inner.diagnostics()
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+}
+
+/// The inputs of [`TRAJ_TICKS`] consecutive ticks from [`TRAJ_FROM`] of the scenario's run with
+/// the proposed law (what `hfic run` logs).
+fn logged_trajectory(s: &hfic_repro::scenario::Scenario, b: &hfic_repro::scenario::Built) -> Vec<TickInput> {
+    let law = s.laws.iter().find(|l| l.name == "proposed").expect("a law named proposed");
+    let inner = s.make_controller(b, law, 1.0).expect("controller");
+    let mut rec = Recorder { inner, from: TRAJ_FROM, inputs: Vec::new() };
+    let surface = s.make_surface(b).expect("surface");
+    let mut sim =
+        lwr_sim::Simulator::new(b.plant_model.clone(), &b.tool, surface, s.plant.clone()).expect("sim");
+    let x0 = sim.equilibrium_state(&b.q0).expect("equilibrium");
+    let ticks = sim.ticks_for(TRAJ_FROM + 0.3).expect("ticks");
+    let mut log = lwr_sim::Log::with_capacity(b.plant_model.nv(), ticks + 1);
+    sim.start(&mut rec, &x0).expect("start");
+    while rec.inputs.len() < TRAJ_TICKS {
+        sim.tick(&mut rec, &mut log).expect("tick");
+    }
+    rec.inputs
+}
+
+/// 64 seeded states near the scenario's start q0 (± 0.1 rad, q̇ in ± 1 rad/s) at consecutive
+/// 1 ms ticks from [`TRAJ_FROM`], measured force 9 N.
+fn random_ticks(q0: &DVector<f64>) -> Vec<TickInput> {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    (0..POOL)
+        .map(|k| TickInput {
+            t: TRAJ_FROM + k as f64 * 1e-3,
+            q: DVector::from_fn(q0.len(), |i, _| q0[i] + rng.random_range(-0.1..0.1)),
+            qd: DVector::from_fn(q0.len(), |_, _| rng.random_range(-1.0..1.0)),
+            f_phi_ext: Some(9.0),
+        })
+        .collect()
+}
+
+/// The states of a state file of scripts/bench_compare.py (`t q[n] qd[n] f_meas …` a line,
+/// `#` comments): the ticks its C++ peer times and checks against `hfic tick`.
+fn ticks_from_file(path: &std::path::Path, n: usize) -> Vec<TickInput> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().expect("a number")).collect();
+            assert!(v.len() > 2 * n + 1, "{}: short line", path.display());
+            TickInput {
+                t: v[0],
+                q: DVector::from_column_slice(&v[1..1 + n]),
+                qd: DVector::from_column_slice(&v[1 + n..1 + 2 * n]),
+                f_phi_ext: Some(v[1 + 2 * n]),
+            }
+        })
+        .collect()
+}
+
+/// `control_step_hybrid`, `control_step_conventional`: one tick of the scenario's law on the
+/// random states; `…_traj`: the same along the logged trajectory (warm starts as in a run).
+/// Each benchmark starts a fresh controller and steps it through its states in order, cyclically.
+/// With `HFIC_BENCH_CONTROL=DIR` (scripts/bench_compare.py sets it) both sets are read from
+/// `DIR/control-<group>/states-{random,traj}.txt`, the very ticks the C++ peer times.
+fn bench_ticks(c: &mut Criterion, group: &str, scenario: &str) {
+    let s = hfic_repro::scenario::Scenario::load(std::path::Path::new(&root(scenario))).expect("scenario");
+    let b = s.build().expect("build");
+    let n = b.controller_model.nv();
+    let sets = match std::env::var_os("HFIC_BENCH_CONTROL") {
+        Some(dir) => {
+            let file = |set: &str| std::path::Path::new(&dir).join(format!("control-{group}/states-{set}.txt"));
+            [("", ticks_from_file(&file("random"), n)), ("_traj", ticks_from_file(&file("traj"), n))]
+        }
+        None => [("", random_ticks(&b.q0)), ("_traj", logged_trajectory(&s, &b))],
+    };
+    let mut g = c.benchmark_group(group);
+    let mut tau = DVector::zeros(n);
+    for (id, law_name) in TICK_LAWS {
+        let law = s.laws.iter().find(|l| l.name == law_name).expect("law of the scenario");
+        for (suffix, states) in &sets {
+            let mut ctrl = s.make_controller(&b, law, 1.0).expect("controller");
+            let mut i = 0;
+            g.bench_function(format!("{id}{suffix}"), |bench| {
+                bench.iter(|| {
+                    let inp = states[i].input();
+                    i = (i + 1) % states.len();
+                    ctrl.step(&inp, &mut tau).map(|_| tau[0])
+                })
+            });
+        }
+    }
+    g.finish();
 }
 
 /// `sim_step`: one 1 ms control period of Experiment 1 (flexible joints, 3 kHz torque loop,
@@ -361,6 +459,9 @@ fn all(c: &mut Criterion) {
     for f in fixtures() {
         bench_rbd(c, &f);
         bench_pipeline(c, &f);
+    }
+    for (group, scenario) in TICK_SCENARIOS {
+        bench_ticks(c, group, scenario);
     }
     bench_sim(c);
 }

@@ -18,13 +18,16 @@ it (so $CARGO_TARGET_DIR and build.target-dir in .cargo/config.toml are honoured
    (3-5 min of g++; skipped while the source, the flags and the venv are unchanged).
 3. control-<robot>/ under <target>/bench: the inputs of the C++ control ticks (hybrid_tick,
    hybrid_tick_lean, conventional_tick and their *_traj; benches/pinocchio/README.md). From each
-   robot's scenario TOML (ROBOTS; tomllib, python ≥ 3.11) the law parameters as params.txt, and
+   robot's scenario TOML (benches/dynamics.rs's TICK_SCENARIOS; tomllib, python ≥ 3.11) the law
+   parameters as params.txt, and
    two state sets: 64 seeded random states near q0 and 256 consecutive ticks of the proposed
    law's log of `hfic run <scenario>`, each with the reference τ of both laws from
    `hfic tick <scenario> --law proposed|conventional`. The hfic binary is $HFIC_BIN, else
    `cargo build --release --bin hfic` (<target>/release/hfic). Done once, before the rounds.
 4. `cargo bench -p hfic-benches --bench dynamics [-- FILTER]` (the criterion benchmarks of the
-   workspace package in benches/; the first build takes ~10 min on 2 cores), then the Pinocchio
+   workspace package in benches/; the first build takes ~10 min on 2 cores; its control ticks
+   read the state files of step 3 through $HFIC_BENCH_CONTROL, so both sides time the same
+   ticks), then the Pinocchio
    binary on each robot (with --control params.txt: it checks its ticks' τ against hfic's on
    every tick to 1e-9 relative, ‖Δτ‖_∞/‖τ‖_∞, before timing anything), back to back on the same
    machine. Criterion writes its results to criterion/ under the target directory
@@ -61,11 +64,24 @@ BENCH_HEADERS = [os.path.join(ROOT, "benches", "pinocchio", "control_tick.hpp")]
 CARGO_BENCH = ["cargo", "bench", "-p", "hfic-benches", "--bench", "dynamics"]
 
 ROBOTS = [
-    # (our criterion group, URDF, tip, Pinocchio --lock, the scenario of the control ticks)
-    ("lwr4plus", "models/lwr4plus.urdf", "lwr_tool_tip", "", "scenarios/sim1_circle.toml"),
-    ("panda", "tests/data/panda.urdf", "panda_hand_tcp", "panda_finger_joint1,panda_finger_joint2",
-     "benches/pinocchio/panda_circle.toml"),
+    # (our criterion group, URDF, tip, Pinocchio --lock); the scenario of each group's control
+    # ticks is benches/dynamics.rs's TICK_SCENARIOS (tick_scenarios())
+    ("lwr4plus", "models/lwr4plus.urdf", "lwr_tool_tip", ""),
+    ("panda", "tests/data/panda.urdf", "panda_hand_tcp", "panda_finger_joint1,panda_finger_joint2"),
 ]
+
+
+def tick_scenarios():
+    """benches/dynamics.rs's TICK_SCENARIOS (the one list): criterion group -> the scenario whose
+    laws the control ticks time."""
+    path = os.path.join(ROOT, "benches", "dynamics.rs")
+    with open(path, encoding="utf-8") as f:
+        m = re.search(r"const TICK_SCENARIOS[^=]*=\s*\[(.*?)\];", f.read(), re.S)
+    found = dict(re.findall(r'\("([^"]+)",\s*"([^"]+)"\)', m.group(1))) if m else {}
+    missing = [g for g, *_ in ROBOTS if g not in found]
+    if missing:
+        raise Failure(f"{path}: TICK_SCENARIOS names no scenario for {missing[0]}")
+    return found
 # our criterion id (the CARGO_BENCH target) -> Pinocchio item (benches/pinocchio/bench_pinocchio.cpp);
 # `NxN` in an item stands for the matrix size the binary prints (llt_eigen_fixed7x7). An id that
 # has no result (not written yet, or filtered out) shows as `—`. An id may have several rows, one
@@ -558,12 +574,13 @@ def prepare_control(hfic, group, scenario, out_dir):
 
 # ------------------------------------------------------------------------------- measurements
 
-def run_criterion(filter_, target):
+def run_criterion(filter_, target, control_dir):
     cmd = list(CARGO_BENCH)
     if filter_:
         cmd += ["--", filter_]
     log(" ".join(cmd))
-    env = dict(os.environ, CARGO_TARGET_DIR=target)
+    # the control ticks time the state files the C++ peer times (benches/dynamics.rs)
+    env = dict(os.environ, CARGO_TARGET_DIR=target, HFIC_BENCH_CONTROL=control_dir)
     run_step("cargo bench", cmd, cwd=ROOT, env=env)
 
 
@@ -710,17 +727,18 @@ def main():
     os.makedirs(out_dir, exist_ok=True)
     # the control ticks' parameters and states with their reference τ, once for all rounds
     hfic = hfic_binary(meta, target)
-    controls = {g: prepare_control(hfic, g, scenario, out_dir) for g, *_, scenario in ROBOTS}
+    scenarios = tick_scenarios()
+    controls = {g: prepare_control(hfic, g, scenarios[g], out_dir) for g, *_ in ROBOTS}
     rounds = []
     for k in range(1 if a.skip_rust else a.rounds):
         since = None if a.skip_rust else time.time()
         if not a.skip_rust:
             log(f"round {k + 1} of {a.rounds}")
-            run_criterion(a.filter, target)
+            run_criterion(a.filter, target, out_dir)
             require_criterion_results(results, f" after `{' '.join(CARGO_BENCH)}`" +
                                       (f" (does --filter {a.filter} match any id?)" if a.filter else ""))
         pin = {g: run_pinocchio(binary, g, urdf, tip, lock, controls[g], out_dir)
-               for g, urdf, tip, lock, _ in ROBOTS}
+               for g, urdf, tip, lock in ROBOTS}
         rounds.append(collect_round(results, pin, since))
 
     md = table(rounds)

@@ -365,8 +365,8 @@ private:
       sweeps += law.damping.sweeps;
     }
     const double c = double(s.t.size());
-    std::printf("# control %-22s %-6s mean per tick (2nd pass): power iterations sigma_min %.1f, "
-                "sigma_max %.1f; Jacobi sweeps %.1f\n", name.c_str(), s.name.c_str(), pmin / c, pmax / c,
+    std::printf("# control %-22s %-6s mean per tick (2nd pass): power iterations (lean: "
+                "squarings) sigma_min %.1f, sigma_max %.1f; Jacobi sweeps %.1f\n", name.c_str(), s.name.c_str(), pmin / c, pmax / c,
                 sweeps / c);
   }
 

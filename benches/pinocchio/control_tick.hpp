@@ -55,6 +55,13 @@ constexpr double kSpdRtol = 1e-12;
 // control/src/damping.rs: ModalDamping::MAX_SWEEPS and its convergence and PSD tolerances.
 constexpr int kJacobiMaxSweeps = 30;
 constexpr double kJacobiOffTol = 1e-15;
+// The current Rust library's cheaper exact forms, used by the lean tick: control/src/damping.rs
+// OFF_RTOL (sweeps to 1e-10, then the first-order square root of the remainder) and
+// nullspace/src/conditioning.rs (σ_max by repeated squaring: RTOL, MAX_SQUARINGS, FLUSH).
+constexpr double kJacobiOffTolFirstOrder = 1e-10;
+constexpr double kSquaringRtol = 1e-7;
+constexpr int kMaxSquarings = 30;
+constexpr double kSquaringFlush = 1e-150;
 constexpr double kModalPsdTol = 1e-12;
 
 // ------------------------------------------------------------------ parameters of the scenario
@@ -387,6 +394,10 @@ struct ModalDamping
   using Mat = Eigen::Matrix<double, K, K>;
   Mat V = Mat::Identity();
   int sweeps = 0;  // Jacobi sweeps of the last call (a diagnostic)
+  // false: sweep B to kJacobiOffTol and use diag(√k₀) (the Rust design at the time of the port);
+  // true: sweep to kJacobiOffTolFirstOrder and add the first-order off-diagonal term of B^{1/2}
+  // (the current Rust design)
+  bool first_order = false;
 
   bool compute(const Mat & lambda, const Mat & stiff, double zeta, Mat & D)
   {
@@ -406,20 +417,29 @@ struct ModalDamping
       double off = 0.0;
       for (int i = 0; i < K; ++i)
         for (int j = 0; j < i; ++j) off += b(i, j) * b(i, j);
-      if (std::sqrt(off) <= kJacobiOffTol * scale) break;
+      if (std::sqrt(off) <= (first_order ? kJacobiOffTolFirstOrder : kJacobiOffTol) * scale) break;
       for (int p = 0; p < K; ++p)
         for (int q = p + 1; q < K; ++q) rotate(b, p, q);
     }
-    Eigen::Matrix<double, K, 1> d0;
+    Mat root = Mat::Zero();
     for (int i = 0; i < K; ++i)
     {
       const double k0 = b(i, i);
       if (std::isnan(k0) || k0 < -kModalPsdTol * scale) return false;
-      d0[i] = 2.0 * zeta * std::sqrt(std::max(k0, 0.0));
+      root(i, i) = std::sqrt(std::max(k0, 0.0));
     }
+    if (first_order)
+      for (int i = 0; i < K; ++i)
+        for (int j = 0; j < i; ++j)
+        {
+          const double sum = root(i, i) + root(j, j);
+          const double e = sum > 0.0 ? 0.5 * (b(i, j) + b(j, i)) / sum : 0.0;
+          root(i, j) = e;
+          root(j, i) = e;
+        }
     const Mat lv = L * V;
-    const Mat d = lv * d0.asDiagonal() * lv.transpose();
-    D = 0.5 * (d + d.transpose());
+    const Mat d = lv * root * lv.transpose();
+    D = zeta * (d + d.transpose());  // 2ζ · the symmetric part
     return true;
   }
 
@@ -492,6 +512,32 @@ double power_sigma_max(const Eigen::Matrix<double, N, N> & a, Eigen::Matrix<doub
     sigma = s;
   }
   return sigma;
+}
+
+// σ_max(a) by repeated squaring of B = a aᵀ (conditioning.rs): X = B^m / tr(B^m), ρ = ⟨X, B⟩,
+// m doubled until ρ changes by less than kSquaringRtol; the squarings into `squarings`.
+template<int N>
+double squaring_sigma_max(const Eigen::Matrix<double, N, N> & a, Eigen::Matrix<double, N, N> & B,
+                          Eigen::Matrix<double, N, N> & X, Eigen::Matrix<double, N, N> & Y, int & squarings)
+{
+  squarings = 0;
+  B.noalias() = a * a.transpose();
+  const double tb = B.trace();
+  if (!(std::isfinite(tb) && tb > 0.0)) return std::sqrt(tb);
+  X = B / tb;
+  double rho = X.cwiseProduct(B).sum();
+  for (int k = 0; k < kMaxSquarings; ++k)
+  {
+    Y.noalias() = X * X;  // X is symmetric: X Xᵀ = X²
+    X = Y / Y.trace();
+    X = (X.array().abs() < kSquaringFlush).select(0.0, X);
+    ++squarings;
+    const double next = X.cwiseProduct(B).sum();
+    const bool converged = std::abs(next - rho) <= kSquaringRtol * next;
+    rho = next;
+    if (converged || !std::isfinite(rho)) break;
+  }
+  return std::sqrt(std::max(rho, 0.0));
 }
 
 // Inverse of an SPD matrix by Cholesky with dense.rs's pivot-ratio test (false: singular).
@@ -685,7 +731,11 @@ inline Eigen::Matrix<double, 5, 5> free_stiffness(const LawParams & g)
 // by LU, Ȧ = −A J̄̇ A with J̇_v analytic, M̄ = AᵀMA, C̄ = AᵀMȦ + AᵀCA). `lean == true`: the
 // same τ through dynamic consistency (J M⁻¹ J_vᵀ = 0): M_x and C_x are the free blocks of Λ and
 // Λ (J M⁻¹ C − J̇) J^{M+}, A = [J^{M+}, M⁻¹J_vᵀ (J_v M⁻¹ J_vᵀ)⁻¹] without an LU (for the
-// conditioning check only), no J̇_v, Ȧ, M̄ or C̄.
+// conditioning check only), no J̇_v, Ȧ, M̄ or C̄; and the current Rust library's cheaper exact
+// forms: σ_min by repeated squaring (no σ_max per tick), the damping swept to 1e-10 with the
+// first-order square root. The full tick keeps the warm-started power iterations and the
+// damping swept to 1e-15, as the Rust tick was when this peer was written (issue #24's baseline).
+// The same algorithms as the Rust tick of today: the lean one.
 template<int N>
 struct Proposed
 {
@@ -724,8 +774,9 @@ struct Proposed
   Eigen::PartialPivLU<MatN> lu;
   VecN dir_min, dir_max, t_n;
   double sigma_min = 0, sigma_max = 0, lambda_phi = 0;
-  int iters_min = 0, iters_max = 0;  // power iterations of the last tick (a diagnostic)
+  int iters_min = 0, iters_max = 0;  // power iterations (lean: squarings) of the last tick (a diagnostic)
   // lean only
+  MatN sqB, sqX, sqY;
   MatNP Minv_Jvt;
   MatP S;
   Mat6N B6;
@@ -740,6 +791,7 @@ struct Proposed
   Proposed(const pin::Model & m, const Params & p, const LawParams & l, bool lean_)
   : task(m, p), gains(l), lean(lean_), K_x(free_stiffness(l))
   {
+    damping.first_order = lean;
     dir_min.setZero();
     dir_max.setZero();
     Jbar.setZero();
@@ -838,8 +890,9 @@ struct Proposed
     A.template rightCols<P>().noalias() = Minv_Jvt * S.inverse();
     Jbar.template topRows<6>() = Jt;
     Jbar.template bottomRows<P>() = J_v;
-    sigma_min = 1.0 / power_sigma_max<N>(A, dir_min, t_n, iters_min);
-    sigma_max = power_sigma_max<N>(Jbar, dir_max, t_n, iters_max);
+    // σ_min = 1/σ_max(A) by repeated squaring (σ_max(J̄) is not needed per tick)
+    sigma_min = 1.0 / squaring_sigma_max<N>(A, sqB, sqX, sqY, iters_min);
+    iters_max = 0;
     if (!(sigma_min >= kSigmaThreshold)) return false;
     if (!set_lambda_phi(JMinvJt(0, 0))) return false;
     // M_x = free block of Λ; C_x = free block of Λ (J M⁻¹ C − J̇) J^{M+}

@@ -215,14 +215,10 @@ impl ContactLaw for HybridLaw {
         self.t_xv.fill(0.0);
         add_jt_f(&mut self.t_xv, cws.j_x(), self.f_x.as_slice());
         add_jt_f(&mut self.t_xv, j_v, self.f_v.as_slice());
-        let j_phi = cws.j_phi();
-        let minv = task.minv();
+        // w = M⁻¹ J_Φᵀ = (J_Φ M⁻¹)ᵀ (M⁻¹ symmetric): the first row of the task's J M⁻¹
+        let jminv = ext.task_projector().j_minv();
         for i in 0..n {
-            let mut s = 0.0;
-            for k in 0..n {
-                s += minv[(i, k)] * j_phi[(0, k)];
-            }
-            self.w[i] = s;
+            self.w[i] = jminv[(0, i)];
         }
         let lambda_phi = ext.lambda_phi()[(0, 0)];
         self.cqd.copy_from(task.nle());
