@@ -395,8 +395,8 @@ struct ModalDamping
   Mat V = Mat::Identity();
   int sweeps = 0;  // Jacobi sweeps of the last call (a diagnostic)
   // false: sweep B to kJacobiOffTol and use diag(√k₀) (the Rust design at the time of the port);
-  // true: sweep to kJacobiOffTolFirstOrder and add the first-order off-diagonal term of B^{1/2}
-  // (the current Rust design)
+  // true: round-robin sweeps to kJacobiOffTolFirstOrder and the first-order off-diagonal term of
+  // B^{1/2} (the current Rust design)
   bool first_order = false;
 
   bool compute(const Mat & lambda, const Mat & stiff, double zeta, Mat & D)
@@ -418,8 +418,10 @@ struct ModalDamping
       for (int i = 0; i < K; ++i)
         for (int j = 0; j < i; ++j) off += b(i, j) * b(i, j);
       if (std::sqrt(off) <= (first_order ? kJacobiOffTolFirstOrder : kJacobiOffTol) * scale) break;
-      for (int p = 0; p < K; ++p)
-        for (int q = p + 1; q < K; ++q) rotate(b, p, q);
+      if (first_order) sweep_round_robin(b);
+      else
+        for (int p = 0; p < K; ++p)
+          for (int q = p + 1; q < K; ++q) rotate(b, p, q);
     }
     Mat root = Mat::Zero();
     for (int i = 0; i < K; ++i)
@@ -443,14 +445,49 @@ struct ModalDamping
     return true;
   }
 
-  void rotate(Mat & b, int p, int q)
+  // damping.rs's sweep: the round-robin order, a round's disjoint rotations computed first
+  void sweep_round_robin(Mat & b)
+  {
+    constexpr int m = K + K % 2;
+    for (int round = 0; round < m - 1; ++round)
+    {
+      int ps[K], qs[K], count = 0;
+      double cs[K], ss[K];
+      for (int k = 0; k < m / 2; ++k)
+      {
+        const int x = k == 0 ? round : (round + k) % (m - 1);
+        const int y = k == 0 ? m - 1 : (round + m - 1 - k) % (m - 1);
+        const int p = std::min(x, y), q = std::max(x, y);
+        if (q < K && rotation(b, p, q, cs[count], ss[count]))
+        {
+          ps[count] = p;
+          qs[count] = q;
+          ++count;
+        }
+      }
+      for (int i = 0; i < count; ++i) apply(b, ps[i], qs[i], cs[i], ss[i]);
+    }
+  }
+
+  static bool rotation(const Mat & b, int p, int q, double & c, double & s)
   {
     const double bpq = b(p, q);
-    if (bpq == 0.0) return;
+    if (bpq == 0.0) return false;
     const double tau = (b(q, q) - b(p, p)) / (2.0 * bpq);
     const double t = std::copysign(1.0, tau) / (std::abs(tau) + std::sqrt(1.0 + tau * tau));
-    const double c = 1.0 / std::sqrt(1.0 + t * t);
-    const double s = t * c;
+    c = 1.0 / std::sqrt(1.0 + t * t);
+    s = t * c;
+    return true;
+  }
+
+  void rotate(Mat & b, int p, int q)
+  {
+    double c, s;
+    if (rotation(b, p, q, c, s)) apply(b, p, q, c, s);
+  }
+
+  void apply(Mat & b, int p, int q, double c, double s)
+  {
     for (int r = 0; r < K; ++r)
     {
       const double brp = b(r, p), brq = b(r, q);

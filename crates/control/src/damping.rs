@@ -15,7 +15,7 @@ use nalgebra::{Matrix6, SMatrix};
 use crate::error::{ControlError, Result};
 
 /// The modal damping design with a warm-started eigensolver: the eigenvectors V of the last
-/// call start the cyclic Jacobi iteration of the next (Golub & Van Loan, Matrix Computations,
+/// call start the Jacobi iteration (round-robin ordered) of the next (Golub & Van Loan, Matrix Computations,
 /// §8.5), so at 1 kHz, where Λ changes little from tick to tick, one or two sweeps converge.
 /// V is re-orthonormalised (modified Gram–Schmidt) before each use. Stack matrices only.
 #[derive(Clone, Copy, Debug)]
@@ -72,11 +72,7 @@ impl<const N: usize> ModalDamping<N> {
             if off.sqrt() <= Self::OFF_RTOL * scale {
                 break;
             }
-            for p in 0..N {
-                for q in p + 1..N {
-                    self.rotate(&mut b, p, q);
-                }
-            }
+            self.sweep(&mut b);
         }
         // B^{1/2}: diag(√k₀ᵢ) and, for the off-diagonal rest ε of B, the first-order term
         // εᵢⱼ / (√k₀ᵢ + √k₀ⱼ) (from (diag + E)² = B), exact to O(ε²)
@@ -104,16 +100,46 @@ impl<const N: usize> ModalDamping<N> {
         Ok(sym(&(lv * root * lv.transpose())) * (2.0 * zeta))
     }
 
-    /// One Jacobi rotation zeroing b[p][q] (sym.schur2), applied to b and accumulated into V.
-    fn rotate(&mut self, b: &mut SMatrix<f64, N, N>, p: usize, q: usize) {
+    /// One sweep over every pair (p, q), p < q, in round-robin order (Golub & Van Loan §8.5.4,
+    /// the parallel ordering): the pairs of a round are disjoint, so their rotations (sym.schur2)
+    /// are all computed from b before any is applied, which is what applying them one by one
+    /// would compute. The square roots and divisions of a round then overlap instead of forming
+    /// one dependency chain per pair (they were most of the design's time).
+    fn sweep(&mut self, b: &mut SMatrix<f64, N, N>) {
+        // players 0..m (m even; N itself is a bye when N is odd), m − 1 rounds of m / 2 pairs
+        let m = N + N % 2;
+        for round in 0..m - 1 {
+            let mut rotations = [(0, 0, 1.0, 0.0); N];
+            let mut count = 0;
+            for k in 0..m / 2 {
+                let (p, q) = round_robin_pair(m, round, k);
+                if q < N {
+                    if let Some((c, s)) = Self::rotation(b, p, q) {
+                        rotations[count] = (p, q, c, s);
+                        count += 1;
+                    }
+                }
+            }
+            for &(p, q, c, s) in &rotations[..count] {
+                self.rotate(b, p, q, c, s);
+            }
+        }
+    }
+
+    /// The Jacobi rotation (c, s) zeroing b[p][q] (sym.schur2), none when it is already zero.
+    fn rotation(b: &SMatrix<f64, N, N>, p: usize, q: usize) -> Option<(f64, f64)> {
         let bpq = b[(p, q)];
         if bpq == 0.0 {
-            return;
+            return None;
         }
         let tau = (b[(q, q)] - b[(p, p)]) / (2.0 * bpq);
         let t = tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt());
         let c = 1.0 / (1.0 + t * t).sqrt();
-        let s = t * c;
+        Some((c, t * c))
+    }
+
+    /// Apply the rotation (c, s) in the (p, q) plane to b and accumulate it into V.
+    fn rotate(&mut self, b: &mut SMatrix<f64, N, N>, p: usize, q: usize, c: f64, s: f64) {
         // b ← Jᵀ b J, J the rotation in the (p, q) plane
         for r in 0..N {
             let (brp, brq) = (b[(r, p)], b[(r, q)]);
@@ -152,6 +178,14 @@ impl<const N: usize> ModalDamping<N> {
     }
 }
 
+/// Pair k (p < q) of round `round` of the round-robin schedule of `m` (even) players (the circle
+/// method: player m − 1 fixed, the others rotating): m − 1 rounds of m / 2 disjoint pairs meet
+/// every pair once.
+fn round_robin_pair(m: usize, round: usize, k: usize) -> (usize, usize) {
+    let (x, y) = if k == 0 { (round, m - 1) } else { ((round + k) % (m - 1), (round + m - 1 - k) % (m - 1)) };
+    (x.min(y), x.max(y))
+}
+
 /// Modal damping matrix D for inertia `lambda`, stiffness `k` and damping ratio `zeta` (5 × 5),
 /// from a cold start ([`ModalDamping`] keeps the eigenvectors between calls).
 pub fn modal_damping5(
@@ -171,6 +205,26 @@ pub fn modal_damping6(lambda: &Matrix6<f64>, k: &Matrix6<f64>, zeta: f64) -> Res
 mod tests {
     use super::*;
     use nalgebra::SMatrix;
+
+    #[test]
+    fn a_sweep_meets_every_pair_once_in_disjoint_rounds() {
+        for n in [2usize, 5, 6, 7] {
+            let m = n + n % 2;
+            let mut seen = std::collections::BTreeMap::new();
+            for round in 0..m - 1 {
+                let pairs: Vec<_> = (0..m / 2).map(|k| round_robin_pair(m, round, k)).collect();
+                let mut used: Vec<usize> = pairs.iter().flat_map(|&(p, q)| [p, q]).collect();
+                used.sort_unstable();
+                used.dedup();
+                assert_eq!(used.len(), m, "n = {n}, round {round}: pairs not disjoint {pairs:?}");
+                for (p, q) in pairs.into_iter().filter(|&(_, q)| q < n) {
+                    *seen.entry((p, q)).or_insert(0) += 1;
+                }
+            }
+            assert_eq!(seen.len(), n * (n - 1) / 2, "n = {n}");
+            assert!(seen.values().all(|&c| c == 1), "n = {n}: {seen:?}");
+        }
+    }
 
     #[test]
     fn every_mode_gets_the_damping_ratio() {
