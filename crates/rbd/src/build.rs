@@ -83,6 +83,8 @@ pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
         name: tree.name.clone(),
         root_link: root.name.clone(),
         parents: bodies.iter().map(|b| b.parent.unwrap_or(usize::MAX)).collect(),
+        chain: bodies.iter().enumerate().all(|(i, b)| b.parent == i.checked_sub(1)),
+        axes: bodies.iter().map(|b| crate::model::joint_axis::JointAxis::of(&b.joint)).collect(),
         bodies,
         frames,
         gravity: Vector3::new(0.0, 0.0, -9.81),

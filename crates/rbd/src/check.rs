@@ -70,6 +70,22 @@ pub(crate) fn output_se3(what: &'static str, x: &Se3) -> Result<()> {
     output(what, x.translation.as_slice())
 }
 
+/// Placements with finite entries, in one pass (the 12 entries of each summed as x − x).
+#[inline]
+#[allow(clippy::eq_op)] // x − x: 0 for finite x, NaN otherwise
+pub(crate) fn output_placements(what: &'static str, xs: &[Se3]) -> Result<()> {
+    let mut acc = 0.0;
+    for x in xs {
+        let (r, t) = (&x.rotation, &x.translation);
+        let mut a = [0.0f64; 3];
+        for k in 0..3 {
+            a[k] = (r[(0, k)] - r[(0, k)]) + (r[(1, k)] - r[(1, k)]) + (r[(2, k)] - r[(2, k)]) + (t[k] - t[k]);
+        }
+        acc += a[0] + a[1] + a[2];
+    }
+    if acc == 0.0 { Ok(()) } else { Err(RbdError::Overflow { what }) }
+}
+
 /// A spatial motion with finite entries.
 #[inline]
 pub(crate) fn output_motion(what: &'static str, v: &Motion) -> Result<()> {

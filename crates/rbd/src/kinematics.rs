@@ -14,18 +14,15 @@ use crate::workspace::Workspace;
 /// Placement of body i: `li_m_i = X_T X_J(q_i)`, `o_m_i = o_m_parent li_m_i`.
 #[inline]
 pub(crate) fn place_body(model: &Model, ws: &mut Workspace, i: usize, q_i: f64) {
-    let b = &model.bodies[i];
-    ws.li_m_i[i] = b.joint.placement_in_parent(&b.x_tree, q_i);
-    ws.o_m_i[i] = match b.parent {
-        Some(p) => ws.o_m_i[p].compose(&ws.li_m_i[i]),
-        None => ws.li_m_i[i],
-    };
+    ws.li_m_i[i] = model.axes[i].placement_in_parent(&model.bodies[i].x_tree, q_i);
+    let p = model.parents[i];
+    ws.o_m_i[i] = if p == usize::MAX { ws.li_m_i[i] } else { ws.o_m_i[p].compose(&ws.li_m_i[i]) };
 }
 
 /// World joint axis of body i (a unit twist at the world origin): `S_i = X_i S_J`.
 #[inline]
 pub(crate) fn world_axis(model: &Model, ws: &mut Workspace, i: usize) {
-    ws.s_o[i] = ws.o_m_i[i].act_motion(&model.bodies[i].joint.motion_subspace()).to_vector();
+    ws.s_o[i] = model.axes[i].world_axis(&ws.o_m_i[i]);
 }
 
 /// World twist of body i, `v_i = v_λ + S_i q̇_i`, and the axis rate `Ṡ_i = v_i × S_i`
@@ -85,8 +82,11 @@ pub(crate) fn world_inertias(model: &Model, ws: &mut Workspace) {
 
 /// World placements of all frames from the body placements.
 pub(crate) fn frames(model: &Model, ws: &mut Workspace) {
+    let identity = Se3::identity();
     for (k, f) in model.frames.iter().enumerate() {
         ws.o_m_f[k] = match f.body {
+            // the link and joint frames of a body are the body frame: nothing to compose
+            Some(b) if f.placement == identity => ws.o_m_i[b],
             Some(b) => ws.o_m_i[b].compose(&f.placement),
             None => f.placement,
         };
@@ -124,10 +124,18 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -
     check::joint_vector(model, "q", q)?;
     placements(model, ws, q);
     frames(model, ws);
-    for x in &ws.o_m_f {
-        check::output_se3("frame placements", x)?;
-    }
-    Ok(())
+    check::output_placements("frame placements", &ws.o_m_f)
+}
+
+/// Forward kinematics of the joints only (Pinocchio's `forwardKinematics(model, data, q)`): the
+/// world placement of every body, [`Workspace::body_placements`], without the frames (use
+/// [`forward_kinematics`] or [`frame_placement`] for those). Returns the body placements.
+pub fn forward_kinematics_bodies<'w>(model: &Model, ws: &'w mut Workspace, q: &DVector<f64>) -> Result<&'w [Se3]> {
+    check::workspace(model, ws)?;
+    check::joint_vector(model, "q", q)?;
+    placements(model, ws, q);
+    check::output_placements("body placements", &ws.o_m_i)?;
+    Ok(&ws.o_m_i)
 }
 
 /// World placement of one frame at configuration `q` (frame → world: `p_w = R p_f + t`).

@@ -52,7 +52,7 @@
 //! ## Algorithms (one module each)
 //! | module | functions | source |
 //! |---|---|---|
-//! | [`kinematics`] | [`forward_kinematics`], [`frame_placement`], [`frame_velocity`] | RBDA §4.4 |
+//! | [`kinematics`] | [`forward_kinematics`], [`forward_kinematics_bodies`] (joints only), [`frame_placement`], [`frame_velocity`] | RBDA §4.4 |
 //! | [`jacobian`] | [`frame_jacobian`], [`frame_jacobian_local`], [`frame_jacobian_dot`], [`frame_jdot_qd`], [`frame_motion`] | RBDA §4.7 |
 //! | [`mod@rnea`] | [`rnea()`], [`rnea_with_external_forces`], [`generalized_gravity`], [`nonlinear_effects`] | RBDA §5.3, Table 5.1 |
 //! | [`mod@crba`] | [`crba()`] | RBDA §6.2, Table 6.2 |
@@ -114,7 +114,7 @@ pub use error::{Num, RbdError, Result};
 pub use jacobian::{
     FrameMotion, frame_jacobian, frame_jacobian_dot, frame_jacobian_local, frame_jdot_qd, frame_motion,
 };
-pub use kinematics::{forward_kinematics, frame_placement, frame_velocity};
+pub use kinematics::{forward_kinematics, forward_kinematics_bodies, frame_placement, frame_velocity};
 pub use model::{
     Body, Frame, FrameId, FrameKind, Joint, JointKind, JointLimits, LoadOptions, Model, ModelWarning,
 };

@@ -17,10 +17,12 @@ use crate::spatial::{Inertia, Se3};
 
 mod frame;
 mod joint;
+pub(crate) mod joint_axis;
 mod load;
 pub(crate) mod tree;
 
 use frame::UserFrame;
+use joint_axis::JointAxis;
 pub use frame::{Frame, FrameId, FrameKind};
 pub use joint::{Joint, JointKind, JointLimits};
 pub use load::{LoadOptions, ModelWarning};
@@ -59,6 +61,10 @@ pub struct Model {
     pub(crate) bodies: Vec<Body>,
     /// `parents[i]` = parent body of i, `usize::MAX` for the root (a flat copy for the loops).
     pub(crate) parents: Vec<usize>,
+    /// `axes[i]`: the joint axis of body i classified for the hot loops (from `bodies[i].joint`).
+    pub(crate) axes: Vec<JointAxis>,
+    /// Whether the tree is a chain, `parents[i] = i − 1` (the loops over ancestors are ranges).
+    pub(crate) chain: bool,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) warnings: Vec<ModelWarning>,
