@@ -95,6 +95,7 @@ pub mod coriolis;
 pub mod crba;
 pub mod energy;
 pub mod error;
+mod gravity;
 pub mod jacobian;
 pub mod kinematics;
 pub mod limits;

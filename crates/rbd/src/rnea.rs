@@ -131,7 +131,8 @@ pub fn rnea_with_external_forces<'w>(
     Ok(&ws.tau)
 }
 
-/// Generalized gravity `g(q)` (RNEA with q̇ = q̈ = 0). Result in [`Workspace::gravity_torques`].
+/// Generalized gravity `g(q)` (RNEA with q̇ = q̈ = 0, by a dedicated pass over the subtree
+/// masses and first moments). Result in [`Workspace::gravity_torques`] (and [`Workspace::tau`]).
 pub fn generalized_gravity<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -139,8 +140,8 @@ pub fn generalized_gravity<'w>(
 ) -> Result<&'w DVector<f64>> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
-    pass(model, ws, q, PassInput::new(None, None));
-    ws.g.copy_from(&ws.tau);
+    crate::gravity::pass(model, ws, q);
+    ws.tau.copy_from(&ws.g); // as before: τ of RNEA at q̇ = q̈ = 0
     check::output("generalized gravity", ws.g.as_slice())?;
     Ok(&ws.g)
 }

@@ -66,6 +66,9 @@ pub struct Workspace {
     pub(crate) subtree: Vec<usize>,
     /// M⁻¹ recursion: the 6 × n force block of the subtree of body i (Pinocchio's `Fcrb`).
     pub(crate) fcrb: Vec<Matrix6xX<f64>>,
+    /// g(q) pass: mass and world first moment m c of the subtree of body i.
+    pub(crate) sub_mass: Vec<f64>,
+    pub(crate) sub_h: Vec<nalgebra::Vector3<f64>>,
     /// Joint torques of the last RNEA.
     pub(crate) tau: DVector<f64>,
     /// Generalized gravity g(q).
@@ -150,6 +153,8 @@ impl Workspace {
             c_bias: vec![Motion::zero(); n],
             subtree: subtree_sizes(model),
             fcrb: vec![Matrix6xX::zeros(n); n],
+            sub_mass: vec![0.0; n],
+            sub_h: vec![nalgebra::Vector3::zeros(); n],
             tau: DVector::zeros(n),
             g: DVector::zeros(n),
             nle: DVector::zeros(n),
