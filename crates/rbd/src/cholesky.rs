@@ -13,7 +13,9 @@ use crate::model::Model;
 use crate::workspace::Workspace;
 
 /// Factor `ws.m` (+ `diag` on the diagonal, if given) into `ws.l` with M = Lᵀ L (RBDA
-/// Table 6.3). Works on the column-major storage directly: entry (i, j) is `h[j * n + i]`.
+/// Table 6.3). Works on the column-major storage in the upper triangle U = Lᵀ, where the
+/// ancestors of a joint are contiguous rows of its column ([`eliminate`]), then moves U to the
+/// lower triangle.
 pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&DVector<f64>>) -> Result<()> {
     let n = model.bodies.len();
     ws.stages.factor = false;
@@ -23,7 +25,6 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
             ws.l[(i, i)] += d[i];
         }
     }
-    let parents = &model.parents;
     let h = ws.l.as_mut_slice();
     for k in (0..n).rev() {
         let hkk = h[k * n + k];
@@ -36,33 +37,60 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
                 pivot: hkk,
             });
         }
-        let hkk = hkk.sqrt();
-        h[k * n + k] = hkk;
-        // H_ki /= H_kk along the ancestors of k
-        let mut i = parents[k];
-        while i != usize::MAX {
-            h[i * n + k] /= hkk;
-            i = parents[i];
-        }
-        // H_ij −= H_ki H_kj for ancestors j ⪯ i of k
-        let mut i = parents[k];
-        while i != usize::MAX {
-            let hki = h[i * n + k];
-            let mut j = i;
-            while j != usize::MAX {
-                h[j * n + i] -= hki * h[j * n + k];
-                j = parents[j];
-            }
-            i = parents[i];
-        }
+        eliminate(h, n, k, &model.parents, model.chain);
     }
-    // keep only the tree-sparse lower triangle (the upper one still holds M)
-    for j in 1..n {
-        h[j * n..j * n + j].fill(0.0);
-    }
+    lower_from_upper(h, n);
     check::output("Cholesky factor", ws.l.as_slice())?;
     ws.stages.factor = true;
     Ok(())
+}
+
+/// Step k of the factorisation in U = Lᵀ (entry (i, k) at `h[k n + i]`): `U_kk = √H_kk`,
+/// `U_ik /= U_kk` for the ancestors i of k, then `H_ji −= U_ik U_jk` for the ancestors j ⪯ i of
+/// i. On a chain (parent(i) = i − 1) the ancestors are the rows 0..k: a scale and one axpy
+/// per column over contiguous memory.
+#[inline(always)]
+fn eliminate(h: &mut [f64], n: usize, k: usize, parents: &[usize], chain: bool) {
+    let ukk = h[k * n + k].sqrt();
+    h[k * n + k] = ukk;
+    let inv = 1.0 / ukk;
+    let (left, right) = h.split_at_mut(k * n);
+    let col_k = &mut right[..k];
+    if chain {
+        col_k.iter_mut().for_each(|u| *u *= inv);
+        for i in 0..k {
+            let u_ik = col_k[i];
+            let col_i = &mut left[i * n..i * n + i + 1];
+            col_i.iter_mut().zip(&col_k[..=i]).for_each(|(hji, u_jk)| *hji -= u_ik * u_jk);
+        }
+        return;
+    }
+    let mut i = parents[k];
+    while i != usize::MAX {
+        col_k[i] *= inv;
+        i = parents[i];
+    }
+    let mut i = parents[k];
+    while i != usize::MAX {
+        let u_ik = col_k[i];
+        let mut j = i;
+        while j != usize::MAX {
+            left[i * n + j] -= u_ik * col_k[j];
+            j = parents[j];
+        }
+        i = parents[i];
+    }
+}
+
+/// L = Uᵀ: the upper triangle moved to the lower one, zero above the diagonal (the entries of
+/// non-ancestor pairs are the zeros of M).
+fn lower_from_upper(h: &mut [f64], n: usize) {
+    for k in 1..n {
+        for i in 0..k {
+            h[i * n + k] = h[k * n + i];
+            h[k * n + i] = 0.0;
+        }
+    }
 }
 
 /// Solve `M x = b` in place with the factor in `l`: Lᵀ y = b, then L x = y.
