@@ -122,13 +122,15 @@ pub fn mass_matrix_inverse<'w>(
 }
 
 /// The two passes of [`mass_matrix_inverse`] (world placements, axes and inertias computed).
+/// Row i of M⁻¹ is built in column i (contiguous; M⁻¹ is symmetric) and mirrored at the end;
+/// F_i is touched only on its columns i.. (its subtree in the backward pass).
 fn minverse_pass(model: &Model, ws: &mut Workspace) -> Result<()> {
     let n = model.bodies.len();
-    ws.minv.fill(0.0);
     for i in 0..n {
         ws.ia[i] = ws.oi[i].to_matrix();
-        ws.fcrb[i].fill(0.0);
+        ws.fcrb[i].as_mut_slice()[6 * i..6 * (i + ws.subtree[i])].fill(0.0);
     }
+    let minv = ws.minv.as_mut_slice();
     // backward: articulated inertias, the subtree part of row i, the force blocks of the parent
     for i in (0..n).rev() {
         let s = ws.s_o[i];
@@ -142,16 +144,22 @@ fn minverse_pass(model: &Model, ws: &mut Workspace) -> Result<()> {
         }
         let d_inv = 1.0 / d;
         let end = i + ws.subtree[i];
-        ws.minv[(i, i)] = d_inv;
+        let row = &mut minv[i * n..(i + 1) * n]; // row[j] = M⁻¹[i, j]
+        row[i] = d_inv;
+        row[end..].fill(0.0);
+        let (lower, upper) = ws.fcrb.split_at_mut(i);
+        let f_i = upper[0].as_slice();
         for j in i + 1..end {
-            ws.minv[(i, j)] = -d_inv * s.dot(&ws.fcrb[i].column(j));
+            row[j] = -d_inv * dot6(&s, &f_i[6 * j..6 * j + 6]);
         }
-        if let Some(p) = model.bodies[i].parent {
+        let p = model.parents[i];
+        if p != usize::MAX {
             // F_λ[:, sub(i)] += F_i + U M⁻¹[i, sub(i)] ; I^A_λ += I^A_i − U Uᵀ / D
+            let f_p = lower[p].as_mut_slice();
             for j in i..end {
-                let f: Vector6<f64> = ws.fcrb[i].column(j) + u * ws.minv[(i, j)];
-                let mut col = ws.fcrb[p].column_mut(j);
-                col += f;
+                for r in 0..6 {
+                    f_p[6 * j + r] += f_i[6 * j + r] + u[r] * row[j];
+                }
             }
             let ia_p = ws.ia[i] - u * (u.transpose() * d_inv);
             ws.ia[p] += ia_p;
@@ -162,27 +170,38 @@ fn minverse_pass(model: &Model, ws: &mut Workspace) -> Result<()> {
     // forward: rows from the ancestors, F_i[:, i..] = S_i M⁻¹[i, i..] + F_λ[:, i..]
     for i in 0..n {
         let (s, u, d_inv) = (ws.s_o[i], ws.u_vec[i], ws.d[i]);
-        let parent = model.bodies[i].parent;
-        if let Some(p) = parent {
+        let row = &mut minv[i * n..(i + 1) * n];
+        let (lower, upper) = ws.fcrb.split_at_mut(i);
+        let f_i = upper[0].as_mut_slice();
+        let p = model.parents[i];
+        if p == usize::MAX {
             for j in i..n {
-                let dm = d_inv * u.dot(&ws.fcrb[p].column(j));
-                ws.minv[(i, j)] -= dm;
+                for r in 0..6 {
+                    f_i[6 * j + r] = s[r] * row[j];
+                }
             }
+            continue;
         }
+        let f_p = lower[p].as_slice();
         for j in i..n {
-            let mij = ws.minv[(i, j)];
-            let mut f: Vector6<f64> = s * mij;
-            if let Some(p) = parent {
-                f += ws.fcrb[p].column(j);
+            let f_pj = &f_p[6 * j..6 * j + 6];
+            row[j] -= d_inv * dot6(&u, f_pj);
+            for r in 0..6 {
+                f_i[6 * j + r] = s[r] * row[j] + f_pj[r];
             }
-            ws.fcrb[i].set_column(j, &f);
         }
     }
-    // mirror the upper triangle
-    for j in 0..n {
-        for i in j + 1..n {
-            ws.minv[(i, j)] = ws.minv[(j, i)];
+    // row i is column i: mirror it into the upper triangle
+    for i in 0..n {
+        for j in i + 1..n {
+            minv[j * n + i] = minv[i * n + j];
         }
     }
     Ok(())
+}
+
+/// `aᵀ b` of a 6-vector and a column slice of six.
+#[inline(always)]
+fn dot6(a: &Vector6<f64>, b: &[f64]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
