@@ -23,19 +23,23 @@ pub(crate) fn composite_inertias(model: &Model, ws: &mut Workspace) {
 }
 
 /// M from the composite inertias: `M[i][j] = S_jᵀ I^c_i S_i` for j = i and every ancestor j,
-/// plus the joint armature on the diagonal, `M[i][i] += a_i` (Pinocchio's `crba`).
+/// plus the joint armature on the diagonal, `M[i][i] += a_i` (Pinocchio's `crba`). Writes the
+/// column-major storage directly (entry (i, j) at `m[j n + i]`).
 pub(crate) fn fill_mass_matrix(model: &Model, ws: &mut Workspace) {
     ws.stages.factor = false;
-    for i in 0..model.bodies.len() {
+    let n = model.bodies.len();
+    let m = ws.m.as_mut_slice();
+    for i in 0..n {
         // F = I^c_i S_i ; M[i][i] = S_iᵀ F + a_i
-        let f = ws.ic[i].mul_motion(&Motion::from_vector(&ws.s_o[i])).to_vector();
-        ws.m[(i, i)] = ws.s_o[i].dot(&f) + model.armature[i];
+        let s_i = Motion::from_vector(&ws.s_o[i]);
+        let f = ws.ic[i].mul_motion(&s_i);
+        m[i * n + i] = s_i.dot(&f) + model.armature[i];
         // M[i][j] = S_jᵀ F along the path to the root (zero elsewhere)
         let mut j = model.parents[i];
         while j != usize::MAX {
-            let mij = ws.s_o[j].dot(&f);
-            ws.m[(i, j)] = mij;
-            ws.m[(j, i)] = mij;
+            let mij = Motion::from_vector(&ws.s_o[j]).dot(&f);
+            m[j * n + i] = mij;
+            m[i * n + j] = mij;
             j = model.parents[j];
         }
     }
