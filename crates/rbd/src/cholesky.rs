@@ -19,7 +19,7 @@ use crate::workspace::Workspace;
 pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&DVector<f64>>) -> Result<()> {
     let n = model.bodies.len();
     ws.stages.factor = false;
-    ws.l.copy_from(&ws.m);
+    ws.l.as_mut_slice().copy_from_slice(ws.m.as_slice());
     if let Some(d) = diag {
         for i in 0..n {
             ws.l[(i, i)] += d[i];
@@ -45,39 +45,42 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
     Ok(())
 }
 
-/// Step k of the factorisation in U = Lᵀ (entry (i, k) at `h[k n + i]`): `U_kk = √H_kk`,
-/// `U_ik /= U_kk` for the ancestors i of k, then `H_ji −= U_ik U_jk` for the ancestors j ⪯ i of
-/// i. On a chain (parent(i) = i − 1) the ancestors are the rows 0..k: a scale and one axpy
-/// per column over contiguous memory.
+/// Step k of the factorisation in U = Lᵀ (entry (i, k) at `h[k n + i]`): `H_ji −= H_ik H_jk / H_kk`
+/// for the ancestors j ⪯ i of k, then `U_kk = √H_kk` and `U_ik = H_ik / U_kk` for the ancestors i
+/// of k. The updates need only 1/H_kk, so the square root is off the critical path from one
+/// pivot to the next. On a chain (parent(i) = i − 1) the ancestors are the rows 0..k: one axpy
+/// per column and one scale, over contiguous memory.
 #[inline(always)]
 fn eliminate(h: &mut [f64], n: usize, k: usize, parents: &[usize], chain: bool) {
-    let ukk = h[k * n + k].sqrt();
+    let hkk = h[k * n + k];
+    let r = 1.0 / hkk;
+    let ukk = hkk.sqrt();
     h[k * n + k] = ukk;
-    let inv = 1.0 / ukk;
+    let inv = ukk * r; // 1 / U_kk
     let (left, right) = h.split_at_mut(k * n);
     let col_k = &mut right[..k];
     if chain {
-        col_k.iter_mut().for_each(|u| *u *= inv);
         for i in 0..k {
-            let u_ik = col_k[i];
+            let c = col_k[i] * r;
             let col_i = &mut left[i * n..i * n + i + 1];
-            col_i.iter_mut().zip(&col_k[..=i]).for_each(|(hji, u_jk)| *hji -= u_ik * u_jk);
+            col_i.iter_mut().zip(&col_k[..=i]).for_each(|(hji, h_jk)| *hji -= c * h_jk);
         }
+        col_k.iter_mut().for_each(|u| *u *= inv);
         return;
     }
     let mut i = parents[k];
     while i != usize::MAX {
-        col_k[i] *= inv;
+        let c = col_k[i] * r;
+        let mut j = i;
+        while j != usize::MAX {
+            left[i * n + j] -= c * col_k[j];
+            j = parents[j];
+        }
         i = parents[i];
     }
     let mut i = parents[k];
     while i != usize::MAX {
-        let u_ik = col_k[i];
-        let mut j = i;
-        while j != usize::MAX {
-            left[i * n + j] -= u_ik * col_k[j];
-            j = parents[j];
-        }
+        col_k[i] *= inv;
         i = parents[i];
     }
 }
