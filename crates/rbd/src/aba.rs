@@ -161,8 +161,14 @@ fn minverse_pass(model: &Model, ws: &mut Workspace) -> Result<()> {
                     f_p[6 * j + r] += f_i[6 * j + r] + u[r] * row[j];
                 }
             }
-            let ia_p = ws.ia[i] - u * (u.transpose() * d_inv);
-            ws.ia[p] += ia_p;
+            let (lo, hi) = ws.ia.split_at_mut(i);
+            let (ia_p, ia_i) = (&mut lo[p], &hi[0]);
+            for c in 0..6 {
+                let uc = u[c] * d_inv;
+                for r in 0..6 {
+                    ia_p[(r, c)] += ia_i[(r, c)] - u[r] * uc;
+                }
+            }
         }
         ws.u_vec[i] = u;
         ws.d[i] = d_inv;
