@@ -12,7 +12,7 @@ use crate::workspace::Workspace;
 // ---- per-body steps (shared by every pass; inputs already validated) ----
 
 /// Placement of body i: `li_m_i = X_T X_J(q_i)`, `o_m_i = o_m_parent li_m_i`.
-#[inline]
+#[inline(always)]
 pub(crate) fn place_body(model: &Model, ws: &mut Workspace, i: usize, q_i: f64) {
     ws.li_m_i[i] = model.axes[i].placement_in_parent(&model.bodies[i].x_tree, q_i);
     let p = model.parents[i];
@@ -20,7 +20,7 @@ pub(crate) fn place_body(model: &Model, ws: &mut Workspace, i: usize, q_i: f64) 
 }
 
 /// World joint axis of body i (a unit twist at the world origin): `S_i = X_i S_J`.
-#[inline]
+#[inline(always)]
 pub(crate) fn world_axis(model: &Model, ws: &mut Workspace, i: usize) {
     ws.s_o[i] = model.axes[i].world_axis(&ws.o_m_i[i]);
 }
@@ -39,7 +39,7 @@ pub(crate) fn world_velocity(model: &Model, ws: &mut Workspace, i: usize, qd_i: 
 }
 
 /// World spatial inertia of body i, `I_i = X_i* I_body X_i⁻¹`.
-#[inline]
+#[inline(always)]
 pub(crate) fn world_inertia(model: &Model, ws: &mut Workspace, i: usize) {
     ws.oi[i] = ws.o_m_i[i].act_inertia(&model.bodies[i].inertia);
 }
@@ -82,15 +82,32 @@ pub(crate) fn world_inertias(model: &Model, ws: &mut Workspace) {
 
 /// World placements of all frames from the body placements.
 pub(crate) fn frames(model: &Model, ws: &mut Workspace) {
-    let identity = Se3::identity();
     for (k, f) in model.frames.iter().enumerate() {
         ws.o_m_f[k] = match f.body {
             // the link and joint frames of a body are the body frame: nothing to compose
-            Some(b) if f.placement == identity => ws.o_m_i[b],
+            Some(b) if is_identity(&f.placement) => ws.o_m_i[b],
             Some(b) => ws.o_m_i[b].compose(&f.placement),
             None => f.placement,
         };
     }
+}
+
+/// Whether `x` is exactly the identity (composing with it returns the other factor bit for bit).
+#[inline]
+fn is_identity(x: &Se3) -> bool {
+    let (r, t) = (&x.rotation, &x.translation);
+    t.x == 0.0
+        && t.y == 0.0
+        && t.z == 0.0
+        && r[(0, 0)] == 1.0
+        && r[(1, 1)] == 1.0
+        && r[(2, 2)] == 1.0
+        && r[(1, 0)] == 0.0
+        && r[(2, 0)] == 0.0
+        && r[(0, 1)] == 0.0
+        && r[(2, 1)] == 0.0
+        && r[(0, 2)] == 0.0
+        && r[(1, 2)] == 0.0
 }
 
 /// World placement of one frame from the body placements.
