@@ -49,7 +49,9 @@ pub(crate) fn fill_mass_matrix(model: &Model, ws: &mut Workspace) {
 /// world coordinates (Pinocchio's WORLD convention): with the world-frame composite inertias
 /// I^c_i and joint axes S_i no spatial transform is needed along the path to the root.
 pub(crate) fn pass(model: &Model, ws: &mut Workspace) {
-    ws.m.fill(0.0);
+    if !model.chain {
+        ws.m.fill(0.0); // on a chain every entry is an ancestor pair, written below
+    }
     composite_inertias(model, ws);
     fill_mass_matrix(model, ws);
 }
