@@ -141,7 +141,9 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -
     check::joint_vector(model, "q", q)?;
     placements(model, ws, q);
     frames(model, ws);
-    check::output_placements("frame placements", &ws.o_m_f)
+    // Every body carries its link frame, and a frame is its body's placement composed with a
+    // constant one of |t| <= MAX_LENGTH: the frames are finite exactly when the bodies are.
+    check::output_placements("frame placements", &ws.o_m_i)
 }
 
 /// Forward kinematics of the joints only (Pinocchio's `forwardKinematics(model, data, q)`): the
