@@ -39,7 +39,9 @@ pub(crate) fn factor_in_place(model: &Model, ws: &mut Workspace, diag: Option<&D
         }
         eliminate(h, n, k, &model.parents, model.chain);
     }
-    lower_from_upper(h, n);
+    if !model.chain {
+        lower_from_upper(h, n);
+    }
     check::output("Cholesky factor", ws.l.as_slice())?;
     ws.stages.factor = true;
     Ok(())
@@ -65,7 +67,11 @@ fn eliminate(h: &mut [f64], n: usize, k: usize, parents: &[usize], chain: bool) 
             let col_i = &mut left[i * n..i * n + i + 1];
             col_i.iter_mut().zip(&col_k[..=i]).for_each(|(hji, h_jk)| *hji -= c * h_jk);
         }
-        col_k.iter_mut().for_each(|u| *u *= inv);
+        // U_ik = H_ik / U_kk moved to L_ki (row k of the lower triangle; column k is not read again)
+        for i in 0..k {
+            left[i * n + k] = col_k[i] * inv;
+            col_k[i] = 0.0;
+        }
         return;
     }
     let mut i = parents[k];
