@@ -12,7 +12,7 @@ use crate::workspace::Workspace;
 // ---- per-body steps (shared by every pass; inputs already validated) ----
 
 /// Placement of body i: `li_m_i = X_T X_J(q_i)`, `o_m_i = o_m_parent li_m_i`.
-#[inline(always)]
+#[inline]
 pub(crate) fn place_body(model: &Model, ws: &mut Workspace, i: usize, q_i: f64) {
     ws.li_m_i[i] = model.axes[i].placement_in_parent(&model.bodies[i].x_tree, q_i);
     let p = model.parents[i];
@@ -20,7 +20,7 @@ pub(crate) fn place_body(model: &Model, ws: &mut Workspace, i: usize, q_i: f64) 
 }
 
 /// World joint axis of body i (a unit twist at the world origin): `S_i = X_i S_J`.
-#[inline(always)]
+#[inline]
 pub(crate) fn world_axis(model: &Model, ws: &mut Workspace, i: usize) {
     ws.s_o[i] = model.axes[i].world_axis(&ws.o_m_i[i]);
 }
@@ -39,7 +39,7 @@ pub(crate) fn world_velocity(model: &Model, ws: &mut Workspace, i: usize, qd_i: 
 }
 
 /// World spatial inertia of body i, `I_i = X_i* I_body X_i⁻¹`.
-#[inline(always)]
+#[inline]
 pub(crate) fn world_inertia(model: &Model, ws: &mut Workspace, i: usize) {
     ws.oi[i] = ws.o_m_i[i].act_inertia(&model.bodies[i].inertia);
 }
