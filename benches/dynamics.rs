@@ -90,7 +90,11 @@ fn bench_rbd(c: &mut Criterion, f: &Fixture) {
             black_box((s, k))
         })
     });
-    g.bench_function("fk", |b| b.iter(|| rbd::forward_kinematics(m, &mut ws, &f.q[next()]).map(|_| ())));
+    // fk: the joints only, Pinocchio's forwardKinematics(q); fk_frames: and every frame
+    g.bench_function("fk", |b| {
+        b.iter(|| rbd::forward_kinematics_bodies(m, &mut ws, &f.q[next()]).map(|x| x[0].translation.x))
+    });
+    g.bench_function("fk_frames", |b| b.iter(|| rbd::forward_kinematics(m, &mut ws, &f.q[next()]).map(|_| ())));
     g.bench_function("frame_jacobian", |b| {
         b.iter(|| rbd::frame_jacobian(m, &mut ws, &f.q[next()], tip).map(|j| j[(0, 0)]))
     });
@@ -216,17 +220,39 @@ fn bench_pipeline(c: &mut Criterion, f: &Fixture) {
     g.finish();
 }
 
-/// A controller that times its inner controller's `step` (for the plant-only cost of a tick).
-struct Timed {
-    inner: Box<dyn control::Controller>,
+/// A controller that times its inner controller's `step` (for the plant-only cost of a tick)
+/// and, from `record_from` on, records the first [`TRAJ_TICKS`] inputs it sees.
+struct Probe {
+    inner: Box<dyn Controller>,
     spent: std::time::Duration,
+    record_from: f64,
+    inputs: Vec<TickInput>,
 }
 
-impl control::Controller for Timed {
+impl Probe {
+    fn new(inner: Box<dyn Controller>) -> Self {
+        Self { inner, spent: std::time::Duration::ZERO, record_from: f64::INFINITY, inputs: Vec::new() }
+    }
+
+    fn recording_from(mut self, t: f64) -> Self {
+        self.record_from = t;
+        self
+    }
+}
+
+impl Controller for Probe {
     fn nv(&self) -> usize {
         self.inner.nv()
     }
-    fn step(&mut self, input: &control::ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
+    fn step(&mut self, input: &ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
+        if input.t >= self.record_from - 1e-9 && self.inputs.len() < TRAJ_TICKS {
+            self.inputs.push(TickInput {
+                t: input.t,
+                q: input.q.clone(),
+                qd: input.qd.clone(),
+                f_phi_ext: input.f_phi_ext,
+            });
+        }
         let t0 = std::time::Instant::now();
         let r = self.inner.step(input, tau);
         self.spent += t0.elapsed();
@@ -270,45 +296,12 @@ impl TickInput {
     }
 }
 
-/// A controller that records the inputs its inner controller sees from `from` on.
-struct Recorder {
-    inner: Box<dyn Controller>,
-    from: f64,
-    inputs: Vec<TickInput>,
-}
-
-impl Controller for Recorder {
-    fn nv(&self) -> usize {
-        self.inner.nv()
-    }
-    fn step(&mut self, input: &ControlInput<'_>, tau: &mut DVector<f64>) -> control::Result<()> {
-        if input.t >= self.from - 1e-9 && self.inputs.len() < TRAJ_TICKS {
-            self.inputs.push(TickInput {
-                t: input.t,
-                q: input.q.clone(),
-                qd: input.qd.clone(),
-                f_phi_ext: input.f_phi_ext,
-            });
-        }
-        self.inner.step(input, tau)
-    }
-    fn diagnostics(&self) -> control::Diagnostics {
-        self.inner.diagnostics()
-    }
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-}
-
 /// The inputs of [`TRAJ_TICKS`] consecutive ticks from [`TRAJ_FROM`] of the scenario's run with
 /// the proposed law (what `hfic run` logs).
 fn logged_trajectory(s: &hfic_repro::scenario::Scenario, b: &hfic_repro::scenario::Built) -> Vec<TickInput> {
     let law = s.laws.iter().find(|l| l.name == "proposed").expect("a law named proposed");
     let inner = s.make_controller(b, law, 1.0).expect("controller");
-    let mut rec = Recorder { inner, from: TRAJ_FROM, inputs: Vec::new() };
+    let mut rec = Probe::new(inner).recording_from(TRAJ_FROM);
     let surface = s.make_surface(b).expect("surface");
     let mut sim =
         lwr_sim::Simulator::new(b.plant_model.clone(), &b.tool, surface, s.plant.clone()).expect("sim");
@@ -435,7 +428,7 @@ fn bench_sim(c: &mut Criterion) {
         g.bench_function(name, |bench| {
             bench.iter_custom(|iters| {
                 let inner = s.make_controller(&b, &s.laws[0], 1.0).expect("controller");
-                let mut ctrl = Timed { inner, spent: std::time::Duration::ZERO };
+                let mut ctrl = Probe::new(inner);
                 let surface = s.make_surface(&b).expect("surface");
                 let mut sim = lwr_sim::Simulator::new(b.plant_model.clone(), &b.tool, surface, plant.clone())
                     .expect("sim");

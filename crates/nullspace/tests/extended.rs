@@ -158,10 +158,15 @@ fn extended_jacobian_identities() {
             let (q, qd) = random_state(&m, &mut rng);
             let t = tasks(&m, tool, &q, &qd);
             update(&mut e, &t, &j2).unwrap();
+            // J̄ A = I to rounding times the conditioning of J M⁻¹ Jᵀ (A is formed from
+            // J^{M+} = M⁻¹JᵀΛ, not by an LU of J̄, whose residual would be smaller by design)
             let eye = DMatrix::<f64>::identity(n, n);
-            assert!(rel((e.j_bar() * e.a_mat()).as_slice(), eye.as_slice()) < 1e-10, "J̄ A = I");
-            // J M⁻¹ J_vᵀ = 0: the null space is dynamically decoupled from the task
             let jt = DMatrix::from_fn(6, n, |r, k| e.j_bar()[(r, k)]);
+            let ev = (&jt * &t.minv * jt.transpose()).symmetric_eigenvalues();
+            let kappa = ev.max() / ev.min();
+            let err = rel((e.j_bar() * e.a_mat()).as_slice(), eye.as_slice());
+            assert!(err < 1e-12 + 1e-15 * kappa, "J̄ A = I: {err:e} (κ(J M⁻¹ Jᵀ) = {kappa:e})");
+            // J M⁻¹ J_vᵀ = 0: the null space is dynamically decoupled from the task
             let jminv = &jt * &t.minv;
             let cross = &jminv * e.j_v().transpose();
             assert!(cross.amax() < 1e-12 * jminv.amax() * e.j_v().amax(), "J M⁻¹ J_vᵀ = {}", cross.amax());
