@@ -94,7 +94,9 @@ fn bench_rbd(c: &mut Criterion, f: &Fixture) {
     g.bench_function("fk", |b| {
         b.iter(|| rbd::forward_kinematics_bodies(m, &mut ws, &f.q[next()]).map(|x| x[0].translation.x))
     });
-    g.bench_function("fk_frames", |b| b.iter(|| rbd::forward_kinematics(m, &mut ws, &f.q[next()]).map(|_| ())));
+    g.bench_function("fk_frames", |b| {
+        b.iter(|| rbd::forward_kinematics(m, &mut ws, &f.q[next()]).map(|_| ()))
+    });
     g.bench_function("frame_jacobian", |b| {
         b.iter(|| rbd::frame_jacobian(m, &mut ws, &f.q[next()], tip).map(|j| j[(0, 0)]))
     });
@@ -359,7 +361,8 @@ fn bench_ticks(c: &mut Criterion, group: &str, scenario: &str) {
     let n = b.controller_model.nv();
     let sets = match std::env::var_os("HFIC_BENCH_CONTROL") {
         Some(dir) => {
-            let file = |set: &str| std::path::Path::new(&dir).join(format!("control-{group}/states-{set}.txt"));
+            let file =
+                |set: &str| std::path::Path::new(&dir).join(format!("control-{group}/states-{set}.txt"));
             [("", ticks_from_file(&file("random"), n)), ("_traj", ticks_from_file(&file("traj"), n))]
         }
         None => [("", random_ticks(&b.q0)), ("_traj", logged_trajectory(&s, &b))],

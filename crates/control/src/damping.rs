@@ -51,10 +51,11 @@ impl<const N: usize> ModalDamping<N> {
         })?;
         let l = chol.l();
         // L⁻¹ by forward substitution (L is lower triangular: no pivoting LU)
-        let linv = l.solve_lower_triangular(&SMatrix::identity()).ok_or_else(|| ControlError::InvalidParameter {
-            what: "task inertia",
-            why: "Cholesky factor not invertible".into(),
-        })?;
+        let linv =
+            l.solve_lower_triangular(&SMatrix::identity()).ok_or_else(|| ControlError::InvalidParameter {
+                what: "task inertia",
+                why: "Cholesky factor not invertible".into(),
+            })?;
         let a = sym(&(linv * k * linv.transpose()));
         if !a.iter().all(|x| x.is_finite()) {
             return Err(ControlError::InvalidParameter {

@@ -308,7 +308,11 @@ impl ExtendedJacobian {
         }
         if self.dense.lu_inverse(&self.j_bar, &mut self.a).is_none() {
             self.sigma_min = 0.0;
-            return Err(NullspaceError::Singular { which: "J_bar", sigma_min: 0.0, threshold: self.threshold });
+            return Err(NullspaceError::Singular {
+                which: "J_bar",
+                sigma_min: 0.0,
+                threshold: self.threshold,
+            });
         }
         // M̄'s null-space block Λ_v = A_vᵀ M A_v from the LU's null-space columns
         self.a_v.copy_from(&self.a.columns(mm, self.p));

@@ -186,9 +186,17 @@ fn extended_jacobian_identities() {
             assert!((&t.j_phi * e.a_free()).amax() < 1e-12);
             assert!(e.sigma_min() > 1e-3 && e.compute_condition_number() >= 1.0);
             let sv = e.compute_singular_values().unwrap().clone();
-            assert!((e.sigma_min() - sv[n - 1]).abs() < 1e-12 * sv[n - 1], "σ_min {} vs SVD {}", e.sigma_min(), sv[n - 1]);
+            assert!(
+                (e.sigma_min() - sv[n - 1]).abs() < 1e-12 * sv[n - 1],
+                "σ_min {} vs SVD {}",
+                e.sigma_min(),
+                sv[n - 1]
+            );
             assert!((e.compute_condition_number() - sv[0] / sv[n - 1]).abs() < 1e-10 * sv[0] / sv[n - 1]);
-            assert_eq!((e.m_x().shape(), e.m_v().shape(), e.c_xv().unwrap().shape()), ((5, 5), (p, p), (5, p)));
+            assert_eq!(
+                (e.m_x().shape(), e.m_v().shape(), e.c_xv().unwrap().shape()),
+                ((5, 5), (p, p), (5, p))
+            );
             // the per-tick blocks (from the dynamically consistent structure) equal the blocks of
             // the full M̄ = AᵀMA and C̄ = AᵀMȦ + AᵀCA
             let (mb, cb) = (e.m_bar().unwrap(), e.c_bar().unwrap());

@@ -79,7 +79,8 @@ pub(crate) fn output_placements(what: &'static str, xs: &[Se3]) -> Result<()> {
         let (r, t) = (&x.rotation, &x.translation);
         let mut a = [0.0f64; 3];
         for k in 0..3 {
-            a[k] = (r[(0, k)] - r[(0, k)]) + (r[(1, k)] - r[(1, k)]) + (r[(2, k)] - r[(2, k)]) + (t[k] - t[k]);
+            a[k] =
+                (r[(0, k)] - r[(0, k)]) + (r[(1, k)] - r[(1, k)]) + (r[(2, k)] - r[(2, k)]) + (t[k] - t[k]);
         }
         acc += a[0] + a[1] + a[2];
     }

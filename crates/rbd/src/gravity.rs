@@ -34,7 +34,12 @@ pub(crate) fn pass(model: &Model, ws: &mut Workspace, q: &nalgebra::DVector<f64>
         // S_iᵀ f^c_i = S_lin · (m^c a₀) + S_ang · (h^c × a₀)
         let f_lin = a0 * m;
         let f_ang = h.cross(&a0);
-        ws.g[i] = s[0] * f_lin.x + s[1] * f_lin.y + s[2] * f_lin.z + s[3] * f_ang.x + s[4] * f_ang.y + s[5] * f_ang.z;
+        ws.g[i] = s[0] * f_lin.x
+            + s[1] * f_lin.y
+            + s[2] * f_lin.z
+            + s[3] * f_ang.x
+            + s[4] * f_ang.y
+            + s[5] * f_ang.z;
         let p = model.parents[i];
         if p != usize::MAX {
             ws.sub_mass[p] += m;

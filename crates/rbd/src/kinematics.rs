@@ -149,7 +149,11 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &DVector<f64>) -
 /// Forward kinematics of the joints only (Pinocchio's `forwardKinematics(model, data, q)`): the
 /// world placement of every body, [`Workspace::body_placements`], without the frames (use
 /// [`forward_kinematics`] or [`frame_placement`] for those). Returns the body placements.
-pub fn forward_kinematics_bodies<'w>(model: &Model, ws: &'w mut Workspace, q: &DVector<f64>) -> Result<&'w [Se3]> {
+pub fn forward_kinematics_bodies<'w>(
+    model: &Model,
+    ws: &'w mut Workspace,
+    q: &DVector<f64>,
+) -> Result<&'w [Se3]> {
     check::workspace(model, ws)?;
     check::joint_vector(model, "q", q)?;
     placements(model, ws, q);

@@ -22,9 +22,9 @@ mod load;
 pub(crate) mod tree;
 
 use frame::UserFrame;
-use joint_axis::JointAxis;
 pub use frame::{Frame, FrameId, FrameKind};
 pub use joint::{Joint, JointKind, JointLimits};
+use joint_axis::JointAxis;
 pub use load::{LoadOptions, ModelWarning};
 
 /// One rigid body: the links rigidly attached to one movable joint, merged.
