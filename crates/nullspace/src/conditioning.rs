@@ -7,7 +7,7 @@
 //! B^m / tr(B^m), so it is never above λ₁ (σ_min(J̄) = 1/√ρ(AᵀA) is approached from above, the
 //! safe side for a singularity threshold) and converges at the rate (λ₂/λ₁)^m, m = 2^s: the
 //! squaring stops when ρ changes by less than [`RTOL`] (relative), which leaves an error of
-//! about RTOL² (1e-14). Why not the power iteration: its n-vector mat-vecs are a chain
+//! about RTOL² (1e-14), or at most λ₁ − λ₂ when the two largest eigenvalues nearly coincide. Why not the power iteration: its n-vector mat-vecs are a chain
 //! of dependent dot products (latency-bound, 40 iterations per tick on random states, about a
 //! third of the proposed law's tick); a squaring is n² independent axpys of length n
 //! (vectorised), and five to eight of them converge. It needs no warm start, so the result depends on the
@@ -23,11 +23,12 @@ use crate::kernels::dot;
 
 /// Relative change of ρ below which the squaring stops. The error of ρ roughly squares with
 /// every squaring (e(2m) ≤ e(m)²/(n − 1) relative), and the change is about the error of the
-/// previous ρ, so the returned ρ is accurate to about RTOL², rounding level.
+/// previous ρ, so the returned ρ is accurate to about RTOL², rounding level, when λ₂/λ₁ is not
+/// close to 1. When it is, ρ barely changes and the squaring stops early, with an error of at
+/// most λ₁ − λ₂ (ρ is a weighted mean of eigenvalues that puts almost all weight on λ₁ and λ₂).
 pub const RTOL: f64 = 1e-7;
 
-/// Most squarings (2³⁰ power steps; reached only for a nearly double λ₁, where ρ is within
-/// λ₁ − λ₂ of λ₁ anyway).
+/// Most squarings (2³⁰ power steps), a bound on the loop for any input.
 pub const MAX_SQUARINGS: usize = 30;
 
 /// Entries of the normalised power X below this magnitude are flushed to zero.
@@ -167,7 +168,15 @@ mod tests {
             assert!(got <= want * (1.0 + 1e-15), "{k}: {got} above σ_max {want}");
             assert!((got - want).abs() <= 1e-12 * want, "{k}: {got} vs {want}");
         }
-        // σ₁ − σ₂ = 1e-9: the squaring cap leaves ρ between σ₂ and σ₁
+        // a few squarings for a spread spectrum; the run-time-size path (n = 3, 9) the same
+        assert!(s.squarings() <= 12, "{} squarings", s.squarings());
+        for n in [3, 9] {
+            let mut sn = SigmaMax::new(n);
+            let a = DMatrix::from_fn(n, n, |i, j| ((i * 5 + j * 3) % 7) as f64 / 7.0 - 0.4);
+            let (got, want) = (sn.compute(&a), svd_sigma_max(&a));
+            assert!((got - want).abs() <= 1e-12 * want, "n = {n}: {got} vs {want}");
+        }
+        // σ₁ − σ₂ = 1e-9: ρ hardly changes, so the squaring stops early, between σ₂ and σ₁
         let mut a = DMatrix::<f64>::identity(7, 7);
         a[(0, 0)] = 1.0 + 1e-9;
         let got = s.compute(&a);

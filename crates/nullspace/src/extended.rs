@@ -23,7 +23,8 @@
 //!   and C̄ (the null-space rows and the couplings C_xv, C_vx, C_v), for analysis and tests.
 //!
 //! Conditioning: every update computes σ_min(J̄) = 1/σ_max(A) by repeated squaring of AᵀA
-//! ([`crate::conditioning`]: from above, to rounding, about a tenth of a full SVD's cost) and
+//! ([`crate::conditioning`]: from above, to rounding unless the two smallest singular values
+//! nearly coincide (then within their gap), about a tenth of a full SVD's cost) and
 //! fails with [`NullspaceError::Singular`] when it is below the threshold, so a controller can
 //! react. The condition number and all singular values are on demand
 //! ([`ExtendedJacobian::compute_condition_number`], [`ExtendedJacobian::compute_singular_values`]).
@@ -108,9 +109,9 @@ pub struct ExtendedJacobian {
     /// J_Φ M⁻¹ J_Φᵀ = Λ_Φ⁻¹ and Λ_Φ (c × c).
     inv_lambda_phi: DMatrix<f64>,
     lambda_phi: DMatrix<f64>,
-    /// σ_min(J̄) of the last update; σ_max by repeated squaring.
+    /// σ_min(J̄) of the last update, and the repeated squaring that gives σ_max(A), σ_max(J̄).
     sigma_min: f64,
-    sigma_max: SigmaMax,
+    conditioning: SigmaMax,
     /// The last update succeeded / the constrained dynamics are of that update.
     updated: bool,
     derivatives: bool,
@@ -228,7 +229,7 @@ impl ExtendedJacobian {
             inv_lambda_phi: z(c, c),
             lambda_phi: z(c, c),
             sigma_min: 0.0,
-            sigma_max: SigmaMax::new(n),
+            conditioning: SigmaMax::new(n),
             updated: false,
             derivatives: false,
             d: Derivatives::new(n, m, p),
@@ -291,7 +292,7 @@ impl ExtendedJacobian {
         Ok(())
     }
 
-    /// A = [J^{M+}, M⁻¹J_vᵀ Λ_v], Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹ (dynamic consistency: J̄ A = I), or J̄⁻¹
+    /// A = J̄⁻¹ (eq. 10) = [J^{M+}, M⁻¹J_vᵀ Λ_v], Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹ (dynamic consistency), or J̄⁻¹
     /// by LU when Λ_v⁻¹ is numerically not positive definite; [`NullspaceError::Singular`] when
     /// the LU finds a zero pivot.
     fn update_inverse(&mut self, m: &DMatrix<f64>, minv: &DMatrix<f64>) -> Result<()> {
@@ -323,7 +324,7 @@ impl ExtendedJacobian {
 
     /// σ_min(J̄) = 1/σ_max(A), or [`NullspaceError::Singular`] below the threshold.
     fn update_conditioning(&mut self) -> Result<()> {
-        self.sigma_min = 1.0 / self.sigma_max.compute(&self.a);
+        self.sigma_min = 1.0 / self.conditioning.compute(&self.a);
         if !(self.sigma_min >= self.threshold) {
             return Err(NullspaceError::Singular {
                 which: "J_bar",
@@ -334,7 +335,7 @@ impl ExtendedJacobian {
         Ok(())
     }
 
-    /// C̄'s task block Λ (J M⁻¹ C − J̇) J^{M+} (m × m): the task rows of C̄ = −M̄ J̄̇ A + AᵀCA with
+    /// C̄'s task block Λ (J M⁻¹ C − J̇) J^{M+} (m × m; eq. 11): the task rows of C̄ = −M̄ J̄̇ A + AᵀCA with
     /// M̄ block-diagonal and (J^{M+})ᵀ = Λ J M⁻¹.
     fn update_c_task(&mut self, cmat: &DMatrix<f64>) {
         mul(&mut self.jminv_c_minus_jdot, self.proj.j_minv(), cmat);
@@ -454,9 +455,9 @@ impl ExtendedJacobian {
     }
 
     /// Condition number σ_max/σ_min of the last J̄ (σ_max by repeated squaring, σ_min of the
-    /// update; both to rounding).
+    /// update; see [`crate::conditioning`] for their accuracy).
     pub fn compute_condition_number(&mut self) -> f64 {
-        self.sigma_max.compute(&self.j_bar) / self.sigma_min
+        self.conditioning.compute(&self.j_bar) / self.sigma_min
     }
 
     /// (n, c, m − c, p).

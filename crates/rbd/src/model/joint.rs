@@ -105,6 +105,23 @@ impl Joint {
     }
 }
 
+/// Test joints of `kind` about every signed coordinate axis and one unaligned axis (the cases
+/// `JointAxis` tells apart).
+#[cfg(test)]
+pub(crate) fn test_joints(kind: JointKind) -> Vec<Joint> {
+    let axes = [
+        Vector3::x(),
+        -Vector3::x(),
+        Vector3::y(),
+        -Vector3::y(),
+        Vector3::z(),
+        -Vector3::z(),
+        Vector3::new(0.0, 0.6, 0.8),
+    ];
+    let limits = JointLimits { lower: -1.0, upper: 1.0, velocity: 1.0, effort: 1.0 };
+    axes.into_iter().map(|axis| Joint { name: "j".into(), kind, axis, limits }).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,23 +129,9 @@ mod tests {
     #[test]
     fn placement_in_parent_equals_the_composition() {
         let x_tree = Se3::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -0.7, 1.1]);
-        let axes = [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::y(),
-            -Vector3::y(),
-            Vector3::z(),
-            -Vector3::z(),
-            Vector3::new(0.0, 0.6, 0.8),
-        ];
         for kind in [JointKind::Revolute, JointKind::Prismatic] {
-            for axis in axes {
-                let j = Joint {
-                    name: "j".into(),
-                    kind,
-                    axis,
-                    limits: JointLimits { lower: -1.0, upper: 1.0, velocity: 1.0, effort: 1.0 },
-                };
+            for j in test_joints(kind) {
+                let axis = j.axis;
                 for q in [-2.0, 0.3, 1.7] {
                     let a = j.placement_in_parent(&x_tree, q);
                     let b = x_tree.compose(&j.transform(q));

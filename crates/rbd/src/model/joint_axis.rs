@@ -84,28 +84,13 @@ impl JointAxis {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::JointLimits;
 
     #[test]
     fn equals_the_joint_model() {
         let x = Se3::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -0.7, 1.1]);
-        let axes = [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::y(),
-            -Vector3::y(),
-            Vector3::z(),
-            -Vector3::z(),
-            Vector3::new(0.0, 0.6, 0.8),
-        ];
         for kind in [JointKind::Revolute, JointKind::Continuous, JointKind::Prismatic] {
-            for axis in axes {
-                let j = Joint {
-                    name: "j".into(),
-                    kind,
-                    axis,
-                    limits: JointLimits { lower: -1.0, upper: 1.0, velocity: 1.0, effort: 1.0 },
-                };
+            for j in crate::model::joint::test_joints(kind) {
+                let axis = j.axis;
                 let ax = JointAxis::of(&j);
                 for q in [-2.0, 0.3, 1.7] {
                     let a = ax.placement_in_parent(&x, q);
