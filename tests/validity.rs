@@ -133,6 +133,8 @@ fn a_map_varies_its_parameter_and_refuses_one_the_case_does_not_have() {
         plant: None,
         model: None,
         label: String::new(),
+        link: String::new(),
+        com_direction: None,
     };
     let (base, rows) = reproduce::run_map(&s, &m, &hfic::batch::Runner::default()).unwrap();
     assert_eq!(base.laws.len(), 1);
@@ -269,6 +271,80 @@ fn a_surface_error_moves_the_controllers_surface_only() {
     let e = Scenario::parse(&text, &root().join("scenarios/x.toml")).unwrap_err();
     assert!(
         matches!(&e, ScenarioError::Invalid { key, .. } if key == "model.controller_surface_radius_scale"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_link_error_changes_that_link_of_the_controllers_model_only() {
+    use hfic::scenario::{MapParameter, MapSpec, ScenarioError};
+    let s = Scenario::load(&root().join("scenarios/exp3_cylinder.toml")).unwrap();
+    let tool_map = s.maps.iter().find(|m| m.parameter == MapParameter::LinkMass && m.link == "lwr_tool_link");
+    let tool_map = tool_map.expect("exp3_cylinder maps the tool's mass").clone();
+    let b0 = s.build().unwrap();
+    // a controller that ignores the 0.3 kg tool: its model 0.3 kg lighter, the plant's unchanged
+    let x = s.with_map_value(&tool_map, 0.0).unwrap();
+    let b = x.build().unwrap();
+    assert!((b0.controller_model.total_mass() - b.controller_model.total_mass() - 0.3).abs() < 1e-12);
+    assert_eq!(b.plant_model.total_mass(), b0.plant_model.total_mass());
+    let mut ws = hfic::rbd::Workspace::new(&b.controller_model);
+    let g = hfic::rbd::generalized_gravity(&b.controller_model, &mut ws, &b.q0).unwrap().clone();
+    let mut ws0 = hfic::rbd::Workspace::new(&b0.controller_model);
+    let g0 = hfic::rbd::generalized_gravity(&b0.controller_model, &mut ws0, &b.q0).unwrap();
+    assert!((&g - g0).norm() > 0.05, "the tool's weight is missing from g(q)");
+    // a CoM map moves the CoM along its direction (normalised), replacing the case's entry
+    let com = MapSpec {
+        parameter: MapParameter::LinkComOffset,
+        link: "lwr_link_4".into(),
+        com_direction: Some([0.0, 2.0, 0.0]),
+        ..tool_map.clone()
+    };
+    let y = s.with_map_value(&com, 0.01).unwrap();
+    let e = &y.model.controller_link_errors;
+    assert_eq!((e.len(), e[0].link.as_str(), e[0].com_offset), (1, "lwr_link_4", [0.0, 0.01, 0.0]));
+    let b = y.build().unwrap();
+    let c = |m: &hfic::rbd::Model| m.link_inertia("lwr_link_4").unwrap().com();
+    assert!(
+        (c(&b.controller_model) - c(&b0.controller_model) - nalgebra::Vector3::new(0.0, 0.01, 0.0)).norm()
+            < 1e-15
+    );
+    assert!(com.axis_label().contains("lwr_link_4"), "{}", com.axis_label());
+    // errors name the key, the link and the cause
+    let key = |r: Result<Scenario, ScenarioError>| match r {
+        Err(ScenarioError::Invalid { key, why, .. }) => format!("{key}: {why}"),
+        other => panic!("{other:?}"),
+    };
+    assert!(key(s.with_map_value(&tool_map, -1.0)).starts_with("model.controller_link_errors.mass_scale"));
+    assert!(key(s.with_parameter(MapParameter::LinkMass, 1.0)).contains("needs the map's `link`"));
+    let unknown = MapSpec { link: "lwr_link_9".into(), ..tool_map.clone() };
+    let why = key(s.with_map_value(&unknown, 2.0).unwrap().build().map(|_| s.clone()));
+    assert!(why.starts_with("model.controller_link_errors[0]") && why.contains("lwr_link_9"), "{why}");
+    assert!(why.contains("lwr_tool_link"), "the error lists the links: {why}");
+    let text = std::fs::read_to_string(root().join("scenarios/exp3_cylinder.toml")).unwrap();
+    let n = s.maps.len();
+    for (extra, want) in [
+        ("parameter = \"link_mass\"\nvalues = [1.0]\nspeeds = [1.0]\n", format!("maps[{n}].link")),
+        (
+            "parameter = \"observer_gain\"\nlink = \"lwr_link_2\"\nvalues = [100.0]\nspeeds = [1.0]\n",
+            format!("maps[{n}].link"),
+        ),
+        (
+            "parameter = \"link_com_offset\"\nlink = \"lwr_link_2\"\ncom_direction = [0.0, 0.0, 0.0]\nvalues = [0.01]\nspeeds = [1.0]\n",
+            format!("maps[{n}].com_direction"),
+        ),
+    ] {
+        let e = Scenario::parse(&format!("{text}\n[[maps]]\n{extra}"), &root().join("scenarios/x.toml"))
+            .unwrap_err();
+        assert!(matches!(&e, ScenarioError::Invalid { key, .. } if *key == want), "{extra}: {e}");
+    }
+    let bad = text.replace(
+        "[model]\n",
+        "[model]\ncontroller_link_errors = [{ link = \"lwr_link_2\", mass_scale = 1.1 }, { link = \"lwr_link_2\" }]\n",
+    );
+    assert_ne!(bad, text);
+    let e = Scenario::parse(&bad, &root().join("scenarios/x.toml")).unwrap_err();
+    assert!(
+        matches!(&e, ScenarioError::Invalid { key, .. } if key == "model.controller_link_errors[1].link"),
         "{e}"
     );
 }

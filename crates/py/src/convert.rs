@@ -51,6 +51,7 @@ pub(crate) fn call_err(e: RbdError) -> PyErr {
         | RbdError::UnknownFrame { .. }
         | RbdError::FrameIdOutOfRange { .. }
         | RbdError::UnknownJoint { .. }
+        | RbdError::UnknownLink { .. }
         | RbdError::NotARotation { .. } => InputError::new_err(msg),
         RbdError::Overflow { .. } | RbdError::NotPositiveDefinite { .. } => NumericalError::new_err(msg),
         RbdError::NotComputed { .. } | RbdError::WorkspaceMismatch { .. } => HficError::new_err(msg),

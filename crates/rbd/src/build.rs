@@ -10,7 +10,7 @@ use nalgebra::{DVector, Vector3};
 use crate::error::{RbdError, Result};
 use crate::model::tree::{JointDescKind, TreeDesc};
 use crate::model::{Body, Frame, FrameKind, Joint, JointLimits, LoadOptions, Model, ModelWarning};
-use crate::spatial::Se3;
+use crate::spatial::{Inertia, Se3};
 
 /// Build the model: depth-first traversal from the root, merging fixed joints.
 pub(crate) fn build(tree: TreeDesc, options: LoadOptions) -> Result<Model> {
@@ -144,6 +144,98 @@ impl Model {
             self.joint_index(name)?;
             tree.lock(name, value);
         }
+        self.carry_over(tree)
+    }
+
+    /// The inertia of link `link` in its own frame, as the URDF gave it (before fixed links
+    /// are merged into bodies; with any [`Model::with_inertia_scale`] or
+    /// [`Model::with_link_inertia_error`] applied). [`RbdError::UnknownLink`] lists the links.
+    pub fn link_inertia(&self, link: &str) -> Result<Inertia> {
+        Ok(self.tree.links[self.link_index(link)?].inertia)
+    }
+
+    /// A copy whose link `link` has its mass and its rotational inertia about the centre of
+    /// mass multiplied by `mass_scale` and its centre of mass moved by `com_offset` (in the
+    /// link frame \[m\]); every other link, the kinematics, gravity, armature and user frames
+    /// unchanged, the bodies merged again. The model a controller believes in when one link's
+    /// inertial parameters are wrong: a tool heavier than identified (the tool's link, merged
+    /// into the flange body by its fixed joint), a link's CoM off by a few millimetres.
+    ///
+    /// Scaling by a positive factor and moving the CoM keep a physical inertia physical (the
+    /// inertia about the CoM keeps its eigenvalues' ratios, so positive semi-definiteness and
+    /// the triangle inequality hold as they held). `mass_scale` in \[0,
+    /// [`crate::limits::MAX_INERTIA_SCALE`]\] (0: the link is left out, e.g. a controller that
+    /// ignores the tool) and `com_offset` finite with `|x_i| <=` [`crate::limits::MAX_LENGTH`]
+    /// ([`RbdError::OutOfRange`], [`RbdError::NonFinite`]); a CoM offset on a massless link
+    /// means nothing and is refused ([`RbdError::InvalidValue`] naming the link), as is an
+    /// unknown link ([`RbdError::UnknownLink`]). A body left without mass makes M singular,
+    /// which the algorithms report ([`RbdError::NotPositiveDefinite`]).
+    pub fn with_link_inertia_error(
+        &self,
+        link: &str,
+        mass_scale: f64,
+        com_offset: Vector3<f64>,
+    ) -> Result<Model> {
+        let k = self.link_index(link)?;
+        crate::validate::finite("link mass scale", [mass_scale])?;
+        if !(0.0..=crate::limits::MAX_INERTIA_SCALE).contains(&mass_scale) {
+            return Err(RbdError::OutOfRange {
+                element: "link",
+                name: link.to_owned(),
+                quantity: "mass scale",
+                value: mass_scale,
+                bound: "0 <= factor <= 1e6",
+            });
+        }
+        crate::validate::finite3("link CoM offset", &com_offset)?;
+        crate::validate::bounded(
+            "link",
+            link,
+            "CoM offset [m]",
+            com_offset.as_slice(),
+            crate::limits::MAX_LENGTH,
+            "|x| <= 1e6 m",
+        )?;
+        let old = self.tree.links[k].inertia;
+        if old.mass == 0.0 && com_offset != Vector3::zeros() {
+            return Err(RbdError::InvalidValue {
+                element: "link",
+                name: link.to_owned(),
+                what: "has no mass: a CoM offset moves nothing".into(),
+            });
+        }
+        let mut tree = self.tree.clone();
+        tree.links[k].inertia = Inertia::from_com(
+            mass_scale * old.mass,
+            old.com() + com_offset,
+            mass_scale * old.inertia_about_com(),
+        );
+        let i = &tree.links[k].inertia;
+        crate::validate::bounded("link", link, "mass [kg]", &[i.mass], crate::limits::MAX_MASS, "<= 1e9 kg")?;
+        crate::validate::bounded(
+            "link",
+            link,
+            "inertia entry [kg m²]",
+            i.i_o.as_slice(),
+            crate::limits::MAX_INERTIA,
+            "|I_ij| <= 1e12 kg m²",
+        )?;
+        crate::validate::not_subnormal("link", link, "mass [kg]", &[i.mass])?;
+        crate::validate::not_subnormal("link", link, "inertia entry [kg m²]", i.i_o.as_slice())?;
+        self.carry_over(tree)
+    }
+
+    /// Index of link `name` in the tree.
+    fn link_index(&self, name: &str) -> Result<usize> {
+        self.tree.links.iter().position(|l| l.name == name).ok_or_else(|| RbdError::UnknownLink {
+            name: name.to_owned(),
+            known: crate::model::name_list(self.tree.links.iter().map(|l| l.name.as_str())),
+        })
+    }
+
+    /// `tree` built with this model's options, gravity, the armature of the joints it keeps and
+    /// the user frames (`reduced`).
+    fn carry_over(&self, tree: TreeDesc) -> Result<Model> {
         let mut model = build(tree, self.options)?;
         model.gravity = self.gravity;
         for (k, name) in model.bodies.iter().map(|b| b.joint.name.as_str()).enumerate() {

@@ -148,6 +148,14 @@ pub enum RbdError {
         /// The model's movable joints, comma separated (the first 20, then "… and N more").
         known: String,
     },
+    /// No link of that name in the model's tree (every URDF link, merged or not).
+    #[error("unknown link '{name}' (links: {known})")]
+    UnknownLink {
+        /// The name asked for.
+        name: String,
+        /// The model's links, comma separated (the first 20, then "… and N more").
+        known: String,
+    },
     /// A frame name that is already taken.
     #[error("frame '{name}' already exists")]
     DuplicateFrame {

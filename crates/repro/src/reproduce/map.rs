@@ -67,10 +67,15 @@ pub(super) fn plan_map(
     prefix: &str,
 ) -> Result<(Scenario, MapParts), ReproduceError> {
     let base = map_laws(s, m);
-    let label = m.parameter.label();
+    let label = m.axis_label();
     let mut points = Vec::with_capacity(m.values.len());
     for &value in &m.values {
-        points.push((value, Arc::new(base.with_parameter(m.parameter, value)?)));
+        let point = base.with_map_value(m, value)?;
+        if m.parameter.of_a_link() {
+            // the URDF knows its links: an unknown one is the map's error before anything runs
+            point.build()?;
+        }
+        points.push((value, Arc::new(point)));
     }
     check_speeds(&m.speeds)?;
     let params = |value: f64| vec![(m.parameter.key().to_owned(), serde_json::json!(value))];
@@ -144,15 +149,15 @@ pub(super) fn map_section(
     let title = format!(
         "{} map over {}{}",
         s.name,
-        m.parameter.label().split(" [").next().unwrap_or("").trim_end_matches(" ×"),
+        m.axis_label().split(" [").next().unwrap_or("").trim_end_matches(" ×"),
         if m.label.is_empty() { String::new() } else { format!(" ({})", m.label) }
     );
     let mut md = format!(
         "### {title}\n\nCase `{}`, {} × path speed {}; a cell is the highest peak ‖q̇‖ \\[rad/s\\] of a physical run that kept contact (— none), then the first speed factor that lost contact.\n\n| {} |",
         s.name,
-        m.parameter.label(),
+        m.axis_label(),
         m.speeds.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", "),
-        m.parameter.label()
+        m.axis_label()
     );
     for l in &s.laws {
         let _ = write!(md, " {} |", l.name);
@@ -211,14 +216,14 @@ pub(super) fn map_section(
                 l.name,
                 lo.1,
                 hi.1,
-                m.parameter.label().split(" [").next().unwrap_or(""),
+                m.axis_label().split(" [").next().unwrap_or(""),
             ),
             (Some(lo), Some(hi)) => writeln!(
                 md,
                 "- **{}** holds contact up to ‖q̇‖ {:.2} rad/s at {} = {} and only {:.2} rad/s at {}.",
                 l.name,
                 hi.1,
-                m.parameter.label().split(" [").next().unwrap_or(""),
+                m.axis_label().split(" [").next().unwrap_or(""),
                 hi.0,
                 lo.1,
                 lo.0
@@ -231,7 +236,7 @@ pub(super) fn map_section(
             let _ = writeln!(
                 md,
                 "  At {} = {} no physical run kept contact, at any speed of the map.",
-                m.parameter.label().split(" [").next().unwrap_or(""),
+                m.axis_label().split(" [").next().unwrap_or(""),
                 none.join(", ")
             );
         }
@@ -255,7 +260,7 @@ pub(super) fn map_section(
         err.series.push(Series::law(l.name.clone(), xs.clone(), e, styles[k]).with_crossed(crossed));
     }
     let stem = dir.join(slug(&title));
-    let fig = Figure { title: title.clone(), xlabel: m.parameter.label().into(), panels: vec![held, err] };
+    let fig = Figure { title: title.clone(), xlabel: m.axis_label(), panels: vec![held, err] };
     save_figure_x(&fig, &stem, 900, m.parameter.logarithmic())
         .map_err(|e| ReproduceError::output(&stem, e))?;
     // a key figure of every map

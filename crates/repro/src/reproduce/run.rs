@@ -491,7 +491,7 @@ fn case_part(
     }
     let mut maps_json = Vec::new();
     for (m, planned) in s.maps.iter().zip(&plan.maps) {
-        let label = m.parameter.label();
+        let label = m.axis_label();
         let assembled = planned
             .as_ref()
             .map_err(ReproduceError::duplicate)
@@ -499,13 +499,18 @@ fn case_part(
         match assembled {
             Ok((base, rows)) => {
                 section.append(map_section(base, m, &rows, dir)?);
-                maps_json.push(json!({
+                let mut map_json = json!({
                     "parameter": m.parameter,
                     "rows": rows.iter().map(|r| json!({
                         "value": r.value,
                         "sweep": r.points.iter().map(|p| json!({ "speed": p.speed, "metrics": p.metrics })).collect::<Vec<_>>(),
                     })).collect::<Vec<_>>(),
-                }));
+                });
+                if m.parameter.of_a_link() {
+                    map_json["link"] = json!(m.link);
+                    map_json["label"] = json!(m.axis_label());
+                }
+                maps_json.push(map_json);
             }
             Err(e @ ReproduceError::Output { .. }) => return Err(e),
             Err(e) => {

@@ -22,7 +22,8 @@ use super::{Check, Eq19Term, LawKind, LawSpec, Placement, Scenario, ScenarioErro
 pub struct Built {
     /// The plant's model (exact).
     pub plant_model: Arc<Model>,
-    /// The controller's model (possibly with scaled inertias and a joint armature).
+    /// The controller's model (possibly with scaled inertias, single links' inertial errors
+    /// and a joint armature).
     pub controller_model: Arc<Model>,
     /// Tool frame name in both models.
     pub tool: String,
@@ -86,6 +87,15 @@ impl Scenario {
         }
         let mut controller_model =
             model.with_inertia_scale(self.model.controller_inertia_scale).map_err(me)?;
+        for (i, e) in self.model.controller_link_errors.iter().enumerate() {
+            controller_model = controller_model
+                .with_link_inertia_error(&e.link, e.mass_scale, e.com_offset.into())
+                .map_err(|source| ScenarioError::Invalid {
+                    path: path.clone(),
+                    key: format!("model.controller_link_errors[{i}]"),
+                    why: source.to_string(),
+                })?;
+        }
         // the armature from this case's plant as it is now (a map point's K_T included)
         if let Some(a) = self.controller_armature(model.nv(), &path)? {
             controller_model = controller_model.with_armature(&a).map_err(me)?;

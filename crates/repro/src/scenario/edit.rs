@@ -1,7 +1,7 @@
 //! Changes of a loaded case: values replaced at dotted keys (as if the file had said so) and
 //! the points of a robustness map; both give a case validated like a loaded file.
 
-use super::{MapParameter, Scenario, ScenarioError, limits, num};
+use super::{LinkError, MapParameter, MapSpec, Scenario, ScenarioError, limits, num};
 
 impl Scenario {
     /// `("laws.0.force_feedback", {"kp": 1.0, "ki": 10.0})` (a number indexes a list). A key
@@ -196,6 +196,12 @@ impl Scenario {
                     }
                 }
             }
+            MapParameter::LinkMass | MapParameter::LinkComOffset => {
+                return Err(bad(
+                    parameter.key(),
+                    "a link parameter needs the map's `link` (Scenario::with_map_value)".into(),
+                ));
+            }
             MapParameter::ForceFeedbackScale => {
                 if !(value.is_finite() && value >= 0.0) {
                     return Err(bad(
@@ -208,6 +214,41 @@ impl Scenario {
                     l.force_feedback.ki *= value;
                 }
             }
+        }
+        Ok(x)
+    }
+
+    /// This case at the point `value` of `map`: [`Scenario::with_parameter`], or for a link
+    /// parameter the map's `link` with its mass scaled or its CoM moved along the map's
+    /// `com_direction` (an entry of `model.controller_link_errors`, replacing what the case
+    /// gave that link for the same quantity). The link's name is checked when the case is
+    /// built (the URDF knows its links).
+    pub fn with_map_value(&self, map: &MapSpec, value: f64) -> Result<Scenario, ScenarioError> {
+        if !map.parameter.of_a_link() {
+            return self.with_parameter(map.parameter, value);
+        }
+        let key = map.parameter.key();
+        let bad = |why: String| ScenarioError::Invalid { path: self.path(), key: key.into(), why };
+        let mut x = self.clone();
+        let errors = &mut x.model.controller_link_errors;
+        let k = match errors.iter().position(|e| e.link == map.link) {
+            Some(k) => k,
+            None => {
+                errors.push(LinkError { link: map.link.clone(), mass_scale: 1.0, com_offset: [0.0; 3] });
+                errors.len() - 1
+            }
+        };
+        if map.parameter == MapParameter::LinkMass {
+            if !(value.is_finite() && (0.0..=limits::MAX_INERTIA_SCALE).contains(&value)) {
+                return Err(bad(format!("{} must be in [0, {}]", num(value), limits::MAX_INERTIA_SCALE)));
+            }
+            errors[k].mass_scale = value;
+        } else {
+            if !(value.is_finite() && value.abs() <= limits::MAX_LENGTH) {
+                return Err(bad(format!("{} m must be finite, |x| ≤ {} m", num(value), limits::MAX_LENGTH)));
+            }
+            let d = map.com_direction_unit();
+            errors[k].com_offset = [d[0] * value, d[1] * value, d[2] * value];
         }
         Ok(x)
     }

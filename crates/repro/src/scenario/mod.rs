@@ -24,8 +24,8 @@ pub use build::{Built, scale_speed};
 pub use check::Check;
 pub use schema::{
     AblationSpec, ConfigurationsSpec, ControllerArmature, Eq19Term, GainPreset, GainsSpec, LawKind, LawSpec,
-    LockedJoint, MapParameter, MapSpec, MetricsSpec, ModelSpec, Placement, REFLECTED_MOTOR, ReferenceSpec,
-    RobotKind, RobotSpec, Scenario, SurfaceSpec, SweepSpec, TauJContent, TuningSpec,
+    LinkError, LockedJoint, MapParameter, MapSpec, MetricsSpec, ModelSpec, Placement, REFLECTED_MOTOR,
+    ReferenceSpec, RobotKind, RobotSpec, Scenario, SurfaceSpec, SweepSpec, TauJContent, TuningSpec,
 };
 
 /// Errors of loading or building a scenario.

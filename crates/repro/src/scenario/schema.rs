@@ -67,6 +67,27 @@ pub struct ModelSpec {
     /// with it. Default none.
     #[serde(default)]
     pub armature: Option<Vec<f64>>,
+    /// Inertial errors of single links in the controller's model
+    /// (`rbd::Model::with_link_inertia_error`, after `controller_inertia_scale`): a tool
+    /// heavier than identified, a link's CoM off. The plant keeps the URDF's values. Default
+    /// none.
+    #[serde(default)]
+    pub controller_link_errors: Vec<LinkError>,
+}
+
+/// One link's inertial error in the controller's model ([`ModelSpec::controller_link_errors`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkError {
+    /// The URDF link (merged into its body or not: the LWR's `lwr_tool_link` is the tool).
+    pub link: String,
+    /// The link's mass and its rotational inertia about the CoM, times this \[-\] (0: the
+    /// controller leaves the link out). Default 1.
+    #[serde(default = "one")]
+    pub mass_scale: f64,
+    /// The link's CoM moved by this, in the link frame \[m\]. Default 0.
+    #[serde(default)]
+    pub com_offset: [f64; 3],
 }
 
 fn one() -> f64 {
@@ -426,6 +447,12 @@ pub enum MapParameter {
     /// The momentum observer's gain K_O \[1/s\] (`plant.sensor.gain`, the `observer` sensor):
     /// its bandwidth, the lag of the measured F_Φ^ext.
     ObserverGain,
+    /// The controller model's mass (and rotational inertia about the CoM) of the map's `link`,
+    /// times the value \[-\] ([`LinkError::mass_scale`]; the tool's mass on `lwr_tool_link`).
+    LinkMass,
+    /// The controller model's CoM of the map's `link` moved by the value \[m\] along the map's
+    /// `com_direction` ([`LinkError::com_offset`]).
+    LinkComOffset,
 }
 
 impl MapParameter {
@@ -443,6 +470,8 @@ impl MapParameter {
             MapParameter::ForceFeedbackKi => "force-feedback gain k_I [1/s]",
             MapParameter::ContactFriction => "pad friction μ [-]",
             MapParameter::ObserverGain => "observer gain K_O [1/s]",
+            MapParameter::LinkMass => "controller link mass × [-]",
+            MapParameter::LinkComOffset => "controller link CoM moved [m]",
         }
     }
     /// The dotted scenario key it sets (the column of the table of runs); `laws.*.…` for
@@ -461,6 +490,8 @@ impl MapParameter {
             MapParameter::ForceFeedbackKi => "laws.*.force_feedback.ki",
             MapParameter::ContactFriction => "plant.contact.mu",
             MapParameter::ObserverGain => "plant.sensor.gain",
+            MapParameter::LinkMass => "model.controller_link_errors.mass_scale",
+            MapParameter::LinkComOffset => "model.controller_link_errors.com_offset",
         }
     }
 
@@ -496,6 +527,47 @@ pub struct MapSpec {
     /// A label that tells this map from another over the same parameter (titles, file names).
     #[serde(default)]
     pub label: String,
+    /// The URDF link of a `link_mass` or `link_com_offset` map (only there).
+    #[serde(default)]
+    pub link: String,
+    /// The direction a `link_com_offset` map moves the CoM along, in the link frame (only
+    /// there; normalised). Default the link's z axis (the LWR links' length).
+    #[serde(default)]
+    pub com_direction: Option<[f64; 3]>,
+}
+
+impl MapSpec {
+    /// The axis label with unit of this map's parameter ([`MapParameter::label`]; a link
+    /// parameter names its link and, for a CoM shift, the direction).
+    pub fn axis_label(&self) -> String {
+        match self.parameter {
+            MapParameter::LinkMass => format!("controller mass of {} × [-]", self.link),
+            MapParameter::LinkComOffset => {
+                let d = self.com_direction_unit();
+                let along = match d {
+                    [x, y, z] if x == 0.0 && y == 0.0 && z == 1.0 => "z".to_owned(),
+                    [x, y, z] => format!("({x:.2}, {y:.2}, {z:.2})"),
+                };
+                format!("controller CoM of {} moved along {along} [m]", self.link)
+            }
+            p => p.label().to_owned(),
+        }
+    }
+
+    /// [`MapSpec::com_direction`] as a unit vector (the z axis when absent; as given when its
+    /// norm is not positive and finite, which validation refuses).
+    pub fn com_direction_unit(&self) -> [f64; 3] {
+        let d = self.com_direction.unwrap_or([0.0, 0.0, 1.0]);
+        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if n.is_finite() && n > 0.0 { d.map(|x| x / n) } else { d }
+    }
+}
+
+impl MapParameter {
+    /// Whether the parameter changes one link (the map's `link`).
+    pub fn of_a_link(self) -> bool {
+        matches!(self, MapParameter::LinkMass | MapParameter::LinkComOffset)
+    }
 }
 
 /// A closed-loop comparison of other laws on this case over path speeds (`[[ablations]]`):

@@ -7,8 +7,8 @@ use nalgebra::DVector;
 
 use super::check::Check;
 use super::{
-    ControllerArmature, LawKind, LawSpec, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR, ReferenceSpec,
-    RobotSpec, Scenario, ScenarioError, SurfaceSpec, SweepSpec, limits, num,
+    ControllerArmature, LawKind, LawSpec, MapParameter, MapSpec, MetricsSpec, ModelSpec, REFLECTED_MOTOR,
+    ReferenceSpec, RobotSpec, Scenario, ScenarioError, SurfaceSpec, SweepSpec, limits, num,
 };
 
 impl Scenario {
@@ -114,6 +114,29 @@ impl Scenario {
                 );
             }
         }
+        if map.parameter.of_a_link() == map.link.trim().is_empty() {
+            let why = if map.parameter.of_a_link() {
+                "empty: a link parameter needs the URDF link it changes"
+            } else {
+                "only a `link_mass` or `link_com_offset` map names a link"
+            };
+            return v.invalid(&format!("maps[{m}].link"), why.into());
+        }
+        if let Some(d) = map.com_direction {
+            if map.parameter != MapParameter::LinkComOffset {
+                return v.invalid(
+                    &format!("maps[{m}].com_direction"),
+                    "only a `link_com_offset` map moves a CoM along a direction".into(),
+                );
+            }
+            let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(n.is_finite() && n > 1e-9) {
+                return v.invalid(
+                    &format!("maps[{m}].com_direction"),
+                    "must be a finite, non-zero vector (the link-frame direction of the CoM shift)".into(),
+                );
+            }
+        }
         let mut base = self.clone();
         // a map's runs are one seed each
         base.metrics.seeds = 0;
@@ -140,7 +163,7 @@ impl Scenario {
             base.laws.retain(|l| map.laws.contains(&l.name));
         }
         for &x in &map.values {
-            let point = base.with_parameter(map.parameter, x).map_err(|e| match e {
+            let point = base.with_map_value(map, x).map_err(|e| match e {
                 ScenarioError::Invalid { why, .. } => {
                     ScenarioError::Invalid { path: path.into(), key: format!("maps[{m}].values"), why }
                 }
@@ -344,6 +367,23 @@ impl ModelSpec {
         }
         for (i, l) in self.locked.iter().enumerate() {
             v.abs_at_most(&format!("model.locked[{i}].value"), l.value, limits::MAX_ANGLE, "rad or m")?;
+        }
+        for (i, e) in self.controller_link_errors.iter().enumerate() {
+            let key = format!("model.controller_link_errors[{i}]");
+            if e.link.trim().is_empty() {
+                return v.invalid(&format!("{key}.link"), "empty: name a link of the URDF".into());
+            }
+            if self.controller_link_errors[..i].iter().any(|x| x.link == e.link) {
+                return v.invalid(&format!("{key}.link"), format!("`{}` listed twice: give it once", e.link));
+            }
+            let s = e.mass_scale;
+            if !(s.is_finite() && s >= 0.0) {
+                return v.invalid(&format!("{key}.mass_scale"), format!("{} must be ≥ 0 and finite", num(s)));
+            }
+            v.at_most(&format!("{key}.mass_scale"), s, limits::MAX_INERTIA_SCALE, "a model error factor")?;
+            for (j, &x) in e.com_offset.iter().enumerate() {
+                v.length(&format!("{key}.com_offset[{j}]"), x)?;
+            }
         }
         Ok(())
     }
