@@ -291,8 +291,9 @@ pub(super) fn speed_panels(case: &CaseRun, logs: &Logs<'_>, tool: FrameId) -> [P
 const PRE_LIFTOFF: f64 = 0.02;
 
 /// Which term of eq. 19 a law that lost contact was missing: the proposed law of the case
-/// (its first `hybrid` law that drops no term, without force feedback) is replayed along the logged states of each
-/// law that lost contact, and its model terms (the control coupling −Λ_Φ J_Φ M⁻¹(J_ẋᵀF_ẋ +
+/// (its first `hybrid` law that drops no term, without force feedback) is replayed along the
+/// logged states of each conventional law (eq. 5–6, which commands neither term) that lost
+/// contact, and its model terms (the control coupling −Λ_Φ J_Φ M⁻¹(J_ẋᵀF_ẋ +
 /// J_vᵀF_v) and the velocity term Λ_Φ(J_Φ M⁻¹C − J̇_Φ)q̇) are averaged over the
 /// [`PRE_LIFTOFF`] s before each lift-off: a positive mean is pressing force the proposed law
 /// would have added and the other law did not command. The external-force term needs the
@@ -312,7 +313,10 @@ fn mechanism(case: &CaseRun, dir: &Path, name: &str) -> Result<Section, Reproduc
     let mut panels = Vec::new();
     let styles = case_styles(&s.laws);
     for (k, r) in case.runs.iter().enumerate() {
-        let Some(log) = r.log.as_ref().filter(|_| r.metrics.contact_lost > 0.0 && !full(&s.laws[k])) else {
+        // the operational-space law has its own coupling terms (μ, p): the replay would say
+        // nothing about what it left out
+        let lacks_both = s.laws[k].kind == LawKind::Conventional;
+        let Some(log) = r.log.as_ref().filter(|_| r.metrics.contact_lost > 0.0 && lacks_both) else {
             continue;
         };
         let mut ctrl = s.make_controller(&case.built, &spec, case.speed)?;
