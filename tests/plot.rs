@@ -262,3 +262,132 @@ fn sweep_and_map_figures_draw_a_law_in_its_palette_colour() {
         std::fs::remove_dir_all(&dir).ok();
     }
 }
+
+/// The points of the SVG polylines stroked `rgb` at `width` px with more than two points (not
+/// the legend's swatches).
+fn polyline_points(svg: &str, rgb: &str, width: u32) -> Vec<(f64, f64)> {
+    let stroke = format!("stroke=\"{rgb}\" stroke-width=\"{width}\"");
+    svg.split("<polyline")
+        .skip(1)
+        .map(|p| &p[..p.find("/>").unwrap()])
+        .filter(|p| p.contains(&stroke))
+        .map(|p| {
+            let pts = &p[p.find("points=\"").unwrap() + 8..];
+            let pts = &pts[..pts.find('"').unwrap()];
+            pts.split_whitespace()
+                .map(|xy| {
+                    let (x, y) = xy.split_once(',').unwrap();
+                    (x.parse::<f64>().unwrap(), y.parse::<f64>().unwrap())
+                })
+                .collect::<Vec<_>>()
+        })
+        .filter(|p| p.len() > 2)
+        .flatten()
+        .collect()
+}
+
+/// A 3-D view draws the z coordinate: a line straight up (x and y constant) is a long vertical
+/// line in the picture, not a point as in any projection that drops z; a helix is drawn, the
+/// three axes have their names and ticks; the view under a figure's panels is drawn too.
+#[test]
+fn a_3d_view_draws_the_height_of_a_path() {
+    use hfic::plot::{Series3, View, XyzFigure, save_figure_with_views, save_xyz};
+    let dir = std::env::temp_dir().join(format!("hfic-plot-3d-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let t: Vec<f64> = (0..400).map(|k| f64::from(k) * 0.05).collect();
+    let circle = |r: f64| -> (Vec<f64>, Vec<f64>) { t.iter().map(|t| (r * t.cos(), r * t.sin())).unzip() };
+    let z: Vec<f64> = t.iter().map(|t| 0.01 * t).collect();
+    let (x, y) = circle(0.1);
+    let helix = Series3::new(Series::new("helix", x, y, 1), z.clone());
+    let (x, y) = circle(0.09);
+    let desired = Series3::new(Series::desired("desired", x, y), z.clone());
+    // palette index 4: the conventional law's red, solid and 2 px wide
+    let vertical = Series3::new(Series::new("vertical", vec![0.0; 400], vec![0.0; 400], 4), z);
+    let fig = XyzFigure::new("helix", ["x [m]", "y [m]", "z [m]"], vec![desired, helix, vertical]);
+    save_xyz(&fig, &dir.join("xyz"), 500).unwrap();
+    for name in ["xyz.png", "xyz.svg"] {
+        let len = std::fs::metadata(dir.join(name)).unwrap().len();
+        assert!(len > 5_000, "{name}: {len} bytes");
+    }
+    let svg = std::fs::read_to_string(dir.join("xyz.svg")).unwrap();
+    // the vertical line: z spans 0.2 m, as much as x and y, seen 29° above the level
+    let up = polyline_points(&svg, "#D62728", 2);
+    assert!(up.len() >= 2, "the vertical line is drawn");
+    let (ys, xs): (Vec<f64>, Vec<f64>) = up.iter().map(|&(x, y)| (y, x)).unzip();
+    let span = |v: &[f64]| {
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    assert!(span(&ys) > 120.0, "a line straight up spans {} px", span(&ys));
+    assert!(span(&xs) <= 2.0, "and stays vertical: {} px across", span(&xs));
+    // the helix in blue, its dashed reference in black pieces 1 px wide
+    let helix = polyline_points(&svg, "#1F77B4", 2);
+    assert!(helix.len() > 100 && span(&helix.iter().map(|p| p.1).collect::<Vec<_>>()) > 120.0, "the helix");
+    assert!(
+        svg.matches("opacity=\"1\" stroke=\"#000000\" stroke-width=\"1\" points=").count() > 50,
+        "dashed"
+    );
+    let texts: Vec<&str> = svg.split("</text>").filter_map(|t| t.rsplit('>').next()).map(str::trim).collect();
+    for name in ["x [m]", "y [m]", "z [m]", "desired", "helix", "vertical"] {
+        assert!(texts.contains(&name), "{name}: {texts:?}");
+    }
+    // ticks on the three axes: x and y from −0.1 to 0.1, z from 0 to 0.2
+    let ticks: Vec<f64> = texts.iter().filter_map(|t| t.parse().ok()).collect();
+    assert!(ticks.len() >= 9, "{ticks:?}");
+    assert!(ticks.iter().any(|&v| v < -0.04) && ticks.iter().any(|&v| v > 0.15), "{ticks:?}");
+    // under a figure's panels, beside a 2-D view
+    let panel_t: Vec<f64> = (0..10).map(f64::from).collect();
+    let stack = Figure {
+        title: "views".into(),
+        xlabel: "t [s]".into(),
+        panels: vec![Panel {
+            ylabel: "F [N]".into(),
+            series: vec![Series::new("F", panel_t.clone(), panel_t, 1)],
+            ..Default::default()
+        }],
+    };
+    let top = XyFigure {
+        title: "top view".into(),
+        xlabel: "x [m]".into(),
+        ylabel: "y [m]".into(),
+        series: fig.series.iter().map(|s| s.series.clone()).collect(),
+    };
+    let views = [View::Xy(top), View::Xyz(XyzFigure { title: "3-D view".into(), ..fig })];
+    save_figure_with_views(&stack, &views, &dir.join("views"), 1000, 500).unwrap();
+    let svg = std::fs::read_to_string(dir.join("views.svg")).unwrap();
+    assert!(svg.contains("top view") && svg.contains("3-D view") && svg.contains("z [m]"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A 3-D view without a point of three finite coordinates is an empty figure, written alone or
+/// under a figure's panels: an error, no file.
+#[test]
+fn an_empty_3d_view_is_an_empty_figure() {
+    use hfic::plot::{PlotError, Series3, View, XyzFigure, save_figure_with_views, save_xyz};
+    let dir = std::env::temp_dir().join(format!("hfic-plot-3d-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let none = XyzFigure::new("none", ["x", "y", "z"], vec![]);
+    assert!(matches!(save_xyz(&none, &dir.join("none"), 400), Err(PlotError::Empty(_))));
+    // x and y without a finite z
+    let nan = XyzFigure::new(
+        "nan",
+        ["x", "y", "z"],
+        vec![Series3::new(Series::new("p", vec![1.0, 2.0], vec![1.0, 2.0], 1), vec![f64::NAN; 2])],
+    );
+    assert!(matches!(save_xyz(&nan, &dir.join("nan"), 400), Err(PlotError::Empty(_))));
+    let t = vec![0.0, 1.0];
+    let stack = Figure {
+        title: "f".into(),
+        xlabel: "t [s]".into(),
+        panels: vec![Panel {
+            ylabel: "F [N]".into(),
+            series: vec![Series::new("F", t.clone(), t, 1)],
+            ..Default::default()
+        }],
+    };
+    let r = save_figure_with_views(&stack, &[View::Xyz(nan)], &dir.join("stack"), 600, 300);
+    assert!(matches!(r, Err(PlotError::Empty(_))), "{r:?}");
+    for name in ["none.png", "nan.svg", "stack.png"] {
+        assert!(!dir.join(name).exists(), "{name} written");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

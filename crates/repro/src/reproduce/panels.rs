@@ -15,7 +15,7 @@ use rbd::FrameId;
 use super::case::{Logs, col, loss_shades, speed_panels, surface_coordinates, tcol};
 use super::run::CaseRun;
 use super::{FigureLink, ReproduceError, Section};
-use crate::plot::{Figure, Panel, Series, XyFigure, save_figure, save_figure_with_views};
+use crate::plot::{Figure, Panel, Series, View, XyFigure, save_figure, save_figure_with_views};
 
 /// A figure of the paper: its number and what it shows (Section IV).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -252,7 +252,7 @@ pub(super) fn paper_figures(
                 let title = format!("{case_name} (Fig. {n}){}", shaded_note(&panels));
                 let view = path_view(logs, "top view (base frame)", (0, 1), ("x [m]", "y [m]"));
                 let fig = Figure { title, xlabel: "t [s]".into(), panels };
-                save_figure_with_views(&fig, &[view], &stem, 1000, 600).map_err(out)?;
+                save_figure_with_views(&fig, &[view.into()], &stem, 1000, 600).map_err(out)?;
             }
             // Exp. 3b: the paths on the cylinder, seen from above (base x–y) and along the
             // axis (y–z), and in surface coordinates (β, x)
@@ -261,9 +261,9 @@ pub(super) fn paper_figures(
                 let panels = vec![sp, dev];
                 let title = format!("{case_name} (Fig. 7){}", shaded_note(&panels));
                 let views = [
-                    path_view(logs, "top view (base x–y)", (0, 1), ("x [m]", "y [m]")),
-                    path_view(logs, "side view (base y–z)", (1, 2), ("y [m]", "z [m]")),
-                    surface_view(case, logs, "on the cylinder (β, x)", ("β [rad]", "x [m]")),
+                    path_view(logs, "top view (base x–y)", (0, 1), ("x [m]", "y [m]")).into(),
+                    path_view(logs, "side view (base y–z)", (1, 2), ("y [m]", "z [m]")).into(),
+                    surface_view(case, logs, "on the cylinder (β, x)", ("β [rad]", "x [m]")).into(),
                 ];
                 let fig = Figure { title, xlabel: "t [s]".into(), panels };
                 save_figure_with_views(&fig, &views, &stem, 1200, 400).map_err(out)?;
@@ -271,8 +271,8 @@ pub(super) fn paper_figures(
             // Exp. 4a: the (β, x) front view and a view of the path in the base frame
             9 => {
                 let views = [
-                    surface_view(case, logs, "front view (β, x)", ("β [rad]", "x [m]")),
-                    path_view(logs, "base frame (x–z)", (0, 2), ("x [m]", "z [m]")),
+                    View::Xy(surface_view(case, logs, "front view (β, x)", ("β [rad]", "x [m]"))),
+                    View::Xy(path_view(logs, "base frame (x–z)", (0, 2), ("x [m]", "z [m]"))),
                 ];
                 let panels = vec![force_panel(logs)];
                 let title = format!("{case_name} (Fig. 9){}", shaded_note(&panels));
