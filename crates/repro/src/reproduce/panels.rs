@@ -1,6 +1,7 @@
 //! The paper's figures panel for panel, from a case's logs: Fig. 3 (Sim. #1), Fig. 4
-//! (Exp. 1), Fig. 5 (Exp. 2), Fig. 7 (Exp. 3's path), Fig. 9 and 10 (Exp. 4); Fig. 8 is the
-//! case's overview (`case.rs`), extended with the base-frame position and velocity.
+//! (Exp. 1), Fig. 5 (Exp. 2), Fig. 7 (Exp. 3's path), Fig. 9 (Exp. 4a: the force, the front
+//! view and a 3-D view of the paths) and 10 (Exp. 4b); Fig. 8 is the case's overview
+//! (`case.rs`), extended with the base-frame position and velocity.
 //!
 //! A case draws the figures of the experiment its name starts with (`sim1`, `exp1`, …, the
 //! shipped cases' names); each is `<case>_fig<N>.png`/`.svg`, a key figure with a summary of
@@ -15,7 +16,9 @@ use rbd::FrameId;
 use super::case::{Logs, col, loss_shades, speed_panels, surface_coordinates, tcol};
 use super::run::CaseRun;
 use super::{FigureLink, ReproduceError, Section};
-use crate::plot::{Figure, Panel, Series, View, XyFigure, save_figure, save_figure_with_views};
+use crate::plot::{
+    Figure, Panel, Series, Series3, View, XyFigure, XyzFigure, save_figure, save_figure_with_views,
+};
 
 /// A figure of the paper: its number and what it shows (Section IV).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -180,21 +183,41 @@ fn surface_coordinate_panels(case: &CaseRun, logs: &Logs<'_>, names: [&str; 2]) 
     panels
 }
 
+/// The x, y and z components of base-frame positions.
+fn components(p: &[[f64; 3]]) -> [Vec<f64>; 3] {
+    std::array::from_fn(|a| p.iter().map(|v| v[a]).collect())
+}
+
 /// An x–y view of the desired and actual tool paths: components `axes` of the base-frame
 /// position (0 x, 1 y, 2 z).
 fn path_view(logs: &Logs<'_>, title: &str, axes: (usize, usize), labels: (&str, &str)) -> XyFigure {
     let mut series = Vec::new();
     if let Some(&(_, _, l0)) = logs.first() {
-        let k0 = super::case::first(l0);
-        let pick = |p: &[[f64; 3]], a: usize| p[k0..].iter().map(|v| v[a]).collect::<Vec<f64>>();
-        series.push(Series::desired("desired", pick(&l0.p_des, axes.0), pick(&l0.p_des, axes.1)));
+        let mut p = components(&l0.p_des[super::case::first(l0)..]);
+        let (u, v) = (std::mem::take(&mut p[axes.0]), std::mem::take(&mut p[axes.1]));
+        series.push(Series::desired("desired", u, v));
     }
     for &(c, name, log) in logs {
-        let k = super::case::first(log);
-        let pick = |a: usize| log.tool_p[k..].iter().map(|v| v[a]).collect::<Vec<f64>>();
-        series.push(Series::law(name, pick(axes.0), pick(axes.1), c));
+        let mut p = components(&log.tool_p[super::case::first(log)..]);
+        let (u, v) = (std::mem::take(&mut p[axes.0]), std::mem::take(&mut p[axes.1]));
+        series.push(Series::law(name, u, v, c));
     }
     XyFigure { title: title.into(), xlabel: labels.0.into(), ylabel: labels.1.into(), series }
+}
+
+/// A 3-D view of the desired and actual tool paths in the base frame (equal scales, z up),
+/// seen from elevation `pitch` and turn `yaw` \[rad\] ([`XyzFigure`]).
+fn path_view_3d(logs: &Logs<'_>, title: &str, (pitch, yaw): (f64, f64)) -> XyzFigure {
+    let mut series = Vec::new();
+    if let Some(&(_, _, l0)) = logs.first() {
+        let [x, y, z] = components(&l0.p_des[super::case::first(l0)..]);
+        series.push(Series3::new(Series::desired("desired", x, y), z));
+    }
+    for &(c, name, log) in logs {
+        let [x, y, z] = components(&log.tool_p[super::case::first(log)..]);
+        series.push(Series3::new(Series::law(name, x, y, c), z));
+    }
+    XyzFigure::new(title, ["x [m]", "y [m]", "z [m]"], series).viewed_from(pitch, yaw)
 }
 
 /// The view of the paths in surface coordinates (Exp. 4's (β, x) view; u, v elsewhere).
@@ -212,6 +235,13 @@ fn surface_view(case: &CaseRun, logs: &Logs<'_>, title: &str, labels: (&str, &st
 }
 
 // ---- figures ---------------------------------------------------------------------------
+
+/// The direction Fig. 9's 3-D view is seen from (pitch, yaw \[rad\], [`XyzFigure`]): about
+/// 26° above the part and 17° round from its axis (base y, the eight's long side), so that
+/// both lobes of the eight lie open, one behind the other, and the height of the path on the
+/// curved part reads on the vertical axis; seen lower, the eight closes to a band, seen along
+/// the axis (yaw 0), the picture has no depth left.
+const FIG9_VIEW: (f64, f64) = (0.45, 0.3);
 
 /// Write the paper figures of `case` ([`figures_of`]) into `dir` as `<name>_fig<N>`; returns
 /// their links with the paper's captions.
@@ -268,16 +298,16 @@ pub(super) fn paper_figures(
                 let fig = Figure { title, xlabel: "t [s]".into(), panels };
                 save_figure_with_views(&fig, &views, &stem, 1200, 400).map_err(out)?;
             }
-            // Exp. 4a: the (β, x) front view and a view of the path in the base frame
+            // Exp. 4a: the (β, x) front view and a 3-D view of the paths in the base frame
             9 => {
                 let views = [
                     View::Xy(surface_view(case, logs, "front view (β, x)", ("β [rad]", "x [m]"))),
-                    View::Xy(path_view(logs, "base frame (x–z)", (0, 2), ("x [m]", "z [m]"))),
+                    View::Xyz(path_view_3d(logs, "3-D view (base frame)", FIG9_VIEW)),
                 ];
                 let panels = vec![force_panel(logs)];
                 let title = format!("{case_name} (Fig. 9){}", shaded_note(&panels));
                 let fig = Figure { title, xlabel: "t [s]".into(), panels };
-                save_figure_with_views(&fig, &views, &stem, 1000, 500).map_err(out)?;
+                save_figure_with_views(&fig, &views, &stem, 1200, 600).map_err(out)?;
             }
             // Exp. 4b: force error, desired and actual force, (β, x) over time, ‖ṗ‖ and ‖ω‖
             10 => {
