@@ -1,6 +1,7 @@
 //! Figures like the paper's: stacked time-series panels with a shared time axis, shaded
-//! intervals (contact-loss phases), x–y path plots and 3-D views of paths ([`xyz`]); written as PNG and SVG
-//! with plotters (pure Rust, the DejaVu Sans font embedded through the `dejavu` crate: no system fonts).
+//! intervals (contact-loss phases), x–y path plots and 3-D views of paths (`xyz.rs`); written
+//! as PNG and SVG with plotters (pure Rust, the DejaVu Sans font embedded through the `dejavu`
+//! crate: no system fonts).
 
 use std::path::Path;
 
