@@ -210,18 +210,7 @@ impl Model {
             old.com() + com_offset,
             mass_scale * old.inertia_about_com(),
         );
-        let i = &tree.links[k].inertia;
-        crate::validate::bounded("link", link, "mass [kg]", &[i.mass], crate::limits::MAX_MASS, "<= 1e9 kg")?;
-        crate::validate::bounded(
-            "link",
-            link,
-            "inertia entry [kg m²]",
-            i.i_o.as_slice(),
-            crate::limits::MAX_INERTIA,
-            "|I_ij| <= 1e12 kg m²",
-        )?;
-        crate::validate::not_subnormal("link", link, "mass [kg]", &[i.mass])?;
-        crate::validate::not_subnormal("link", link, "inertia entry [kg m²]", i.i_o.as_slice())?;
+        crate::validate::link_inertia(link, &tree.links[k].inertia, ("mass [kg]", "inertia entry [kg m²]"))?;
         self.carry_over(tree)
     }
 

@@ -57,6 +57,21 @@ pub(crate) fn not_subnormal(
     }
 }
 
+/// A changed link inertia within the load limits: mass at most [`crate::limits::MAX_MASS`],
+/// inertia entries at most [`crate::limits::MAX_INERTIA`], neither subnormal. `quantities`
+/// names the mass and the inertia entry in the error (e.g. "scaled mass \[kg\]").
+pub(crate) fn link_inertia(
+    link: &str,
+    i: &crate::spatial::Inertia,
+    (mass, entry): (&'static str, &'static str),
+) -> Result<()> {
+    use crate::limits::{MAX_INERTIA, MAX_MASS};
+    bounded("link", link, mass, &[i.mass], MAX_MASS, "<= 1e9 kg")?;
+    bounded("link", link, entry, i.i_o.as_slice(), MAX_INERTIA, "|I_ij| <= 1e12 kg m²")?;
+    not_subnormal("link", link, mass, &[i.mass])?;
+    not_subnormal("link", link, entry, i.i_o.as_slice())
+}
+
 /// A proper rotation: finite, `max |RᵀR − I| <= ROTATION_TOL`, `|det R − 1| <= ROTATION_TOL`.
 pub(crate) fn rotation(what: &'static str, r: &Matrix3<f64>) -> Result<()> {
     finite(what, r.iter().copied())?;

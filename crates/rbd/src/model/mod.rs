@@ -299,29 +299,10 @@ impl Model {
         m.bodies.iter_mut().for_each(|b| scale(&mut b.inertia));
         m.tree.links.iter_mut().for_each(|l| scale(&mut l.inertia));
         for l in &m.tree.links {
-            let i = &l.inertia;
-            crate::validate::bounded(
-                "link",
+            crate::validate::link_inertia(
                 &l.name,
-                "scaled mass [kg]",
-                &[i.mass],
-                crate::limits::MAX_MASS,
-                "<= 1e9 kg",
-            )?;
-            crate::validate::bounded(
-                "link",
-                &l.name,
-                "scaled inertia entry [kg m²]",
-                i.i_o.as_slice(),
-                crate::limits::MAX_INERTIA,
-                "|I_ij| <= 1e12 kg m²",
-            )?;
-            crate::validate::not_subnormal("link", &l.name, "scaled mass [kg]", &[i.mass])?;
-            crate::validate::not_subnormal(
-                "link",
-                &l.name,
-                "scaled inertia entry [kg m²]",
-                i.i_o.as_slice(),
+                &l.inertia,
+                ("scaled mass [kg]", "scaled inertia entry [kg m²]"),
             )?;
         }
         Ok(m)

@@ -642,14 +642,25 @@ pub struct XyFigure {
     pub series: Vec<Series>,
 }
 
+/// A view's frame: white, the title, the legend strip of `series` under it; returns the area
+/// left for the plot.
+fn titled_with_legend<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    series: &[&Series],
+) -> Result<DrawingArea<DB, plotters::coord::Shift>, String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root.titled(&figure_text(title), ("sans-serif", 20)).map_err(|e| e.to_string())?;
+    let (legend, body) = root.split_vertically(LEGEND_HEIGHT);
+    draw_legend(&legend, series, &[])?;
+    Ok(body)
+}
+
 fn draw_xy<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     fig: &XyFigure,
 ) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root.titled(&figure_text(&fig.title), ("sans-serif", 20)).map_err(|e| e.to_string())?;
-    let (legend, body) = root.split_vertically(LEGEND_HEIGHT);
-    draw_legend(&legend, &fig.series.iter().collect::<Vec<_>>(), &[])?;
+    let body = titled_with_legend(root, &fig.title, &fig.series.iter().collect::<Vec<_>>())?;
     let xr = range(fig.series.iter().flat_map(|s| s.x.iter().copied())).ok_or("no data")?;
     let yr = range(fig.series.iter().flat_map(|s| s.y.iter().copied())).ok_or("no data")?;
     // equal scales: grow the smaller range
@@ -675,7 +686,7 @@ fn draw_xy<DB: DrawingBackend>(
         .draw()
         .map_err(|e| e.to_string())?;
     draw_lines(&mut chart, &fig.series)?;
-    root.present().map_err(|e| e.to_string())
+    body.present().map_err(|e| e.to_string())
 }
 
 /// Write an x–y figure as `<stem>.png` and `<stem>.svg` (square, `size` px).

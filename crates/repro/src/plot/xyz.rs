@@ -135,10 +135,8 @@ pub(super) fn draw_xyz<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     fig: &XyzFigure,
 ) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root.titled(&figure_text(&fig.title), ("sans-serif", 20)).map_err(|e| e.to_string())?;
-    let (legend, body) = root.split_vertically(LEGEND_HEIGHT);
-    draw_legend(&legend, &fig.series.iter().map(|s| &s.series).collect::<Vec<_>>(), &[])?;
+    let body =
+        titled_with_legend(root, &fig.title, &fig.series.iter().map(|s| &s.series).collect::<Vec<_>>())?;
     // each line's pieces in plotters' coordinates
     let plotters_segments = |s: &Series3| -> Vec<Vec<(f64, f64, f64)>> {
         segments3(s).into_iter().map(|g| g.into_iter().map(to_plotters).collect()).collect()
@@ -221,7 +219,7 @@ pub(super) fn draw_xyz<DB: DrawingBackend>(
         let value = |v: f64| tick_label(if k == 2 { -v } else { v });
         axis.draw(&chart, r[k], &value, &figure_text(name), &mut taken).map_err(e)?;
     }
-    root.present().map_err(|e| e.to_string())
+    body.present().map_err(|e| e.to_string())
 }
 
 /// Tick length of the 3-D axes \[px\].
